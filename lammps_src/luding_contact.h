@@ -1,0 +1,188 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   mesocontact: the adhesive elasto-plastic contact law of
+   Singh, Magnanimo & Luding, "Mesoscale contact models for sticky particles"
+   (Granular Matter 2014), as specified in shared/design/model.md.
+
+   This header is the ONLY place in C++ where the force law lives: a pure
+   inline function of (coefficients, overlap, normal speed, reduced radius,
+   history) returning the force, the energy, the branch and the new history.
+   The pair style (pair_gran_luding.cpp) loops over neighbours and calls it.
+
+   Optional terms are selected at compile time (template arguments), so a
+   scene without damping or adhesion carries no code for them.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_LUDING_CONTACT_H
+#define LMP_LUDING_CONTACT_H
+
+#include <cmath>
+
+namespace LAMMPS_NS {
+namespace Luding {
+
+  // k2 interpolation between k1 and kp (paper eq. 10 and eq. 42)
+  enum Unloading { LINEAR = 0, SQRT = 1 };
+  // non-contact adhesion (paper sec. 2.3)
+  enum Adhesion { NONE = 0, REVERSIBLE = 1, JUMPIN = 2 };
+  // template value: read the mode of each type pair at run time
+  // (only used when different type pairs use different modes)
+  enum { PER_PAIR = -1 };
+
+  // branch codes reported through single() / compute pair/local
+  enum Branch { BRANCH_NONE = 0, BRANCH_LOADING = 1, BRANCH_K2 = 2, BRANCH_TENSILE = 3,
+                BRANCH_NONCONTACT = 4 };
+
+  // Coefficients of one type pair: the user's numbers plus what the hot
+  // loop needs, derived once by derive() so the kernel never divides by a
+  // per-type constant.
+  struct Coeffs {
+    // as given in pair_coeff (or mixed)
+    double k1, kp, kc, phi_f, gamma_n, fa, kca;
+    int unloading, adhesion;
+    // derived
+    double dk;            // kp - k1
+    double dp_per_a12;    // delta_p / a12 = kp phi_f / (kp - k1)  (eq. 11); inf if kp == k1
+    double tensile_c;     // linear tensile reset: 4 (k1 + kc) / (kp - k1); 0 if kp == k1
+    double sqrt_c;        // sqrt tensile reset: (1 + beta) / eta = (k1 + kc) / (kp - k1)
+    double range;         // |delta_a| = fa / kca: reach of non-contact adhesion (0 if none)
+    double u0;            // adhesion potential at delta = 0: -fa^2 / (2 kca)
+  };
+
+  inline void derive(Coeffs &c)
+  {
+    c.dk = c.kp - c.k1;
+    const bool elastic = !(c.dk > 0.0);
+    c.dp_per_a12 = elastic ? INFINITY : c.kp * c.phi_f / c.dk;
+    c.tensile_c = elastic ? 0.0 : 4.0 * (c.k1 + c.kc) / c.dk;
+    c.sqrt_c = elastic ? 0.0 : (c.k1 + c.kc) / c.dk;
+    if (c.adhesion == NONE) {
+      c.fa = 0.0;
+      c.range = 0.0;
+      c.u0 = 0.0;
+    } else {
+      c.range = c.fa / c.kca;
+      c.u0 = -0.5 * c.fa * c.range;
+    }
+  }
+
+  // per-contact memory kept by fix neigh/history
+  struct History {
+    double dmax;       // history overlap (>= 0), symmetric between partners
+    double touched;    // jump-in only: 1 once in contact since entering the range
+  };
+
+  struct Result {
+    double f;         // normal force, > 0 repulsive (force on i is f n, n from j to i)
+    double energy;    // recoverable energy (model.md sec. 7)
+    double k2;        // current un/reloading stiffness (0 out of contact)
+    int branch;
+    History hist;     // history after this evaluation
+  };
+
+  // Positive root s of  s^3 - y s - c y = 0  (model.md sec. 4, sqrt rule,
+  // divided by eta; c = (1 + beta)/eta).  The cubic is convex and increasing
+  // beyond its single positive root, and s0 = sqrt(y) + cbrt(c y) lies above
+  // it, so Newton's iteration descends monotonically onto the root.
+  inline double sqrt_tensile_root(double y, double c)
+  {
+    double s = std::sqrt(y) + std::cbrt(c * y);
+    for (int it = 0; it < 60; ++it) {
+      const double g = s * s * s - y * s - c * y;
+      const double dg = 3.0 * s * s - y;
+      const double step = g / dg;
+      s -= step;
+      if (!(step > 1.0e-15 * s)) break;
+    }
+    return s;
+  }
+
+  /* ----------------------------------------------------------------------
+     The normal force between two grains (model.md secs. 4-7).
+       delta : overlap a_i + a_j - r (> 0 in contact)
+       vn    : normal approach speed -(v_i - v_j).n (only read if DAMP)
+       a12   : reduced radius 2 a_i a_j / (a_i + a_j)
+       h     : history before this evaluation
+     UNLOAD, ADH: a mode or PER_PAIR; DAMP: viscous term on/off;
+     ENERGY: whether the energy is wanted.
+  ------------------------------------------------------------------------- */
+
+  template <int UNLOAD, int ADH, bool DAMP, bool ENERGY>
+  inline Result normal_force(const Coeffs &c, double delta, double vn, double a12,
+                             const History &h)
+  {
+    const int unloading = (UNLOAD == PER_PAIR) ? c.unloading : UNLOAD;
+    const int adhesion = (ADH == PER_PAIR) ? c.adhesion : ADH;
+
+    Result r;
+    r.f = 0.0;
+    r.energy = 0.0;
+    r.k2 = 0.0;
+    r.branch = BRANCH_NONE;
+    r.hist.dmax = 0.0;
+    r.hist.touched = 0.0;
+
+    if (delta > 0.0) {
+      // 1. loading raises the history overlap
+      const double dmax = (delta > h.dmax) ? delta : h.dmax;
+      r.branch = (delta >= h.dmax) ? BRANCH_LOADING : BRANCH_K2;
+
+      // 2. k2 from the history overlap, capped at the plastic flow limit
+      const double delta_p = c.dp_per_a12 * a12;
+      const double d = (dmax < delta_p) ? dmax : delta_p;
+      double s = d / delta_p;    // 0 when kp == k1 (delta_p = inf)
+      if (unloading == SQRT) s = std::sqrt(s);
+      double k2 = c.k1 + c.dk * s;
+
+      // 3. f = k2 (delta - delta0) with delta0 = (1 - k1/k2) d, written
+      //    without the division; equals k1 delta on first loading
+      double fhys = k2 * delta - c.dk * s * d;
+      double dmax_new = dmax;
+
+      // 4. irreversible tensile branch: clamp to -kc delta and lower dmax
+      //    so that the k2 line of the new dmax passes through (delta, -kc delta)
+      if (fhys < -c.kc * delta) {
+        fhys = -c.kc * delta;
+        r.branch = BRANCH_TENSILE;
+        if (unloading == SQRT) {
+          const double sn = sqrt_tensile_root(delta / delta_p, c.sqrt_c);
+          dmax_new = sn * sn * delta_p;
+          k2 = c.k1 + c.dk * sn;
+        } else {
+          dmax_new = 0.5 * (delta + std::sqrt(delta * delta + c.tensile_c * delta * delta_p));
+          k2 = c.k1 + c.dk * (dmax_new / delta_p);
+        }
+      }
+
+      r.f = fhys;
+      r.k2 = k2;
+      r.hist.dmax = dmax_new;
+      if (ENERGY) r.energy = 0.5 * fhys * fhys / k2;    // 0.5 k2 (delta - delta0)^2
+
+      // 5. constant adhesive pull in contact
+      if (adhesion != NONE) {
+        r.f -= c.fa;
+        if (ENERGY) r.energy += c.u0 - c.fa * delta;
+        if (adhesion == JUMPIN) r.hist.touched = 1.0;
+      }
+
+      // 6. viscous damping, in contact only, never clipped
+      if (DAMP) r.f += c.gamma_n * vn;
+
+    } else if (adhesion != NONE) {
+      // non-contact adhesion for delta_a < delta <= 0
+      const bool in_range = (delta > -c.range);
+      const bool active = in_range && (adhesion == REVERSIBLE || h.touched > 0.0);
+      if (active) {
+        r.f = -c.fa - c.kca * delta;
+        r.branch = BRANCH_NONCONTACT;
+        if (ENERGY) r.energy = -c.fa * (delta + c.range) - 0.5 * c.kca * (delta * delta - c.range * c.range);
+      }
+      if (adhesion == JUMPIN && in_range) r.hist.touched = h.touched;
+    }
+    return r;
+  }
+
+}    // namespace Luding
+}    // namespace LAMMPS_NS
+
+#endif

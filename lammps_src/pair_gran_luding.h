@@ -1,0 +1,86 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   mesocontact: pair_style gran/luding
+   Adhesive elasto-plastic contacts of Singh, Magnanimo & Luding (2014).
+   The force law is in luding_contact.h; this class is the LAMMPS plumbing:
+   input parsing, mixing, neighbour lists, history, tallies, restarts.
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(gran/luding,PairGranLuding);
+// clang-format on
+#else
+
+#ifndef LMP_PAIR_GRAN_LUDING_H
+#define LMP_PAIR_GRAN_LUDING_H
+
+#include "pair.h"
+
+#include "luding_contact.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class PairGranLuding : public Pair {
+ public:
+  PairGranLuding(class LAMMPS *);
+  ~PairGranLuding() override;
+
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  double single(int, int, int, int, double, double, double, double &) override;
+  void transfer_history(double *, double *, int, int) override;
+
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_data(FILE *) override;
+  void write_data_all(FILE *) override;
+  void *extract(const char *, int &) override;
+  double memory_usage() override;
+
+ protected:
+  // per type pair, as the user gave them (i <= j; mirrored for extract())
+  double **k1, **kp, **kc, **phi_f, **gamma_n, **fa, **kca;
+  int **unloading, **adhesion;
+
+  // per type pair, mixed and derived at init: what the kernel reads
+  std::vector<Luding::Coeffs> table;
+  int stride;
+  const Luding::Coeffs &coeffs(int itype, int jtype) const { return table[itype * stride + jtype]; }
+
+  // what the current run needs, decided at init
+  int any_adhesion, any_jumpin, any_damping;
+  int size_history;
+  int history_size_restart;    // history size recorded in a restart file (0 if none)
+
+  class Fix *fix_dummy;
+  class FixNeighHistory *fix_history;
+
+  // largest radii per type, for the cutoff (as gran/hooke/history does)
+  double *onerad_dynamic, *onerad_frozen, *maxrad_dynamic, *maxrad_frozen;
+
+  // kernel chosen once per run; [evflag]
+  typedef void (PairGranLuding::*Kernel)();
+  Kernel kernel[2];
+  template <int UNLOAD, int ADH, int DAMP, int EVFLAG> void eval();
+  template <int UNLOAD, int ADH, int DAMP> void select_kernel();
+  void choose_kernel();
+
+  int overlap_warned;
+  void allocate();
+  void mix_and_derive();
+  void check_timestep();
+  void create_history_fix();
+  void parse_coeffs(int narg, char **arg, int &unload, int &adh, double *values);
+  std::string coeff_string(int i, int j) const;
+  int history_index(int i, int j);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
