@@ -1,0 +1,223 @@
+"""Two-grain head-on impacts with any of the three engines.
+
+``impact(params, radius, density, velocity, engine=...)`` collides two grains
+approaching at ``velocity`` (their relative speed outside the interaction
+range, the paper's v_i^inf) and reports the coefficients of restitution of
+the paper's eq. (16):
+
+- ``e``   = separation speed at infinity / approach speed at infinity (16a),
+  0 when the pair stays bound;
+- ``e_n`` = v_f / v_i, the contact part, at zero overlap.
+
+Engines: ``"lammps"`` (the pair style, through the ``lammps`` module),
+``"reference"`` (the NumPy engine, which replicates LAMMPS step by step) and
+``"exact"`` (the event-driven exact solution, no time step).  The two
+time-stepping engines produce a per-step series that :func:`_outcome` reads
+the same way, so their results are comparable to round-off.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .lammps_driver import LammpsTwoGrain, TwoGrainSetup, sphere_mass
+from .params import Params, reduced_mass, reduced_radius
+
+ENGINES = ("lammps", "reference", "exact")
+
+
+@dataclass
+class ImpactResult:
+    """Outcome of one collision (SI or whatever consistent units were given)."""
+
+    e: float                 # eq. 16a: v_f^inf / v_i^inf, 0 if bound
+    e_n: float               # v_f / v_i at zero overlap (contact part)
+    stuck: bool              # the pair never separated
+    dmax: float              # largest overlap reached
+    v_inf: float             # approach speed at infinity
+    chi: float               # impact speed at first contact over v_p (eq. 13)
+    engine: str
+    dt: float | None
+    steps: int = 0
+    series: dict = field(default_factory=dict, repr=False)  # t, delta, vn, fn, pe (record=True)
+
+
+def _noncontact_potential(params: Params, delta):
+    """U(delta) of model.md sec. 7 for delta_a < delta <= 0 (0 below delta_a)."""
+    if params.adhesion == "none":
+        return np.zeros_like(delta)
+    da = params.delta_a
+    u = -params.fa * (delta - da) - 0.5 * params.kca * (delta**2 - da**2)
+    return np.where(delta > da, u, 0.0)
+
+
+def _speed_at_contact(params: Params, mr: float, v_inf: float) -> float:
+    """v_i from v_i^inf by energy conservation outside contact (eq. 17)."""
+    if params.adhesion != "reversible":
+        return v_inf
+    return math.sqrt(v_inf**2 - 2.0 * float(_noncontact_potential(params, np.array(0.0))) / mr)
+
+
+@dataclass
+class _Outcome:
+    decided: bool
+    e: float = 0.0
+    e_n: float = 0.0
+    stuck: bool = False
+
+
+def _outcome(params: Params, mr: float, v_inf: float, delta: np.ndarray, vn: np.ndarray) -> _Outcome:
+    """Read a per-step series of overlap and approach speed.
+
+    Separated: after first contact the pair is outside the interaction range
+    and moving apart; from then on no force acts, so -vn is v_f^inf.
+    Bound: it turned back (moving apart, then approaching) while still inside
+    the range; the law cannot return the energy to escape (model.md sec. 7).
+    """
+    reach = -params.delta_a
+    touching = np.flatnonzero(delta > 0.0)
+    if touching.size == 0:
+        return _Outcome(False)
+    k0 = touching[0]
+    d, v = delta[k0:], vn[k0:]
+
+    left = np.flatnonzero((d <= 0.0) & (v < 0.0))
+    e_n = 0.0
+    if left.size:
+        k = left[0]
+        v_f2 = v[k] ** 2 + 2.0 * float(_noncontact_potential(params, d[k])
+                                       - _noncontact_potential(params, np.array(0.0))) / mr
+        e_n = math.sqrt(max(v_f2, 0.0)) / _speed_at_contact(params, mr, v_inf)
+
+    gone = np.flatnonzero((d <= -reach) & (v < 0.0))
+    turned = np.flatnonzero((v[:-1] < 0.0) & (v[1:] >= 0.0) & (d[1:] > -reach)) + 1
+    if turned.size and (gone.size == 0 or turned[0] < gone[0]):
+        return _Outcome(True, 0.0, e_n if left.size and left[0] < turned[0] else 0.0, True)
+    if gone.size:
+        return _Outcome(True, -v[gone[0]] / v_inf, e_n, False)
+    return _Outcome(False)
+
+
+class _ReferenceTwoGrain:
+    """The same collision in the NumPy reference engine, chunked like LAMMPS."""
+
+    def __init__(self, setup: TwoGrainSetup):
+        from .reference import ReferenceEngine  # noqa: PLC0415
+
+        (x1, x2), (v1, v2) = setup.initial_state()
+        self.engine = ReferenceEngine(
+            x=np.array([[x1, 0.0, 0.0], [x2, 0.0, 0.0]]),
+            v=np.array([[v1, 0.0, 0.0], [v2, 0.0, 0.0]]),
+            radius=np.array([setup.radius1, setup.radius2]),
+            mass=np.array([setup.mass1, setup.mass2]),
+            params=setup.params, dt=setup.dt, ids=np.array([1, 2]), types=np.array([1, 2]),
+            frozen=np.array([False, setup.frozen2]))
+        self.asum = setup.radius1 + setup.radius2
+
+    def advance(self, nsteps: int) -> np.ndarray:
+        eng = self.engine
+        rows = np.empty((nsteps, 4))
+        eng.setup()  # like LAMMPS's run setup: forces at the current state, history frozen
+        for k in range(nsteps):
+            eng.step()
+            dx = eng.x[0] - eng.x[1]
+            r = math.sqrt(dx @ dx)
+            n = dx / r
+            rows[k] = (self.asum - r, -(eng.v[0] - eng.v[1]) @ n, eng.f[0] @ n, eng.pe)
+        return rows
+
+    def close(self):
+        pass
+
+
+def _time_series(engine: str, setup: TwoGrainSetup, mr: float, chunk: int, max_steps: int,
+                 log: str | None):
+    runner = LammpsTwoGrain(setup, log=log) if engine == "lammps" else _ReferenceTwoGrain(setup)
+    try:
+        parts, steps = [], 0
+        while True:
+            parts.append(runner.advance(chunk))
+            steps += chunk
+            rows = np.concatenate(parts)
+            out = _outcome(setup.params, mr, setup.v_inf, rows[:, 0], rows[:, 1])
+            if out.decided:
+                return out, rows, steps
+            if steps >= max_steps:
+                raise RuntimeError(
+                    f"impact ({engine}): no outcome after {steps} steps of {setup.dt:g}; "
+                    f"largest overlap {rows[:, 0].max():g}; raise t_max")
+    finally:
+        runner.close()
+
+
+def impact(params: Params, radius: float, density: float, velocity: float, engine: str = "lammps",
+           dt: float | None = None, radius2: float | None = None, density2: float | None = None,
+           *, frozen: bool = False, record: bool = False, t_max: float | None = None,
+           units: str = "si", log: str | None = None) -> ImpactResult:
+    """Collide two grains head-on and measure the coefficient of restitution.
+
+    Parameters
+    ----------
+    params : Params
+        Contact parameters (the same for the pair).
+    radius, density : float
+        Grain 1 (m, kg/m^3 in SI). ``radius2``/``density2`` default to grain 1.
+    velocity : float
+        Relative approach speed before the grains interact (m/s), v_i^inf.
+    engine : {"lammps", "reference", "exact"}
+    dt : float, optional
+        Time step; default ``params.recommended_dt(mr)`` (t_c(kp)/50).
+    frozen : bool
+        Hold grain 2 fixed (``fix freeze``), e.g. a large substrate grain;
+        then mr = m_1.
+    record : bool
+        Keep the per-step series (t, delta, vn, fn, pe) in ``result.series``.
+    t_max : float, optional
+        Give up (RuntimeError) after this much simulated time; default
+        2000 contact times of the k1 branch.
+    units : str
+        LAMMPS unit style for the ``lammps`` engine (numbers are passed as given).
+    """
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    if not (velocity > 0.0 and math.isfinite(velocity)):
+        raise ValueError(f"velocity must be a finite speed > 0, got {velocity!r}")
+    radius2 = radius if radius2 is None else radius2
+    density2 = density if density2 is None else density2
+    m1, m2 = sphere_mass(radius, density), sphere_mass(radius2, density2)
+    mr = reduced_mass(m1, math.inf if frozen else m2)
+    a12 = reduced_radius(radius, radius2)
+    v_i = _speed_at_contact(params, mr, velocity)
+    chi = v_i / params.v_p(mr, a12) if not params.elastic else 0.0
+
+    if engine == "exact":
+        from .exact import collide  # noqa: PLC0415
+
+        c = collide(params, a12, mr, velocity, t_max=t_max, record=record)
+        series = {}
+        if record:
+            t = np.linspace(0.0, c.t_end if hasattr(c, "t_end") else c.t_contact, 2001)
+            series = dict(zip(("delta", "vn", "fn"), c.sample(t)), t=t)
+        return ImpactResult(c.e, c.e_n, bool(c.stuck), c.dmax, velocity, chi, engine, None,
+                            series=series)
+
+    dt = params.recommended_dt(mr) if dt is None else float(dt)
+    if not (dt > 0.0 and math.isfinite(dt)):
+        raise ValueError(f"dt must be a finite time step > 0, got {dt!r}")
+    setup = TwoGrainSetup(params, radius, radius2, m1, m2, velocity, dt, frozen2=frozen, units=units)
+    t_c = params.contact_time(mr, "k1")
+    if not math.isfinite(t_c):
+        t_c = math.pi * math.sqrt(mr / params.k1)
+    t_max = 2000.0 * t_c if t_max is None else t_max
+    chunk = max(64, int(math.ceil(t_c / dt)))
+    out, rows, steps = _time_series(engine, setup, mr, chunk, int(t_max / dt) + chunk, log)
+
+    series = {}
+    if record:
+        series = dict(t=dt * np.arange(1, rows.shape[0] + 1), delta=rows[:, 0], vn=rows[:, 1],
+                      fn=rows[:, 2], pe=rows[:, 3])
+    return ImpactResult(out.e, out.e_n, out.stuck, float(rows[:, 0].max()), velocity, chi,
+                        engine, dt, steps, series)

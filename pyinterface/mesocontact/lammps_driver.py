@@ -1,0 +1,188 @@
+"""Drive LAMMPS (``pair_style gran/luding``) through the ``lammps`` Python module.
+
+Everything here talks to a real LAMMPS instance; nothing re-implements the
+law.  :func:`open_lammps` starts an instance with the plugin available (the
+``lammps.plugins`` entry point of this package has already made that so);
+:func:`two_grain_series` runs a head-on collision of two grains and returns
+the per-step overlap, normal speed, normal force and potential energy,
+stepping with ``run N pre no post no`` so the caller can stop as soon as the
+outcome is known.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import Params
+
+LAMMPS_VERSION = 20250722
+
+
+def open_lammps(*, log: str | None = None, screen: bool = False):
+    """A fresh in-process LAMMPS instance (import of ``lammps`` deferred to here)."""
+    import lammps  # noqa: PLC0415 - importing mesocontact must not import lammps
+
+    args = ["-nocite", "-log", log or "none"]
+    if not screen:
+        args += ["-screen", "none"]
+    lmp = lammps.lammps(cmdargs=args)
+    if lmp.version() != LAMMPS_VERSION:
+        lmp.close()
+        raise RuntimeError(
+            f"mesocontact needs LAMMPS {LAMMPS_VERSION}, found {lmp.version()}")
+    return lmp
+
+
+@dataclass
+class TwoGrainSetup:
+    """Geometry and kinematics of a head-on collision along x."""
+
+    params: Params
+    radius1: float
+    radius2: float
+    mass1: float
+    mass2: float
+    v_inf: float          # relative approach speed outside the interaction range
+    dt: float
+    frozen2: bool = False  # grain 2 held fixed (fix freeze): a substrate
+    units: str = "si"
+
+    @property
+    def reach(self) -> float:
+        """Distance beyond contact over which the grains interact: |delta_a|."""
+        return -self.params.delta_a
+
+    def initial_state(self):
+        """Positions and velocities: the gap starts one step of travel outside
+        the interaction range, velocities are split so the centre of mass
+        rests (grain 2 rests if frozen)."""
+        gap = self.reach + 1.0 * self.v_inf * self.dt
+        x1 = -(self.radius1 + 0.5 * gap)
+        x2 = self.radius2 + 0.5 * gap
+        if self.frozen2:
+            v1, v2 = self.v_inf, 0.0
+        else:
+            mtot = self.mass1 + self.mass2
+            v1 = self.v_inf * self.mass2 / mtot
+            v2 = -self.v_inf * self.mass1 / mtot
+        return (x1, x2), (v1, v2)
+
+
+def _lammps_input(setup: TwoGrainSetup) -> str:
+    (x1, x2), _ = setup.initial_state()
+    a1, a2 = setup.radius1, setup.radius2
+    big = max(a1, a2)
+    half = 4.0 * (a1 + a2) + 2.0 * setup.reach
+    skin = 0.1 * min(a1, a2) + setup.reach
+    lines = [
+        f"units {setup.units}",
+        "atom_style sphere",
+        "atom_modify map array",
+        "dimension 3",
+        "boundary m m m",
+        "comm_modify vel yes",
+        f"region box block {-half!r} {half!r} {-2 * big!r} {2 * big!r} {-2 * big!r} {2 * big!r}",
+        "create_box 2 box",
+        f"create_atoms 1 single {x1!r} 0 0 units box",
+        f"create_atoms 2 single {x2!r} 0 0 units box",
+        f"set atom 1 diameter {2 * a1!r}",
+        f"set atom 2 diameter {2 * a2!r}",
+        f"set atom 1 mass {setup.mass1!r}",
+        f"set atom 2 mass {setup.mass2!r}",
+        f"neighbor {skin!r} bin",
+        "neigh_modify every 1 delay 0 check yes",
+        "pair_style gran/luding",
+        f"pair_coeff * * {setup.params.pair_coeff()}",
+        f"timestep {setup.dt!r}",
+        "fix integrate all nve/sphere",
+    ]
+    if setup.frozen2:
+        lines += ["group substrate id 2", "fix hold substrate freeze"]
+    return "\n".join(lines)
+
+
+def _set_velocities(lmp, setup: TwoGrainSetup) -> None:
+    _, (v1, v2) = setup.initial_state()
+    lmp.commands_list([f"set atom 1 vx {v1!r}", f"set atom 2 vx {v2!r}"])
+
+
+def _record_commands(setup: TwoGrainSetup, path: str) -> list[str]:
+    """One line per step (step delta vn fn pe) from LAMMPS's end-of-step state.
+
+    fix print is used because, unlike fix vector, it keeps working across
+    ``run N pre no`` chunks (fix vector sizes its storage in init())."""
+    a = setup.radius1 + setup.radius2
+    dist = "sqrt((x[1]-x[2])^2+(y[1]-y[2])^2+(z[1]-z[2])^2)"
+    return [
+        f"variable mc_r equal {dist}",
+        f"variable mc_delta equal {a!r}-v_mc_r",
+        "variable mc_vn equal -((vx[1]-vx[2])*(x[1]-x[2])+(vy[1]-vy[2])*(y[1]-y[2])"
+        "+(vz[1]-vz[2])*(z[1]-z[2]))/v_mc_r",
+        "variable mc_fn equal (fx[1]*(x[1]-x[2])+fy[1]*(y[1]-y[2])+fz[1]*(z[1]-z[2]))/v_mc_r",
+        'fix mc_rec all print 1 "$(step) $(v_mc_delta:%.17g) $(v_mc_vn:%.17g) '
+        f'$(v_mc_fn:%.17g) $(pe:%.17g)" file {path} screen no',
+    ]
+
+
+class LammpsTwoGrain:
+    """A two-grain collision inside a live LAMMPS instance, advanced in chunks.
+
+    ``advance(n)`` issues ``run n pre no post no`` and returns the new rows of
+    (delta, vn, fn, pe), one per step.  Like every LAMMPS ``run``, each chunk
+    starts with a setup force evaluation at the current state (which does not
+    change the contact history); the reference engine replicates this.
+    """
+
+    def __init__(self, setup: TwoGrainSetup, *, log: str | None = None):
+        self.setup = setup
+        self._dir = tempfile.TemporaryDirectory(prefix="mesocontact-")
+        self._path = os.path.join(self._dir.name, "series.txt")
+        self.lmp = open_lammps(log=log)
+        self.lmp.commands_string(_lammps_input(setup))
+        _set_velocities(self.lmp, setup)
+        self.lmp.commands_list(_record_commands(setup, self._path))
+        self.lmp.command("run 0 post no")  # builds lists and history once, prints step 0
+        self._offset = 0
+        self._last_step = -1
+        self._read_new()
+
+    def _read_new(self) -> np.ndarray:
+        with open(self._path) as fh:
+            fh.seek(self._offset)
+            text = fh.read()
+            self._offset = fh.tell()
+        rows = [line.split() for line in text.splitlines() if line and not line.startswith("#")]
+        data = np.array(rows, dtype=float).reshape(-1, 5)
+        data = data[data[:, 0] > self._last_step]
+        if data.size:
+            self._last_step = data[-1, 0]
+        return data[:, 1:]
+
+    def advance(self, nsteps: int) -> np.ndarray:
+        self.lmp.command(f"run {int(nsteps)} pre no post no")
+        rows = self._read_new()
+        if rows.shape[0] != nsteps:
+            raise RuntimeError(f"expected {nsteps} recorded steps from LAMMPS, got {rows.shape[0]}")
+        return rows
+
+    def close(self) -> None:
+        if self.lmp is not None:
+            self.lmp.close()
+            self.lmp = None
+            self._dir.cleanup()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def sphere_mass(radius: float, density: float) -> float:
+    """Mass of a sphere, as LAMMPS ``set ... density`` computes it for atom_style sphere."""
+    return 4.0 / 3.0 * math.pi * radius**3 * density
