@@ -1,0 +1,58 @@
+"""The ``mesocontact`` command line: ``mesocontact <subcommand> [--help]``.
+
+Each subcommand lives in the module that does its work; the module exposes
+``register(subparsers)``, which adds its parser and sets ``func`` (called
+with the parsed arguments, returns the exit code).  This file only collects
+them, so adding a subcommand never touches another one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+
+# modules providing subcommands, in the order --help lists them
+COMMAND_MODULES = (
+    "mesocontact.cli_impacts",     # demo, impact, sweep, figures, substrate
+    "mesocontact.cli_packing",     # pack, compact
+    "mesocontact.crosscheck",      # crosscheck
+    "mesocontact.convergence",     # convergence
+)
+
+
+def emit_json(obj) -> None:
+    """Print one JSON object as the last line of output (the --json contract)."""
+    sys.stdout.flush()
+    print(json.dumps(obj, default=float))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="mesocontact",
+        description="Adhesive elasto-plastic contacts (Singh, Magnanimo & Luding) in LAMMPS "
+                    "(pair_style gran/luding), checked against theory and a NumPy reference.")
+    sub = parser.add_subparsers(dest="command", metavar="<subcommand>")
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as err:
+            if err.name != name:
+                raise
+            continue  # a subcommand not written yet
+        module.register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
