@@ -1,0 +1,291 @@
+"""The contact law of ``pair_style gran/luding``, in NumPy.
+
+This module is the one place in Python where the force law of
+``shared/design/model.md`` (secs. 4-7) lives: the adhesive elasto-plastic
+normal contact of Singh, Magnanimo & Luding, "Mesoscale contact models for
+sticky particles" (Granular Matter 2014), with the branches
+
+* first (plastic) loading ``f = k1 delta`` (eq. 6, upper line), and beyond the
+  plastic flow limit ``delta_p`` the limit branch ``f = kp (delta - delta_p0)``
+  (eqs. 11, 12, 23);
+* un/reloading ``f = k2 (delta - delta0)`` with ``k2`` interpolated between
+  ``k1`` and ``kp`` linearly (eq. 10) or by the square root (eq. 42) of
+  ``dmax / delta_p``, and ``delta0 = (1 - k1/k2) dmax``;
+* the irreversible tensile branch ``f = -kc delta``, on which ``dmax`` is
+  lowered so that ``delta_min(dmax) = delta`` (eq. 9);
+* non-contact adhesion ``-fa`` (``delta > 0``) and ``-fa - kca delta``
+  (``delta_a < delta <= 0``), reversible or jump-in (sec. 2.3);
+* linear viscous damping ``gamma_n vn`` for ``delta > 0``.
+
+Everything is a pure, vectorised function of per-contact arrays: no loop over
+contacts, no state. Optional terms cost nothing when off: the code path is
+chosen once per call from the coefficients (elastic ``kp == k1``, damping 0,
+adhesion ``none``).
+
+Sign conventions (model.md sec. 1): ``delta > 0`` is overlap, ``vn > 0`` is
+approach (``d delta / dt``), ``f > 0`` is repulsive; the force on atom i is
+``f n`` with ``n`` pointing from j to i.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = [
+    "NONE",
+    "LOADING",
+    "UNLOADING",
+    "TENSILE",
+    "ADHESION",
+    "Coeffs",
+    "LawResult",
+    "coeffs",
+    "contact_force",
+    "tensile_dmax",
+]
+
+#: Branch codes (interfaces.md, ``compute pair/local ... branch``).
+NONE, LOADING, UNLOADING, TENSILE, ADHESION = 0, 1, 2, 3, 4
+
+
+class Coeffs(NamedTuple):
+    """Coefficients of the law, scalars or one value per contact.
+
+    Numeric fields are floats or 1-d arrays (one entry per contact); the two
+    modes are single strings shared by all contacts of one call. ``kca`` is
+    the resolved adhesion stiffness (0.0 and ``fa = 0.0`` when adhesion is
+    ``none``). Build with :func:`coeffs`.
+    """
+
+    k1: float | np.ndarray
+    kp: float | np.ndarray
+    kc: float | np.ndarray
+    phi_f: float | np.ndarray
+    damping: float | np.ndarray
+    fa: float | np.ndarray
+    kca: float | np.ndarray
+    unloading: str = "linear"
+    adhesion: str = "none"
+
+
+class LawResult(NamedTuple):
+    """Output of :func:`contact_force`, one entry per contact.
+
+    Attributes
+    ----------
+    force : ndarray
+        Total normal force f (repulsive > 0), force.
+    dmax : ndarray
+        History overlap after the call (the input unchanged if ``update`` is
+        False), distance.
+    touched : ndarray or None
+        Jump-in flag after the call (int8; the input unchanged, possibly None,
+        unless adhesion is ``jumpin`` and ``update`` is True).
+    energy : ndarray
+        Recoverable energy (model.md sec. 7), energy.
+    branch : ndarray
+        int8 branch code: 0 none, 1 loading, 2 un/reloading on k2,
+        3 tensile (-kc), 4 non-contact adhesion.
+    k2 : ndarray or float
+        Un/reloading stiffness of the (possibly reset) history, force/distance.
+    """
+
+    force: np.ndarray
+    dmax: np.ndarray
+    touched: np.ndarray | None
+    energy: np.ndarray
+    branch: np.ndarray
+    k2: np.ndarray | float
+
+
+def coeffs(params, index=None) -> Coeffs:
+    """Law coefficients from :class:`~mesocontact.params.Params`.
+
+    Parameters
+    ----------
+    params : Params or sequence of Params
+        One parameter set (scalar coefficients), or a table of them (all with
+        the same ``unloading`` and ``adhesion`` modes).
+    index : array of int, optional
+        With a table: row of ``params`` for each contact; the coefficients are
+        gathered into per-contact arrays. Without it, arrays of table length.
+
+    Returns
+    -------
+    Coeffs
+    """
+    if hasattr(params, "k1"):
+        p = params
+        on = p.adhesion != "none"
+        return Coeffs(float(p.k1), float(p.kp), float(p.kc), float(p.phi_f),
+                      float(p.damping), float(p.fa) if on else 0.0,
+                      float(p.kca) if on else 0.0, p.unloading, p.adhesion)
+    table = list(params)
+    if not table:
+        raise ValueError("params: empty table of Params")
+    modes = {(p.unloading, p.adhesion) for p in table}
+    if len(modes) != 1:
+        raise ValueError(
+            f"params: one law call needs one unloading/adhesion mode, got {sorted(modes)}")
+    (unloading, adhesion), = modes
+    on = adhesion != "none"
+    cols = np.array([[p.k1, p.kp, p.kc, p.phi_f, p.damping,
+                      p.fa if on else 0.0, p.kca if on else 0.0] for p in table],
+                    dtype=float)
+    if index is not None:
+        cols = cols[np.asarray(index)]
+    return Coeffs(*(np.ascontiguousarray(cols[:, k]) for k in range(7)),
+                  unloading=unloading, adhesion=adhesion)
+
+
+def _at(x, idx):
+    """``x[idx]`` for a per-contact array, ``x`` itself for a scalar."""
+    return x if np.ndim(x) == 0 else x[idx]
+
+
+def _sqrt_rule_root(y, c):
+    """Positive root s of ``s^3 - y s - c y = 0`` (y > 0, c > 0), vectorised.
+
+    This is ``eta s^3 - eta y s - (1 + beta) y = 0`` divided by eta, with
+    ``c = (1 + beta) / eta``. The root is unique and ``s >= 2 sqrt(y/3)``
+    (so ``3 s^2 - y >= 2.25 s^2``: the root is simple and well conditioned).
+    One real root (discriminant ``c^2/4 - y/27 > 0``): Cardano written as
+    ``u + y / (3u)`` with ``u = cbrt(y (c/2 + sqrt(c^2/4 - y/27)))``, a sum of
+    two positive terms (no cancellation). Three real roots: the trigonometric
+    form of the largest one. Then one Newton step polishes to round-off.
+    """
+    disc = 0.25 * c * c - y / 27.0
+    one = disc > 0.0
+    u = np.cbrt(y * (0.5 * c + np.sqrt(np.where(one, disc, 0.0))))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_card = u + y / (3.0 * u)
+        arg = np.minimum(1.5 * c * np.sqrt(3.0 / y), 1.0)
+        s_trig = 2.0 * np.sqrt(y / 3.0) * np.cos(np.arccos(arg) / 3.0)
+    s = np.where(one, s_card, s_trig)
+    g = (s * s - y) * s - c * y
+    return s - g / (3.0 * s * s - y)
+
+
+def tensile_dmax(delta, k1, kp, kc, delta_p, unloading="linear"):
+    """History overlap whose minimum-force overlap is ``delta`` (eq. 9 inverted).
+
+    Solves ``delta_min(dmax) = (k2(dmax) - k1) / (k2(dmax) + kc) * dmax = delta``
+    for ``dmax`` (model.md sec. 4, step 4). Linear rule: the closed form
+    ``dmax = (delta + sqrt(delta^2 + 4 delta delta_p (k1 + kc)/(kp - k1))) / 2``;
+    sqrt rule: ``dmax = s^2 delta_p`` with s the positive root of
+    ``eta s^3 - eta y s - (1 + beta) y = 0``, ``y = delta / delta_p``.
+    Requires ``kp > k1`` and ``delta > 0``.
+
+    Returns
+    -------
+    dmax, s : ndarray
+        The history overlap and ``s`` of step 2 (``k2 = k1 + (kp - k1) s``).
+    """
+    y = delta / delta_p
+    c = (k1 + kc) / (kp - k1)          # (1 + beta) / eta
+    if unloading == "sqrt":
+        s = _sqrt_rule_root(y, c)
+        return s * s * delta_p, s
+    s = 0.5 * (y + np.sqrt(y * y + 4.0 * c * y))
+    return s * delta_p, s
+
+
+def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True) -> LawResult:
+    """Normal force, new history, energy and branch of each contact (model.md 4-7).
+
+    Parameters
+    ----------
+    c : Coeffs
+        Coefficients (see :func:`coeffs`), scalars or one per contact.
+    delta : array_like
+        Overlap ``a_i + a_j - |r_i - r_j|``, distance.
+    vn : array_like
+        Normal approach speed ``-(v_i - v_j) . n``, distance/time. Only read
+        when some damping is non-zero.
+    dmax : array_like
+        History overlap (>= 0) before the call, distance.
+    touched : array_like or None
+        Jump-in flag (0/1) before the call; only read for ``jumpin``.
+    a12 : array_like
+        Reduced radius ``2 a_i a_j / (a_i + a_j)`` (> 0), distance.
+    update : bool
+        If False (LAMMPS setup, ``single()``), the history is returned
+        unchanged; the force, energy and branch are still those of the updated
+        (local) history, i.e. what a real step would compute from this state.
+
+    Returns
+    -------
+    LawResult
+    """
+    delta, dmax, a12 = np.broadcast_arrays(
+        np.atleast_1d(np.asarray(delta, dtype=float)),
+        np.asarray(dmax, dtype=float), np.asarray(a12, dtype=float))
+    k1, kp, kc = c.k1, c.kp, c.kc
+    contact = delta > 0.0
+    # step 1: loading raises the history (local copy; written only if update)
+    dml = np.where(contact, np.maximum(dmax, delta), 0.0)
+    loading = contact & (delta >= dml)
+    tens = None
+    if np.all(kp == k1):
+        # plain linear elasticity: k2 = k1, delta0 = 0, never tensile
+        k2 = k1
+        f = np.where(contact, k1 * delta, 0.0)
+        energy = 0.5 * f * np.where(contact, delta, 0.0)
+    else:
+        kd = kp - k1
+        dp0 = c.phi_f * a12                         # eq. 12
+        r = dml * (kd / kp) / dp0                   # dmax / delta_p (0 if kp == k1)
+        lim = r >= 1.0
+        rc = np.minimum(r, 1.0)
+        s = np.sqrt(rc) if c.unloading == "sqrt" else rc
+        k2 = k1 + kd * s                            # eq. 10 / eq. 42
+        d0 = np.where(lim, dp0, kd * s * dml / k2)  # (1 - k1/k2) min(dmax, delta_p)
+        f = np.where(loading, np.where(lim, kp * (delta - dp0), k1 * delta),
+                     k2 * (delta - d0))
+        tens = contact & (f < -kc * delta)
+        if tens.any():
+            t = np.flatnonzero(tens)
+            dt_, kdt, kct = delta[t], _at(kd, t), _at(kc, t)
+            dmax_t, s_t = tensile_dmax(dt_, _at(k1, t), _at(kp, t), kct,
+                                       _at(kp, t) * dp0[t] / kdt, c.unloading)
+            dml[t] = dmax_t
+            k2[t] = _at(k1, t) + kdt * s_t
+            f[t] = -kct * dt_
+        f = np.where(contact, f, 0.0)
+        energy = 0.5 * f * f / k2                   # = k2 (delta - delta0)^2 / 2
+
+    adhesion = c.adhesion
+    inrange = None
+    touched_new = touched
+    if adhesion != "none":
+        fa, kca = c.fa, c.kca
+        with np.errstate(divide="ignore", invalid="ignore"):
+            da = np.where(kca > 0.0, -fa / kca, 0.0)
+        inrange = ~contact & (delta > da)
+        if adhesion == "jumpin":
+            t_old = np.zeros(delta.shape, np.int8) if touched is None else \
+                np.broadcast_to(np.asarray(touched, dtype=np.int8), delta.shape)
+            touched_new = np.where(contact, np.int8(1),
+                                   np.where(delta <= da, np.int8(0), t_old)).astype(np.int8)
+            inrange &= touched_new.astype(bool)
+        u0 = -0.5 * fa * fa / np.where(kca > 0.0, kca, 1.0)        # U(0)
+        f = f + np.where(contact, -fa, np.where(inrange, -fa - kca * delta, 0.0))
+        energy = energy + np.where(
+            contact, u0 - fa * delta,
+            np.where(inrange, -(delta - da) * (fa + 0.5 * kca * (delta + da)), 0.0))
+
+    if np.any(c.damping != 0.0):
+        f = f + np.where(contact, c.damping * np.asarray(vn, dtype=float), 0.0)
+
+    branch = np.where(loading, LOADING, np.where(contact, UNLOADING, NONE))
+    if tens is not None:
+        branch = np.where(tens, TENSILE, branch)
+    if inrange is not None:
+        branch = np.where(inrange, ADHESION, branch)
+    branch = branch.astype(np.int8)
+
+    if update:
+        return LawResult(f, dml, touched_new, energy, branch, k2)
+    return LawResult(f, dmax, touched, energy, branch, k2)

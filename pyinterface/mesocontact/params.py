@@ -1,0 +1,420 @@
+"""Contact parameters of the adhesive elasto-plastic (Luding) contact model.
+
+One :class:`Params` object holds the coefficients of one type pair, exactly as
+``pair_coeff I J ...`` of ``pair_style gran/luding`` takes them, validated with
+the same rules (``shared/design/model.md`` sec. 2). It also provides the derived
+per-contact quantities of the paper (Singh, Magnanimo & Luding, "Mesoscale
+contact models for sticky particles", eqs. 4, 11-13, 20, 25, B.3) and the
+helpers a user needs to set up a simulation (contact time, time step).
+
+Units are whatever consistent set the user works in (LAMMPS ``si`` in the
+examples): stiffnesses force/distance, ``damping`` force*time/distance,
+``fa`` force, lengths distance, masses mass.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+__all__ = [
+    "Params",
+    "reduced_radius",
+    "reduced_mass",
+    "REFERENCE_RADIUS",
+    "REFERENCE_DENSITY",
+]
+
+#: Grain radius of the paper's reference set (m), model.md sec. 9.
+REFERENCE_RADIUS = 1.1e-3
+#: Grain density of the paper's reference set (kg/m^3), model.md sec. 9.
+REFERENCE_DENSITY = 2000.0
+
+_UNLOADING = ("linear", "sqrt")
+_ADHESION = ("none", "reversible", "jumpin")
+
+
+def _number(name, value):
+    """Return ``value`` as a finite float, or raise ValueError naming ``name``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(
+            f"{name} ({value!r}) must be a finite real number, "
+            f"not {type(value).__name__}"
+        )
+    x = float(value)
+    if not math.isfinite(x):
+        raise ValueError(f"{name} ({value!r}) must be a finite real number")
+    return x
+
+
+def _is_array(*xs):
+    return any(isinstance(x, np.ndarray) for x in xs)
+
+
+def _harmonic(a, b):
+    """Harmonic mean ``2ab/(a+b)``; 0 if either is 0 (interfaces.md mixing rule)."""
+    if a == 0.0 or b == 0.0:
+        return 0.0
+    return 2.0 * a * b / (a + b)
+
+
+@dataclass(frozen=True)
+class Params:
+    """Coefficients of one type pair of ``pair_style gran/luding``.
+
+    Parameters
+    ----------
+    k1 : float
+        Plastic (first) loading stiffness, force/distance, > 0.
+    kp : float
+        Maximal (limit) elastic stiffness, force/distance, >= k1.
+        ``kp == k1`` gives a linear elastic contact.
+    kc : float
+        Tensile (adhesive) branch stiffness, force/distance, >= 0.
+    phi_f : float
+        Dimensionless plasticity depth, 0 < phi_f <= 1 (eq. 12).
+    damping : float, optional
+        Linear normal viscous damping gamma_n, force*time/distance, >= 0.
+        Acts only for delta > 0 (model.md sec. 6).
+    unloading : {"linear", "sqrt"}, optional
+        Interpolation of the un/reloading stiffness k2 with dmax: paper eq. 10
+        (linear) or eq. 42 (sqrt).
+    adhesion : {"none", "reversible", "jumpin"}, optional
+        Non-contact adhesion (paper sec. 2.3, model.md sec. 5).
+    fa : float, optional
+        Non-contact adhesion force at contact, force, >= 0. Only with adhesion.
+    kca : float or None, optional
+        Non-contact adhesion stiffness, force/distance, > 0. ``None`` means
+        ``kca = kc`` when adhesion is on (the paper's choice); must be given
+        explicitly if ``kc == 0``. Stored as ``None`` when adhesion is none.
+
+    Raises
+    ------
+    ValueError
+        With a message naming the parameter, its value and the rule.
+    """
+
+    k1: float
+    kp: float
+    kc: float
+    phi_f: float
+    damping: float = 0.0
+    unloading: str = "linear"
+    adhesion: str = "none"
+    fa: float = 0.0
+    kca: float | None = None
+
+    # ------------------------------------------------------------------ checks
+    def __post_init__(self):
+        s = object.__setattr__
+        k1 = _number("k1", self.k1)
+        kp = _number("kp", self.kp)
+        kc = _number("kc", self.kc)
+        phi_f = _number("phi_f", self.phi_f)
+        damping = _number("damping", self.damping)
+        fa = _number("fa", self.fa)
+        if not k1 > 0.0:
+            raise ValueError(f"k1 ({k1!r}) must be > 0")
+        if not kp >= k1:
+            raise ValueError(f"kp ({kp!r}) must be >= k1 ({k1!r})")
+        if not kc >= 0.0:
+            raise ValueError(f"kc ({kc!r}) must be >= 0")
+        if not (0.0 < phi_f <= 1.0):
+            raise ValueError(f"phi_f ({phi_f!r}) must satisfy 0 < phi_f <= 1")
+        if not damping >= 0.0:
+            raise ValueError(f"damping ({damping!r}) must be >= 0")
+        if not isinstance(self.unloading, str) or self.unloading not in _UNLOADING:
+            raise ValueError(
+                f"unloading ({self.unloading!r}) must be one of {', '.join(_UNLOADING)}"
+            )
+        if not isinstance(self.adhesion, str) or self.adhesion not in _ADHESION:
+            raise ValueError(
+                f"adhesion ({self.adhesion!r}) must be one of {', '.join(_ADHESION)}"
+            )
+        if not fa >= 0.0:
+            raise ValueError(f"fa ({fa!r}) must be >= 0")
+        if self.adhesion == "none":
+            if fa != 0.0:
+                raise ValueError(
+                    f"fa ({fa!r}) is given but adhesion is 'none'; "
+                    "set adhesion='reversible' or 'jumpin', or fa=0"
+                )
+            if self.kca is not None:
+                raise ValueError(
+                    f"kca ({self.kca!r}) is given but adhesion is 'none'; "
+                    "set adhesion='reversible' or 'jumpin', or kca=None"
+                )
+            kca = None
+        else:
+            if self.kca is None:
+                if kc == 0.0:
+                    raise ValueError(
+                        f"kca (None) defaults to kc, but kc ({kc!r}) is 0: "
+                        f"give kca > 0 explicitly with adhesion '{self.adhesion}'"
+                    )
+                kca = kc
+            else:
+                kca = _number("kca", self.kca)
+                if not kca > 0.0:
+                    raise ValueError(
+                        f"kca ({kca!r}) must be > 0 with adhesion '{self.adhesion}'"
+                    )
+        s(self, "k1", k1)
+        s(self, "kp", kp)
+        s(self, "kc", kc)
+        s(self, "phi_f", phi_f)
+        s(self, "damping", damping)
+        s(self, "fa", fa)
+        s(self, "kca", kca)
+
+    # -------------------------------------------------------------- reference
+    @classmethod
+    def reference(cls, **overrides):
+        """The paper's reference set (model.md sec. 9; paper figs. 5, 7, 9, 12).
+
+        k1 = 100 N/m, kp = 500 N/m, kc = 100 N/m (eta = 4, beta = 1),
+        phi_f = 0.05, no damping, no adhesion. Keyword ``overrides`` replace
+        fields, e.g. ``Params.reference(damping=5e-3)`` or
+        ``Params.reference(adhesion="reversible", fa=5e-7)``. Use with
+        :data:`REFERENCE_RADIUS` (1.1e-3 m) and :data:`REFERENCE_DENSITY`
+        (2000 kg/m^3).
+        """
+        kw = dict(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05)
+        kw.update(overrides)
+        return cls(**kw)
+
+    # ------------------------------------------------------------ properties
+    @property
+    def eta(self):
+        """Plasticity eta = (kp - k1) / k1 (eq. 25), dimensionless."""
+        return (self.kp - self.k1) / self.k1
+
+    @property
+    def beta(self):
+        """Adhesivity beta = kc / k1 (eq. 25), dimensionless."""
+        return self.kc / self.k1
+
+    @property
+    def elastic(self):
+        """True when kp == k1: linear elastic contact, no plasticity."""
+        return self.kp == self.k1
+
+    @property
+    def delta_a(self):
+        """Interaction range of non-contact adhesion delta_a = -fa/kca (<= 0), distance.
+
+        0.0 when adhesion is none.
+        """
+        if self.adhesion == "none":
+            return 0.0
+        return -self.fa / self.kca
+
+    # ------------------------------------------------------- derived per pair
+    def delta_p0(self, a12):
+        """Plastic deformation at the limit, delta_p0 = phi_f * a12 (eq. 12), distance.
+
+        Parameters
+        ----------
+        a12 : float or ndarray
+            Reduced radius 2 a1 a2 / (a1 + a2), distance.
+        """
+        return self.phi_f * a12
+
+    def delta_p(self, a12):
+        """Plastic flow limit overlap delta_p = kp/(kp-k1) * phi_f * a12 (eq. 11).
+
+        Infinite (``math.inf``, or ``np.inf`` elementwise for arrays) when
+        kp == k1. Units: distance.
+        """
+        if self.elastic:
+            if _is_array(a12):
+                return np.full(np.shape(a12), np.inf)
+            return math.inf
+        return self.kp / (self.kp - self.k1) * self.phi_f * a12
+
+    def v_p(self, mr, a12):
+        """Plastic limit velocity v_p = sqrt(k1/mr) * delta_p (eq. 13), distance/time.
+
+        Parameters
+        ----------
+        mr : float or ndarray
+            Reduced mass, mass.
+        a12 : float or ndarray
+            Reduced radius, distance.
+        """
+        return np.sqrt(self.k1 / mr) * self.delta_p(a12) if _is_array(mr, a12) \
+            else math.sqrt(self.k1 / mr) * self.delta_p(a12)
+
+    def v_f_a(self, mr):
+        """Separation threshold v_f^a = fa / sqrt(mr kca) (eq. 20), distance/time.
+
+        A pair leaving contact slower than this stays bound by non-contact
+        adhesion. 0 when adhesion is none.
+        """
+        if self.adhesion == "none":
+            return np.zeros(np.shape(mr)) if _is_array(mr) else 0.0
+        if _is_array(mr):
+            return self.fa / np.sqrt(mr * self.kca)
+        return self.fa / math.sqrt(mr * self.kca)
+
+    def _stiffness(self, branch):
+        if isinstance(branch, str):
+            if branch == "k1":
+                return self.k1
+            if branch == "kp":
+                return self.kp
+            raise ValueError(f"branch ({branch!r}) must be 'k1', 'kp' or a stiffness > 0")
+        k = _number("branch", branch)
+        if not k > 0.0:
+            raise ValueError(f"branch ({branch!r}) must be 'k1', 'kp' or a stiffness > 0")
+        return k
+
+    def contact_time(self, mr, branch="k1"):
+        """Half period of the damped oscillator, t_c = pi / omega (eq. 4), time.
+
+        omega = sqrt(k/mr - (damping/(2 mr))^2) with k = k1, kp or the given
+        stiffness. Returns ``inf`` when over-critically damped (omega^2 <= 0).
+
+        Parameters
+        ----------
+        mr : float or ndarray
+            Reduced mass, mass.
+        branch : {"k1", "kp"} or float
+            Which stiffness.
+        """
+        k = self._stiffness(branch)
+        w2 = k / np.asarray(mr, dtype=float) - (self.damping / (2.0 * np.asarray(mr, dtype=float))) ** 2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tc = np.where(w2 > 0.0, np.pi / np.sqrt(np.where(w2 > 0.0, w2, 1.0)), np.inf)
+        if _is_array(mr):
+            return tc
+        return float(tc)
+
+    def recommended_dt(self, mr):
+        """A safe time step for velocity Verlet, time.
+
+        ``dt = min(pi sqrt(mr/kp), pi mr / damping) / 50``: one fiftieth of the
+        undamped contact time on the stiffest branch (kp), capped by the viscous
+        relaxation time mr/damping (times pi) so that heavy (even over-critical)
+        damping, whose explicit update is only stable for dt < 2 mr/damping,
+        stays stable and resolved.
+        """
+        mr_ = np.asarray(mr, dtype=float)
+        t = np.pi * np.sqrt(mr_ / self.kp)
+        if self.damping > 0.0:
+            t = np.minimum(t, np.pi * mr_ / self.damping)
+        dt = t / 50.0
+        return dt if _is_array(mr) else float(dt)
+
+    # ----------------------------------------------------------- LAMMPS text
+    def pair_coeff(self):
+        """The LAMMPS argument string after ``pair_coeff I J``.
+
+        ``"k1 kp kc phi_f"``, then ``damping g`` if damping > 0, ``unloading
+        sqrt`` if sqrt, ``adhesion reversible|jumpin fa kca`` if adhesion is
+        on. Numbers use ``repr(float(x))`` so they parse back exactly.
+        """
+        r = lambda x: repr(float(x))  # noqa: E731
+        parts = [r(self.k1), r(self.kp), r(self.kc), r(self.phi_f)]
+        if self.damping > 0.0:
+            parts += ["damping", r(self.damping)]
+        if self.unloading == "sqrt":
+            parts += ["unloading", "sqrt"]
+        if self.adhesion != "none":
+            parts += ["adhesion", self.adhesion, r(self.fa), r(self.kca)]
+        return " ".join(parts)
+
+    # -------------------------------------------------------- transformations
+    def tuned(self, phi_f_new):
+        """Parameters with a new plasticity depth that keep slow collisions unchanged.
+
+        Appendix B (eq. B.3, model.md sec. 9): with A = (kp - k1)^2 / kp and
+        B = phi_f_new / phi_f,
+        ``kp' = (2 k1 + A B + sqrt((A B)^2 + 4 k1 A B)) / 2``.
+        k1, kc and all modes are kept. For kp == k1 nothing changes but phi_f.
+        With ``unloading="sqrt"`` the analogous invariant of eq. 42,
+        (kp - k1)^3 / (kp phi_f), is kept instead (see
+        :func:`mesocontact.theory.tuned_kp`).
+        """
+        phi_f_new = _number("phi_f_new", phi_f_new)
+        if not (0.0 < phi_f_new <= 1.0):
+            raise ValueError(f"phi_f_new ({phi_f_new!r}) must satisfy 0 < phi_f_new <= 1")
+        from .theory import tuned_kp  # local import: theory depends only on numpy
+
+        kp_new = float(tuned_kp(self.k1, self.kp, self.phi_f, phi_f_new, self.unloading))
+        return replace(self, kp=kp_new, phi_f=phi_f_new)
+
+    def mixed(self, other):
+        """I-J parameters mixed from I-I (self) and J-J (other) (interfaces.md).
+
+        k1, kp, kc, kca and damping by the harmonic mean 2ab/(a+b) (0 if either
+        is 0), phi_f by the arithmetic mean, fa by the geometric mean. The
+        unloading and adhesion modes must agree.
+
+        Raises
+        ------
+        ValueError
+            If the modes differ (the message names both), or the mixed values
+            violate a rule (e.g. kc mixes to 0 while kca defaults to kc).
+        """
+        if not isinstance(other, Params):
+            raise ValueError(f"other ({other!r}) must be a Params")
+        if self.unloading != other.unloading:
+            raise ValueError(
+                f"unloading modes differ ({self.unloading!r} vs {other.unloading!r}); "
+                "cannot mix, set the I J pair explicitly"
+            )
+        if self.adhesion != other.adhesion:
+            raise ValueError(
+                f"adhesion modes differ ({self.adhesion!r} vs {other.adhesion!r}); "
+                "cannot mix, set the I J pair explicitly"
+            )
+        on = self.adhesion != "none"
+        return Params(
+            k1=_harmonic(self.k1, other.k1),
+            kp=_harmonic(self.kp, other.kp),
+            kc=_harmonic(self.kc, other.kc),
+            phi_f=0.5 * (self.phi_f + other.phi_f),
+            damping=_harmonic(self.damping, other.damping),
+            unloading=self.unloading,
+            adhesion=self.adhesion,
+            fa=math.sqrt(self.fa * other.fa) if on else 0.0,
+            kca=_harmonic(self.kca, other.kca) if on else None,
+        )
+
+
+def reduced_radius(a1, a2):
+    """Reduced radius a12 = 2 a1 a2 / (a1 + a2) (model.md sec. 1), distance.
+
+    ``a2 = inf`` (a flat wall) gives 2 a1. Broadcasts over numpy arrays.
+    """
+    if _is_array(a1, a2):
+        a1 = np.asarray(a1, dtype=float)
+        a2 = np.asarray(a2, dtype=float)
+        with np.errstate(invalid="ignore"):
+            return np.where(np.isinf(a2), 2.0 * a1, 2.0 * a1 * a2 / (a1 + a2))
+    if math.isinf(a2):
+        return 2.0 * a1
+    if math.isinf(a1):
+        return 2.0 * a2
+    return 2.0 * a1 * a2 / (a1 + a2)
+
+
+def reduced_mass(m1, m2):
+    """Reduced mass mr = m1 m2 / (m1 + m2) (model.md sec. 1), mass.
+
+    ``m2 = inf`` (a frozen partner) gives m1. Broadcasts over numpy arrays.
+    """
+    if _is_array(m1, m2):
+        m1 = np.asarray(m1, dtype=float)
+        m2 = np.asarray(m2, dtype=float)
+        with np.errstate(invalid="ignore"):
+            return np.where(np.isinf(m2), m1, m1 * m2 / (m1 + m2))
+    if math.isinf(m2):
+        return float(m1)
+    if math.isinf(m1):
+        return float(m2)
+    return m1 * m2 / (m1 + m2)

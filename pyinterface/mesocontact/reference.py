@@ -1,0 +1,630 @@
+"""A NumPy reference engine that replicates LAMMPS step by step.
+
+The engine integrates N spheres interacting through the contact law of
+:mod:`mesocontact.law` (``pair_style gran/luding``) exactly as LAMMPS does with
+``fix nve/sphere`` (model.md sec. 8), so that the pair style can be checked
+against it trajectory by trajectory:
+
+* velocity Verlet: ``v += dt/2 F/m; x += dt v``; forces at
+  ``(x_{n+1}, v_{n+1/2})`` (the damping sees the half-step velocity);
+  ``v += dt/2 F/m``;
+* ``run(n)`` is LAMMPS ``run n``: first a *setup* force evaluation at the
+  current state in which the contact history is not written at all, then n
+  steps whose force evaluations update the history (sec. 3);
+* contact history (``dmax``, jump-in ``touched``) is keyed by the atom-ID pair
+  (min id, max id) and dropped when the pair leaves its interaction range
+  (``delta <= 0``, or ``delta <= delta_a`` for jump-in), in real steps only;
+* ``fix gravity`` (``m g`` added each evaluation) then ``fix freeze`` (force of
+  frozen atoms zeroed; they never move);
+* orthogonal periodic boxes (any subset of axes), minimum image.
+
+Units are any consistent set (SI in the examples). Rotation is not integrated
+(the law is normal-only: it exerts no torque).
+
+Neighbour lists (like LAMMPS ``neighbor skin bin``): candidate pairs within
+``a_i + a_j + |delta_a|max + skin`` are found with :class:`scipy.spatial.cKDTree`
+(grains are grouped in radius classes a factor 2 wide so that a huge grain, e.g.
+a frozen substrate, does not inflate everybody's search radius) and re-used
+until some atom has moved more than ``skin / 2``. Positions are wrapped back
+into periodic boxes only when the list is rebuilt (in ``setup()`` and when the
+displacement criterion triggers), as LAMMPS does on re-neighbouring; compare
+trajectories through :attr:`ReferenceEngine.unwrapped_x` or minimum-image
+differences. The history lives in arrays aligned with the candidate list
+(sorted by the pair key ``id_i (maxid + 1) + id_j``) and is carried to a new
+list with :func:`numpy.searchsorted`; the ``dict`` form is only a view.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from . import law
+from .params import Params
+
+__all__ = ["Evaluation", "ReferenceEngine"]
+
+
+class Evaluation(NamedTuple):
+    """Result of :meth:`ReferenceEngine.evaluate` (one force evaluation).
+
+    Attributes
+    ----------
+    forces : ndarray (N, dim)
+        Total force on each atom as the integrator sees it (pair forces, plus
+        gravity, with frozen atoms zeroed), force.
+    history_new : dict
+        ``{(id_i, id_j): (dmax, touched)}`` after the evaluation (a copy of the
+        given history if ``update`` is False). Only non-zero entries.
+    pe : float
+        Potential energy, the sum of the law energies (model.md sec. 7).
+    pairs : ndarray (M, 2) of int
+        Atom IDs (id_i < id_j) of the pairs within their interaction range
+        (``delta > delta_a``; ``delta > 0`` without adhesion), sorted by ID.
+    delta, f, dmax : ndarray (M,)
+        Overlap, normal force (repulsive > 0; on atom id_i along ``n`` from
+        id_j to id_i) and history overlap after the evaluation (as written,
+        i.e. unchanged if ``update`` is False).
+    branch : ndarray (M,) of int8
+        0 none, 1 loading, 2 un/reloading on k2, 3 tensile, 4 adhesion.
+    pair_forces : ndarray (N, dim)
+        Pair forces only (no gravity, no freeze).
+    index : ndarray (M, 2) of int
+        Atom indices (rows of x) of ``pairs``.
+    touched : ndarray (M,) of int8
+        Jump-in flag after the evaluation (0 unless adhesion is jumpin).
+    energy, k2 : ndarray (M,)
+        Law energy and un/reloading stiffness of each pair.
+    """
+
+    forces: np.ndarray
+    history_new: dict
+    pe: float
+    pairs: np.ndarray
+    delta: np.ndarray
+    f: np.ndarray
+    dmax: np.ndarray
+    branch: np.ndarray
+    pair_forces: np.ndarray
+    index: np.ndarray
+    touched: np.ndarray
+    energy: np.ndarray
+    k2: np.ndarray
+
+
+class _Group(NamedTuple):
+    """Candidate pairs that share one (unloading, adhesion) mode."""
+
+    sel: np.ndarray | None   # positions in the candidate list (None: all)
+    coeffs: law.Coeffs
+
+
+class _Candidates(NamedTuple):
+    """A neighbour list: candidate pairs sorted by key, with static per-pair data."""
+
+    i: np.ndarray        # atom index with the smaller ID
+    j: np.ndarray        # atom index with the larger ID
+    key: np.ndarray      # id_i * (maxid + 1) + id_j, sorted ascending
+    radsum: np.ndarray   # a_i + a_j
+    a12: np.ndarray      # 2 a_i a_j / (a_i + a_j)
+    da: np.ndarray       # delta_a of the pair's type pair (0 without adhesion)
+    groups: tuple        # of _Group
+
+
+def _check_array(name, a, shape=None, positive=False):
+    a = np.array(a, dtype=float)
+    if shape is not None and a.shape != shape:
+        raise ValueError(f"{name}: shape {a.shape} expected {shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: all entries must be finite")
+    if positive and not np.all(a > 0.0):
+        raise ValueError(f"{name}: all entries must be > 0")
+    return a
+
+
+class ReferenceEngine:
+    """N spheres with the gran/luding contact law, integrated like LAMMPS.
+
+    Parameters
+    ----------
+    x, v : array_like (N, dim)
+        Positions and velocities (dim = 2 or 3), distance and distance/time.
+    radius : array_like (N,)
+        Radii (> 0), distance.
+    mass : array_like (N,)
+        Masses (LAMMPS rmass), mass. Must be finite and > 0 for mobile atoms;
+        frozen atoms may have any positive mass, even ``inf``.
+    params : Params or dict
+        One parameter set for all pairs, or ``{(ti, tj): Params}`` per type
+        pair; unset ``ti != tj`` pairs are mixed from ``(ti, ti)`` and
+        ``(tj, tj)`` by :meth:`Params.mixed` (interfaces.md rule).
+    dt : float
+        Time step, time.
+    ids : array_like of int (N,), optional
+        Atom IDs (>= 1, unique); default 1..N.
+    types : array_like of int (N,), optional
+        Atom types; default all 1.
+    box : sequence, optional
+        Periodicity per axis: None (non-periodic), a length L (periodic on
+        [0, L)) or a pair (lo, hi). ``None`` for a fully non-periodic system.
+        Periodic lengths must exceed twice the largest neighbour cutoff.
+    frozen : array_like of bool (N,), optional
+        Atoms held fixed (``fix freeze``): their velocity is set to zero and
+        their force is zeroed after each evaluation (after gravity).
+    gravity : array_like (dim,), optional
+        Acceleration g; ``m g`` is added to every mobile atom (``fix gravity``).
+    skin : float, optional
+        Neighbour skin (performance only); default 0.2 * median radius.
+
+    Attributes
+    ----------
+    x, v, f : ndarray (N, dim)
+        Current positions (wrapped at re-neighbouring), velocities, forces.
+    ntimestep : int
+        Number of steps taken. ``time`` is the elapsed time.
+    ke, pe : float
+        Translational kinetic energy and potential energy (sum of the law
+        energies of the last force evaluation).
+    """
+
+    def __init__(self, x, v, radius, mass, params, dt, *, ids=None, types=None,
+                 box=None, frozen=None, gravity=None, skin=None):
+        self.x = _check_array("x", x)
+        if self.x.ndim != 2 or self.x.shape[1] not in (2, 3):
+            raise ValueError(f"x: shape {self.x.shape}, expected (N, 2) or (N, 3)")
+        n, dim = self.x.shape
+        self.v = _check_array("v", v, (n, dim))
+        self.radius = _check_array("radius", radius, (n,), positive=True)
+        self.frozen = np.zeros(n, bool) if frozen is None else np.array(frozen, bool)
+        if self.frozen.shape != (n,):
+            raise ValueError(f"frozen: shape {self.frozen.shape} expected ({n},)")
+        self.mass = np.array(mass, dtype=float)
+        if self.mass.shape != (n,):
+            raise ValueError(f"mass: shape {self.mass.shape} expected ({n},)")
+        mob = ~self.frozen
+        if not (np.all(np.isfinite(self.mass[mob])) and np.all(self.mass[mob] > 0.0)
+                and np.all(self.mass > 0.0)):
+            raise ValueError("mass: must be > 0 (and finite for atoms that are not frozen)")
+        self.ids = np.arange(1, n + 1, dtype=np.int64) if ids is None else \
+            np.array(ids, dtype=np.int64)
+        if self.ids.shape != (n,) or np.any(self.ids < 1) or len(np.unique(self.ids)) != n:
+            raise ValueError("ids: must be N unique integers >= 1")
+        self.types = np.ones(n, np.int64) if types is None else np.array(types, np.int64)
+        if self.types.shape != (n,):
+            raise ValueError(f"types: shape {self.types.shape} expected ({n},)")
+        self.gravity = None if gravity is None else _check_array("gravity", gravity, (dim,))
+        self._setup_box(box, dim)
+        self._setup_types(params)
+        self.skin = 0.2 * float(np.median(self.radius)) if skin is None else float(skin)
+        if not self.skin >= 0.0:
+            raise ValueError(f"skin ({skin!r}) must be >= 0")
+        self._margin = self._da_max + self.skin
+        self._check_box()
+
+        self.v[self.frozen] = 0.0
+        self.f = np.zeros((n, dim))
+        self._pair_f = np.zeros((n, dim))
+        self._inv_m = np.zeros(n)
+        self._inv_m[mob] = 1.0 / self.mass[mob]   # 0 for frozen atoms: they never move
+        self.dt = dt
+        self.image = np.zeros((n, dim), np.int64)
+        self._key_base = int(self.ids.max()) + 1
+        self.ntimestep = 0
+        self.time = 0.0
+        self.pe = 0.0
+        self.ncontacts = 0          # pairs within interaction range, last evaluation
+        self.nevaluations = 0       # cumulative in-range pair evaluations (steps + setups)
+        self.nreneighbor = 0
+        self._cand = None
+        self._hd = np.zeros(0)
+        self._ht = np.zeros(0, np.int8)
+        self._pending = None        # history set before any neighbour list exists
+        self._forces_ready = False
+
+    @property
+    def dt(self):
+        """Time step (may be changed between runs, like LAMMPS ``timestep``)."""
+        return self._dt
+
+    @dt.setter
+    def dt(self, value):
+        dt = float(value)
+        if not (np.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"dt ({value!r}) must be > 0")
+        self._dt = dt
+        self._dtfm = 0.5 * dt * self._inv_m       # LAMMPS dtf / rmass
+        self._dtv = dt
+
+    # ----------------------------------------------------------- construction
+    def _setup_box(self, box, dim):
+        self._lo = np.zeros(dim)
+        self._len = np.zeros(dim)                 # 0 on non-periodic axes
+        if box is not None:
+            box = list(box)
+            if len(box) != dim:
+                raise ValueError(f"box: {len(box)} axes given, expected {dim}")
+            for k, b in enumerate(box):
+                if b is None:
+                    continue
+                if np.ndim(b) == 0:
+                    lo, hi = 0.0, float(b)
+                else:
+                    lo, hi = (float(t) for t in b)
+                if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+                    raise ValueError(f"box axis {k}: ({lo}, {hi}) needs finite hi > lo")
+                self._lo[k], self._len[k] = lo, hi - lo
+        self._periodic = self._len > 0.0
+        self._pax = np.flatnonzero(self._periodic)
+
+    def _setup_types(self, params):
+        utypes = np.unique(self.types)
+        self._utypes = utypes
+        nt = len(utypes)
+        self._tidx = np.searchsorted(utypes, self.types)
+        if isinstance(params, Params):
+            table = {(a, b): params for a in range(nt) for b in range(a, nt)}
+        elif isinstance(params, dict):
+            given = {}
+            for key, p in params.items():
+                ti, tj = (int(t) for t in key)
+                if not isinstance(p, Params):
+                    raise ValueError(f"params[{key}]: expected a Params, got {type(p).__name__}")
+                k = (min(ti, tj), max(ti, tj))
+                if k in given and given[k] != p:
+                    raise ValueError(f"params: pair {k} given twice with different values")
+                given[k] = p
+            table = {}
+            for a in range(nt):
+                for b in range(a, nt):
+                    ta, tb = int(utypes[a]), int(utypes[b])
+                    if (ta, tb) in given:
+                        table[a, b] = given[ta, tb]
+                        continue
+                    if (ta, ta) not in given or (tb, tb) not in given:
+                        raise ValueError(
+                            f"params: no coefficients for type pair ({ta}, {tb}); "
+                            f"set it, or set both ({ta}, {ta}) and ({tb}, {tb}) to mix")
+                    try:
+                        table[a, b] = given[ta, ta].mixed(given[tb, tb])
+                    except ValueError as err:
+                        raise ValueError(
+                            f"params: type pair ({ta}, {tb}) cannot be mixed: {err}") from None
+        else:
+            raise ValueError(f"params: expected Params or dict, got {type(params).__name__}")
+        self.pair_params = {(int(utypes[a]), int(utypes[b])): p for (a, b), p in table.items()}
+        # flat type-pair index tp = a * nt + b (symmetric); one law group per mode pair
+        plist = [None] * (nt * nt)
+        for (a, b), p in table.items():
+            plist[a * nt + b] = plist[b * nt + a] = p
+        self._ntypes = nt
+        self._tp_da = np.array([p.delta_a for p in plist])
+        self._da_max = float(np.max(np.abs(self._tp_da)))
+        self._damped = any(p.damping != 0.0 for p in plist)
+        modes = sorted({(p.unloading, p.adhesion) for p in plist})
+        self._tp_group = np.array([modes.index((p.unloading, p.adhesion)) for p in plist])
+        # per group: scalar coefficients if all its type pairs agree, else a
+        # type-pair table (other groups' rows filled in, never gathered)
+        self._group_tables = []
+        for m in modes:
+            rows = [p for p in plist if (p.unloading, p.adhesion) == m]
+            if all(p == rows[0] for p in rows):
+                self._group_tables.append((law.coeffs(rows[0]), None))
+            else:
+                table_g = [p if (p.unloading, p.adhesion) == m else rows[0] for p in plist]
+                self._group_tables.append((None, table_g))
+
+    def _check_box(self):
+        if self._pax.size:
+            rmax = np.sort(self.radius)[-2:].sum() if len(self.radius) > 1 else 2 * self.radius.max()
+            cut = rmax + self._margin
+            short = self._len[self._pax] <= 2.0 * cut
+            if np.any(short):
+                raise ValueError(
+                    f"box: periodic length {self._len[self._pax][short].min():g} must exceed "
+                    f"twice the largest neighbour cutoff {cut:g} (minimum image)")
+
+    # -------------------------------------------------------- neighbour lists
+    def _find_pairs(self, x, margin):
+        """Atom index pairs (i, j) with |r_i - r_j| < a_i + a_j + margin."""
+        r = self.radius
+        xt = x.copy()
+        boxsize = None
+        if self._pax.size:
+            p = self._pax
+            xt[:, p] = np.mod(xt[:, p] - self._lo[p], self._len[p])
+            xt[:, p] = np.where(xt[:, p] >= self._len[p], 0.0, xt[:, p])
+            # non-periodic axes of a mixed box: a period longer than the extent
+            # plus twice the largest search radius, so no pair is found through it
+            # (documented cKDTree behaviour only; no reliance on boxsize = 0)
+            boxsize = self._len.copy()
+            reach = 2.0 * (2.0 * r.max() + margin)
+            for k in np.flatnonzero(~self._periodic):
+                lo = xt[:, k].min()
+                xt[:, k] -= lo
+                boxsize[k] = xt[:, k].max() * (1 + 1e-12) + reach
+        cls = np.floor(np.log2(r / r.min())).astype(np.int64)
+        classes = np.unique(cls)
+        members = [np.flatnonzero(cls == c) for c in classes]
+        rmax = [r[m].max() for m in members]
+        trees = [cKDTree(xt[m], boxsize=boxsize) for m in members]
+        ii, jj = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)]
+        for a in range(len(classes)):
+            for b in range(a, len(classes)):
+                cut = rmax[a] + rmax[b] + margin
+                if a == b:
+                    pr = trees[a].query_pairs(cut, output_type="ndarray")
+                    ii.append(members[a][pr[:, 0]])
+                    jj.append(members[a][pr[:, 1]])
+                else:
+                    sd = trees[a].sparse_distance_matrix(trees[b], cut, output_type="ndarray")
+                    ii.append(members[a][sd["i"]])
+                    jj.append(members[b][sd["j"]])
+        i = np.concatenate(ii)
+        j = np.concatenate(jj)
+        dx = self._min_image(x[i] - x[j])
+        rr = np.sqrt(np.einsum("ij,ij->i", dx, dx))
+        keep = rr < r[i] + r[j] + margin
+        return i[keep], j[keep]
+
+    def _min_image(self, dx):
+        if self._pax.size:
+            p = self._pax
+            dx[:, p] -= self._len[p] * np.rint(dx[:, p] / self._len[p])
+        return dx
+
+    def _candidates(self, x, margin):
+        i, j = self._find_pairs(x, margin)
+        swap = self.ids[i] > self.ids[j]
+        i, j = np.where(swap, j, i), np.where(swap, i, j)
+        key = self.ids[i] * self._key_base + self.ids[j]
+        order = np.argsort(key, kind="stable")
+        i, j, key = i[order], j[order], key[order]
+        ri, rj = self.radius[i], self.radius[j]
+        tp = self._tidx[i] * self._ntypes + self._tidx[j]
+        grp = self._tp_group[tp]
+        groups = []
+        for g, (c, table_g) in enumerate(self._group_tables):
+            sel = None if len(self._group_tables) == 1 else np.flatnonzero(grp == g)
+            if table_g is not None:
+                c = law.coeffs(table_g, tp if sel is None else tp[sel])
+            groups.append(_Group(sel, c))
+        return _Candidates(i, j, key, ri + rj, 2.0 * ri * rj / (ri + rj),
+                           self._tp_da[tp], tuple(groups))
+
+    def _history_to(self, cand, keys, dmax, touched):
+        """History arrays aligned with ``cand`` from sorted (keys, dmax, touched)."""
+        hd = np.zeros(len(cand.key))
+        ht = np.zeros(len(cand.key), np.int8)
+        if len(keys) and len(cand.key):
+            pos = np.searchsorted(cand.key, keys)
+            pos_c = np.minimum(pos, len(cand.key) - 1)
+            ok = cand.key[pos_c] == keys
+            hd[pos_c[ok]] = dmax[ok]
+            ht[pos_c[ok]] = touched[ok]
+        return hd, ht
+
+    def _reneighbor(self):
+        """Wrap positions into the box and rebuild the list, carrying the history."""
+        if self._pax.size:
+            p = self._pax
+            shift = np.floor((self.x[:, p] - self._lo[p]) / self._len[p]).astype(np.int64)
+            self.x[:, p] -= shift * self._len[p]
+            hi = self.x[:, p] >= self._lo[p] + self._len[p]
+            lo = self.x[:, p] < self._lo[p]
+            self.x[:, p] -= hi * self._len[p]
+            self.x[:, p] += lo * self._len[p]
+            self.image[:, p] += shift + hi - lo
+        if self._pending is not None:
+            keys, hd, ht = self._pending
+            self._pending = None
+        elif self._cand is not None:
+            nz = (self._hd != 0.0) | (self._ht != 0)
+            keys, hd, ht = self._cand.key[nz], self._hd[nz], self._ht[nz]
+        else:
+            keys, hd, ht = np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int8)
+        self._cand = self._candidates(self.x, self._margin)
+        self._hd, self._ht = self._history_to(self._cand, keys, hd, ht)
+        self._x_build = self.x.copy()
+        self.nreneighbor += 1
+
+    def _need_reneighbor(self):
+        if self._cand is None:
+            return True
+        d = self.x - self._x_build
+        return np.max(np.einsum("ij,ij->i", d, d), initial=0.0) > 0.25 * self.skin ** 2
+
+    # ------------------------------------------------------------- the forces
+    def _compute(self, x, v, cand, hd, ht, update):
+        """Law on every candidate pair; pair forces on atoms; per-pair results."""
+        i, j = cand.i, cand.j
+        # component-wise (structure of arrays): contiguous gathers are 5x faster
+        xt, dim = np.ascontiguousarray(x.T), x.shape[1]
+        dx = [xt[k].take(i) - xt[k].take(j) for k in range(dim)]
+        for k in self._pax:
+            dx[k] -= self._len[k] * np.rint(dx[k] / self._len[k])
+        r = np.sqrt(sum(d * d for d in dx))
+        delta = cand.radsum - r
+        if self._damped:
+            vt = np.ascontiguousarray(v.T)
+            vn = -sum((vt[k].take(i) - vt[k].take(j)) * dx[k] for k in range(dim)) / r
+        else:
+            vn = 0.0
+        if len(cand.groups) == 1:
+            c = cand.groups[0].coeffs
+            res = law.contact_force(c, delta, vn, hd, ht if c.adhesion == "jumpin" else None,
+                                    cand.a12, update)
+            fpair, dm, en, br, k2 = res.force, res.dmax, res.energy, res.branch, res.k2
+            tn = res.touched if c.adhesion == "jumpin" else ht
+            k2 = np.broadcast_to(k2, delta.shape)
+        else:
+            m = len(delta)
+            fpair, dm, en, k2 = np.zeros(m), hd.copy(), np.zeros(m), np.zeros(m)
+            br, tn = np.zeros(m, np.int8), ht.copy()
+            for g in cand.groups:
+                s, c = g.sel, g.coeffs
+                jump = c.adhesion == "jumpin"
+                res = law.contact_force(c, delta[s], vn if np.ndim(vn) == 0 else vn[s], hd[s],
+                                        ht[s] if jump else None, cand.a12[s], update)
+                fpair[s], dm[s], en[s], br[s], k2[s] = (res.force, res.dmax, res.energy,
+                                                        res.branch, res.k2)
+                if jump:
+                    tn[s] = res.touched
+        fr = fpair / r
+        n = x.shape[0]
+        F = np.empty((n, dim))
+        for k in range(dim):
+            fk = dx[k] * fr
+            F[:, k] = np.bincount(i, fk, n) - np.bincount(j, fk, n)
+        return F, delta, fpair, dm, tn, en, br, k2
+
+    def _post_force(self, F):
+        """fix gravity, then fix freeze (in this order)."""
+        F = F.copy()
+        mob = ~self.frozen
+        if self.gravity is not None:
+            F[mob] += self.mass[mob, None] * self.gravity
+        F[self.frozen] = 0.0
+        return F
+
+    def _force(self, update):
+        F, delta, fpair, dm, tn, en, br, k2 = self._compute(
+            self.x, self.v, self._cand, self._hd, self._ht, update)
+        if update:
+            self._hd, self._ht = dm, tn
+        self._pair_f = F
+        self.f = self._post_force(F)
+        self.pe = float(np.sum(en))
+        self.ncontacts = int(np.count_nonzero(delta > self._cand.da))
+        self.nevaluations += self.ncontacts
+        self._forces_ready = True
+
+    # ------------------------------------------------------------ time steps
+    def setup(self):
+        """LAMMPS setup: wrap and re-neighbour, then forces without history update."""
+        self._reneighbor()
+        self._force(update=False)
+
+    def step(self):
+        """One velocity-Verlet step (``fix nve/sphere``), history updated.
+
+        No setup is done, except on the very first call of an engine whose
+        forces were never computed (then :meth:`setup` runs first, as every
+        LAMMPS run starts with one).
+        """
+        if not self._forces_ready:
+            self.setup()
+        dtfm = self._dtfm[:, None]
+        self.v += dtfm * self.f
+        self.x += self._dtv * self.v
+        self.ntimestep += 1
+        self.time += self.dt
+        if self._need_reneighbor():
+            self._reneighbor()
+        self._force(update=True)
+        self.v += dtfm * self.f
+
+    def run(self, nsteps):
+        """LAMMPS ``run nsteps``: :meth:`setup`, then ``nsteps`` :meth:`step` calls."""
+        nsteps = int(nsteps)
+        if nsteps < 0:
+            raise ValueError(f"nsteps ({nsteps}) must be >= 0")
+        self.setup()
+        for _ in range(nsteps):
+            self.step()
+
+    # ----------------------------------------------------------- observables
+    @property
+    def ke(self):
+        """Translational kinetic energy sum(m v^2 / 2) of the mobile atoms, energy."""
+        mob = ~self.frozen
+        return float(0.5 * np.sum(self.mass[mob, None] * self.v[mob] ** 2))
+
+    @property
+    def unwrapped_x(self):
+        """Positions with the periodic images undone (continuous trajectories)."""
+        return self.x + self.image * self._len
+
+    @property
+    def pair_forces(self):
+        """Pair forces of the last evaluation (no gravity, no freeze)."""
+        return self._pair_f
+
+    @property
+    def history(self):
+        """``{(id_i, id_j): (dmax, touched)}`` of all non-zero contact histories."""
+        if self._pending is not None:
+            keys, hd, ht = self._pending
+        elif self._cand is None:
+            return {}
+        else:
+            nz = (self._hd != 0.0) | (self._ht != 0)
+            keys, hd, ht = self._cand.key[nz], self._hd[nz], self._ht[nz]
+        return {(int(k // self._key_base), int(k % self._key_base)): (float(d), int(t))
+                for k, d, t in zip(keys, hd, ht)}
+
+    @history.setter
+    def history(self, hist):
+        keys, hd, ht = self._history_arrays(hist)
+        if self._cand is None:
+            self._pending = (keys, hd, ht)
+        else:
+            self._hd, self._ht = self._history_to(self._cand, keys, hd, ht)
+
+    def _history_arrays(self, hist):
+        """Sorted (keys, dmax, touched) arrays from a history dict."""
+        items = list((hist or {}).items())
+        keys = np.zeros(len(items), np.int64)
+        hd = np.zeros(len(items))
+        ht = np.zeros(len(items), np.int8)
+        for n, ((a, b), val) in enumerate(items):
+            a, b = int(min(a, b)), int(max(a, b))
+            d, t = (val, 0) if np.ndim(val) == 0 else (val[0], val[1] if len(val) > 1 else 0)
+            if not (0 < a and b < self._key_base):
+                raise ValueError(f"history: pair ({a}, {b}) has an unknown atom ID")
+            keys[n], hd[n], ht[n] = a * self._key_base + b, float(d), int(t)
+        order = np.argsort(keys, kind="stable")
+        return keys[order], hd[order], ht[order]
+
+    # ------------------------------------------------------ pure evaluation
+    def evaluate(self, x, v, history, update=True) -> Evaluation:
+        """One force evaluation from a given state, without touching the engine.
+
+        Parameters
+        ----------
+        x, v : array_like (N, dim)
+            Positions (wrapped or not) and velocities.
+        history : dict
+            ``{(id_i, id_j): (dmax, touched)}`` (or ``dmax`` alone).
+        update : bool
+            Real step (True) or LAMMPS setup / ``run 0`` (False: history kept).
+
+        Returns
+        -------
+        Evaluation
+        """
+        x = _check_array("x", x, self.x.shape)
+        v = _check_array("v", v, self.x.shape)
+        v[self.frozen] = 0.0
+        cand = self._candidates(x, self._da_max)
+        keys, hd0, ht0 = self._history_arrays(history)
+        hd, ht = self._history_to(cand, keys, hd0, ht0)
+        F, delta, fpair, dm, tn, en, br, k2 = self._compute(x, v, cand, hd, ht, update)
+        if update:
+            nz = (dm != 0.0) | (tn != 0)
+            hist_new = {(int(k // self._key_base), int(k % self._key_base)): (float(d), int(t))
+                        for k, d, t in zip(cand.key[nz], dm[nz], tn[nz])}
+        else:
+            hist_new = self._history_view(keys, hd0, ht0)
+        sel = delta > cand.da
+        return Evaluation(
+            forces=self._post_force(F), history_new=hist_new, pe=float(np.sum(en)),
+            pairs=np.stack([self.ids[cand.i[sel]], self.ids[cand.j[sel]]], axis=1),
+            delta=delta[sel], f=fpair[sel], dmax=dm[sel], branch=br[sel], pair_forces=F,
+            index=np.stack([cand.i[sel], cand.j[sel]], axis=1), touched=tn[sel],
+            energy=en[sel], k2=np.asarray(k2)[sel])
+
+    def _history_view(self, keys, hd, ht):
+        return {(int(k // self._key_base), int(k % self._key_base)): (float(d), int(t))
+                for k, d, t in zip(keys, hd, ht) if d != 0.0 or t != 0}
