@@ -42,6 +42,7 @@ namespace Luding {
     // derived
     double dk;            // kp - k1
     double dp_per_a12;    // delta_p / a12 = kp phi_f / (kp - k1)  (eq. 11); inf if kp == k1
+    double a12_per_dp;    // its inverse; 0 if kp == k1
     double tensile_c;     // linear tensile reset: 4 (k1 + kc) / (kp - k1); 0 if kp == k1
     double sqrt_c;        // sqrt tensile reset: (1 + beta) / eta = (k1 + kc) / (kp - k1)
     double range;         // |delta_a| = fa / kca: reach of non-contact adhesion (0 if none)
@@ -53,6 +54,7 @@ namespace Luding {
     c.dk = c.kp - c.k1;
     const bool elastic = !(c.dk > 0.0);
     c.dp_per_a12 = elastic ? INFINITY : c.kp * c.phi_f / c.dk;
+    c.a12_per_dp = elastic ? 0.0 : c.dk / (c.kp * c.phi_f);
     c.tensile_c = elastic ? 0.0 : 4.0 * (c.k1 + c.kc) / c.dk;
     c.sqrt_c = elastic ? 0.0 : (c.k1 + c.kc) / c.dk;
     if (c.adhesion == NONE) {
@@ -100,7 +102,8 @@ namespace Luding {
      The normal force between two grains (model.md secs. 4-7).
        delta : overlap a_i + a_j - r (> 0 in contact)
        vn    : normal approach speed -(v_i - v_j).n (only read if DAMP)
-       a12   : reduced radius 2 a_i a_j / (a_i + a_j)
+       a12   : reduced radius 2 a_i a_j / (a_i + a_j), inv_a12 its inverse
+       (the caller has both from one division)
        h     : history before this evaluation
      UNLOAD, ADH: a mode or PER_PAIR; DAMP: viscous term on/off;
      ENERGY: whether the energy is wanted.
@@ -108,7 +111,7 @@ namespace Luding {
 
   template <int UNLOAD, int ADH, bool DAMP, bool ENERGY>
   inline Result normal_force(const Coeffs &c, double delta, double vn, double a12,
-                             const History &h)
+                             double inv_a12, const History &h)
   {
     const int unloading = (UNLOAD == PER_PAIR) ? c.unloading : UNLOAD;
     const int adhesion = (ADH == PER_PAIR) ? c.adhesion : ADH;
@@ -127,9 +130,10 @@ namespace Luding {
       r.branch = (delta >= h.dmax) ? BRANCH_LOADING : BRANCH_K2;
 
       // 2. k2 from the history overlap, capped at the plastic flow limit
-      const double delta_p = c.dp_per_a12 * a12;
+      const double delta_p = c.dp_per_a12 * a12;      // inf when kp == k1
+      const double inv_delta_p = c.a12_per_dp * inv_a12;  // 0 when kp == k1
       const double d = (dmax < delta_p) ? dmax : delta_p;
-      double s = d / delta_p;    // 0 when kp == k1 (delta_p = inf)
+      double s = d * inv_delta_p;
       if (unloading == SQRT) s = std::sqrt(s);
       double k2 = c.k1 + c.dk * s;
 
@@ -144,12 +148,12 @@ namespace Luding {
         fhys = -c.kc * delta;
         r.branch = BRANCH_TENSILE;
         if (unloading == SQRT) {
-          const double sn = sqrt_tensile_root(delta / delta_p, c.sqrt_c);
+          const double sn = sqrt_tensile_root(delta * inv_delta_p, c.sqrt_c);
           dmax_new = sn * sn * delta_p;
           k2 = c.k1 + c.dk * sn;
         } else {
           dmax_new = 0.5 * (delta + std::sqrt(delta * delta + c.tensile_c * delta * delta_p));
-          k2 = c.k1 + c.dk * (dmax_new / delta_p);
+          k2 = c.k1 + c.dk * (dmax_new * inv_delta_p);
         }
       }
 

@@ -184,7 +184,9 @@ template <int UNLOAD, int ADH, int DAMP, int EVFLAG> void PairGranLuding::eval()
         reach += cp->range;
       }
       if (rsq >= reach * reach) {
-        if (update_history) {
+        // forget the contact when the pair separates; most neighbours are
+        // already apart, so test before writing
+        if (update_history && touch[jj]) {
           touch[jj] = 0;
           for (int k = 0; k < hs; k++) history[k] = 0.0;
         }
@@ -192,20 +194,23 @@ template <int UNLOAD, int ADH, int DAMP, int EVFLAG> void PairGranLuding::eval()
       }
       if (ADH == NONE) cp = &crow[type[j]];
 
+      // one division gives 1/r, a12 and 1/a12
       const double r = sqrt(rsq);
-      const double rinv = 1.0 / r;
+      const double rr = radi * radj;
+      const double w = 1.0 / (r * radsum * rr);
+      const double rinv = w * radsum * rr;
+      const double a12 = 2.0 * rr * rr * r * w;
+      const double inv_a12 = 0.5 * radsum * radsum * r * w;
       const double delta = radsum - r;
       double vn = 0.0;
       if (DAMP)
         vn = -((v[i][0] - v[j][0]) * delx + (v[i][1] - v[j][1]) * dely +
                (v[i][2] - v[j][2]) * delz) * rinv;
-      const double a12 = 2.0 * radi * radj / radsum;
-
       History h;
       h.dmax = history[0];
       h.touched = has_touched ? history[1] : 0.0;
 
-      const Result res = normal_force<UNLOAD, ADH, DAMP != 0, EVFLAG != 0>(*cp, delta, vn, a12, h);
+      const Result res = normal_force<UNLOAD, ADH, DAMP != 0, EVFLAG != 0>(*cp, delta, vn, a12, inv_a12, h);
 
       if (update_history) {
         touch[jj] = 1;
@@ -759,7 +764,8 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
   }
 
   const Result res =
-      normal_force<PER_PAIR, PER_PAIR, true, true>(c, delta, vn, 2.0 * radi * radj / radsum, h);
+      normal_force<PER_PAIR, PER_PAIR, true, true>(c, delta, vn, 2.0 * radi * radj / radsum,
+                                                   0.5 * radsum / (radi * radj), h);
   fforce = res.f / r;
   svector[0] = delta;
   svector[1] = res.hist.dmax;

@@ -199,7 +199,7 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
         c = collide(params, a12, mr, velocity, t_max=t_max, record=record)
         series = {}
         if record:
-            t = np.linspace(0.0, c.t_end if hasattr(c, "t_end") else c.t_contact, 2001)
+            t = np.linspace(0.0, min(1.2 * c.t_last, c.t_end), 2001)  # t_end is inf once free
             series = dict(zip(("delta", "vn", "fn"), c.sample(t)), t=t)
         return ImpactResult(c.e, c.e_n, bool(c.stuck), c.dmax, velocity, chi, engine, None,
                             series=series)
