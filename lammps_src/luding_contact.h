@@ -39,6 +39,8 @@ namespace Luding {
     // as given in pair_coeff (or mixed)
     double k1, kp, kc, phi_f, gamma_n, fa, kca;
     int unloading, adhesion;
+    double kt, mu, gamma_t;    // tangential friction (Luding 2008); tangential = 0: off
+    int tangential;
     // derived
     double dk;            // kp - k1
     double dp_per_a12;    // delta_p / a12 = kp phi_f / (kp - k1)  (eq. 11); inf if kp == k1
@@ -77,6 +79,7 @@ namespace Luding {
     double f;         // normal force, > 0 repulsive (force on i is f n, n from j to i)
     double energy;    // recoverable energy (model.md sec. 7)
     double k2;        // current un/reloading stiffness (0 out of contact)
+    double load;      // f_hys + kc delta >= 0: the normal load of the Coulomb limit
     int branch;
     History hist;     // history after this evaluation
   };
@@ -120,6 +123,7 @@ namespace Luding {
     r.f = 0.0;
     r.energy = 0.0;
     r.k2 = 0.0;
+    r.load = 0.0;
     r.branch = BRANCH_NONE;
     r.hist.dmax = 0.0;
     r.hist.touched = 0.0;
@@ -159,6 +163,7 @@ namespace Luding {
 
       r.f = fhys;
       r.k2 = k2;
+      r.load = fhys + c.kc * delta;
       r.hist.dmax = dmax_new;
       if (ENERGY) r.energy = 0.5 * fhys * fhys / k2;    // 0.5 k2 (delta - delta0)^2
 
@@ -184,6 +189,56 @@ namespace Luding {
       if (adhesion == JUMPIN && in_range) r.hist.touched = h.touched;
     }
     return r;
+  }
+
+  /* ----------------------------------------------------------------------
+     Tangential friction with the adhesion-shifted Coulomb limit (Luding,
+     "Cohesive, frictional powders", 2008), for contacts (delta > 0):
+       xi   : tangential spring elongation (history), kept in the tangent plane
+       f_t  = -(kt xi + gamma_t v_t),  |f_t| <= mu (f_n,contact + kc delta + fa)
+     where f_n,contact = f_hys - fa, so the bracket is Result::load.
+     When the limit is exceeded the grains slide: f_t = mu load along the
+     trial force and the spring is reset so that kt |xi| sits on the limit.
+       n    : unit normal (j to i);  vt: tangential velocity of i relative to
+       j at the contact point;  dt: time step;  advance: add vt dt to xi
+       (real steps only; the caller stores xi only then)
+  ------------------------------------------------------------------------- */
+
+  struct Tangential {
+    double f[3];     // tangential force on i
+    double xi[3];    // spring after this evaluation
+    double energy;   // 0.5 kt |xi|^2
+  };
+
+  inline Tangential tangential_force(const Coeffs &c, const double *n, const double *vt,
+                                     const double *xi_old, double load, double dt, bool advance)
+  {
+    Tangential t;
+    double xi[3] = {xi_old[0], xi_old[1], xi_old[2]};
+    if (advance) {
+      xi[0] += vt[0] * dt;
+      xi[1] += vt[1] * dt;
+      xi[2] += vt[2] * dt;
+    }
+    const double xin = xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2];
+    for (int k = 0; k < 3; k++) {
+      xi[k] -= xin * n[k];
+      t.f[k] = -(c.kt * xi[k] + c.gamma_t * vt[k]);
+    }
+    const double fmag2 = t.f[0] * t.f[0] + t.f[1] * t.f[1] + t.f[2] * t.f[2];
+    const double flimit = c.mu * (load > 0.0 ? load : 0.0);
+    if (fmag2 > flimit * flimit) {
+      const double scale = flimit / std::sqrt(fmag2);
+      for (int k = 0; k < 3; k++) {
+        t.f[k] *= scale;
+        xi[k] = (c.kt > 0.0) ? -t.f[k] / c.kt : 0.0;
+      }
+    }
+    t.xi[0] = xi[0];
+    t.xi[1] = xi[1];
+    t.xi[2] = xi[2];
+    t.energy = 0.5 * c.kt * (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
+    return t;
   }
 
 }    // namespace Luding

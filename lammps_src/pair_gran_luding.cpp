@@ -1,14 +1,16 @@
 /* ----------------------------------------------------------------------
    mesocontact: pair_style gran/luding
 
-   pair_coeff I J k1 kp kc phi_f [damping gamma_n] [unloading linear|sqrt]
-              [adhesion none | reversible fa kca | jumpin fa kca]
+   pair_coeff I J k1 kp kc phi_f [damping g] [unloading linear|sqrt]
+              [adhesion none|reversible fa kca|jumpin fa kca]
+              [tangential kt mu gamma_t]
 
    Path of a force: pair_coeff -> coeff() validates and stores the numbers;
    init_style() mixes unset pairs, derives the per-pair constants, picks the
    compiled kernel and sets up neighbour lists and fix neigh/history;
-   compute() runs eval<>(), which calls Luding::normal_force() (the force
-   law, luding_contact.h) for every neighbour pair.
+   compute() runs eval<>(), which calls Luding::normal_force() and
+   Luding::tangential_force() (the force law, luding_contact.h) for every
+   neighbour pair.
 ------------------------------------------------------------------------- */
 
 #include "pair_gran_luding.h"
@@ -43,13 +45,42 @@ const double MY_PI = 3.14159265358979323846;
 const double UNSAFE_DT_FRACTION = 1.0 / 20.0;
 const double RECOMMENDED_DT_FRACTION = 1.0 / 50.0;
 
+// the coefficients a user types, their mixing rule for unset I J pairs
+// (interfaces.md) and their place in Coeffs; restart files and extract()
+// go through this list, in this order
+enum Mixing { HARMONIC, ARITHMETIC, GEOMETRIC };
+struct Field {
+  const char *name;
+  double Coeffs::*member;
+  Mixing mixing;
+};
+const Field FIELDS[] = {
+    {"k1", &Coeffs::k1, HARMONIC},       {"kp", &Coeffs::kp, HARMONIC},
+    {"kc", &Coeffs::kc, HARMONIC},       {"phi_f", &Coeffs::phi_f, ARITHMETIC},
+    {"gamma_n", &Coeffs::gamma_n, HARMONIC}, {"fa", &Coeffs::fa, GEOMETRIC},
+    {"kca", &Coeffs::kca, HARMONIC},     {"kt", &Coeffs::kt, HARMONIC},
+    {"mu", &Coeffs::mu, ARITHMETIC},     {"gamma_t", &Coeffs::gamma_t, HARMONIC},
+};
+const int NFIELDS = sizeof(FIELDS) / sizeof(FIELDS[0]);
+const int NMODES = 3;    // unloading, adhesion, tangential
+
+double mix(Mixing rule, double a, double b)
+{
+  switch (rule) {
+    case HARMONIC:
+      return (a + b > 0.0) ? 2.0 * a * b / (a + b) : 0.0;
+    case ARITHMETIC:
+      return 0.5 * (a + b);
+    default:
+      return sqrt(a * b);
+  }
+}
+
 const char *unloading_name(int mode) { return mode == SQRT ? "sqrt" : "linear"; }
 const char *adhesion_name(int mode)
 {
   return mode == REVERSIBLE ? "reversible" : (mode == JUMPIN ? "jumpin" : "none");
 }
-
-double harmonic_mean(double a, double b) { return (a + b > 0.0) ? 2.0 * a * b / (a + b) : 0.0; }
 
 std::string history_fix_id(int instance) { return "NEIGH_HISTORY_LUDING" + std::to_string(instance); }
 std::string dummy_fix_id(int instance) { return history_fix_id(instance) + "_DUMMY"; }
@@ -58,11 +89,9 @@ std::string dummy_fix_id(int instance) { return history_fix_id(instance) + "_DUM
 /* ---------------------------------------------------------------------- */
 
 PairGranLuding::PairGranLuding(LAMMPS *lmp) :
-    Pair(lmp), k1(nullptr), kp(nullptr), kc(nullptr), phi_f(nullptr), gamma_n(nullptr),
-    fa(nullptr), kca(nullptr), unloading(nullptr), adhesion(nullptr), stride(0), any_adhesion(0),
-    any_jumpin(0), any_damping(0), size_history(1), history_size_restart(0), fix_dummy(nullptr),
-    fix_history(nullptr), onerad_dynamic(nullptr), onerad_frozen(nullptr),
-    maxrad_dynamic(nullptr), maxrad_frozen(nullptr), overlap_warned(0)
+    Pair(lmp), stride(0), any_adhesion(0), any_jumpin(0), any_damping(0), any_tangential(0),
+    layout{1, -1, -1}, layout_restart{0, -1, -1}, fix_dummy(nullptr), fix_history(nullptr),
+    overlap_warned(0)
 {
   // our declarations of LAMMPS internals are only valid for one version
   if (strcmp(lmp->version, LUDING_BUILT_FOR) != 0)
@@ -97,22 +126,10 @@ PairGranLuding::~PairGranLuding()
   const std::string id = fix_history ? history_fix_id(instance_me) : dummy_fix_id(instance_me);
   if (modify->get_fix_by_id(id)) modify->delete_fix(id);
 
+  for (auto &array : extracted) memory->destroy(array);
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
-    memory->destroy(k1);
-    memory->destroy(kp);
-    memory->destroy(kc);
-    memory->destroy(phi_f);
-    memory->destroy(gamma_n);
-    memory->destroy(fa);
-    memory->destroy(kca);
-    memory->destroy(unloading);
-    memory->destroy(adhesion);
-    delete[] onerad_dynamic;
-    delete[] onerad_frozen;
-    delete[] maxrad_dynamic;
-    delete[] maxrad_frozen;
   }
 }
 
@@ -125,19 +142,23 @@ void PairGranLuding::compute(int eflag, int vflag)
 }
 
 /* ----------------------------------------------------------------------
-   the neighbour loop; everything physical happens in normal_force()
+   the neighbour loop; everything physical happens in luding_contact.h
 ------------------------------------------------------------------------- */
 
-template <int UNLOAD, int ADH, int DAMP, int EVFLAG> void PairGranLuding::eval()
+template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLuding::eval()
 {
-  // history (dmax, touched) is written in real steps only, never in setup
+  // history is written in real steps only, never in setup
   const bool update_history = (update->setupflag == 0);
-  const bool has_touched = (ADH == JUMPIN || ADH == PER_PAIR) && size_history > 1;
-  const int hs = size_history;
+  const int hs = layout.size;
+  const int touched_slot = (ADH == JUMPIN || ADH == PER_PAIR) ? layout.touched : -1;
+  const int xi_slot = layout.xi;
+  const double dt = update->dt;
 
   double **x = atom->x;
   double **v = atom->v;
   double **f = atom->f;
+  double **omega = atom->omega;
+  double **torque = atom->torque;
   const double *radius = atom->radius;
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
@@ -158,8 +179,7 @@ template <int UNLOAD, int ADH, int DAMP, int EVFLAG> void PairGranLuding::eval()
     const double ytmp = x[i][1];
     const double ztmp = x[i][2];
     const double radi = radius[i];
-    const int itype = type[i];
-    const Coeffs *crow = &table[itype * stride];
+    const Coeffs *crow = &table[type[i] * stride];
     int *touch = firsttouch[i];
     double *allhistory = firsthistory[i];
     const int *jlist = firstneigh[i];
@@ -202,27 +222,71 @@ template <int UNLOAD, int ADH, int DAMP, int EVFLAG> void PairGranLuding::eval()
       const double a12 = 2.0 * rr * rr * r * w;
       const double inv_a12 = 0.5 * radsum * radsum * r * w;
       const double delta = radsum - r;
+      const double n[3] = {delx * rinv, dely * rinv, delz * rinv};
+      double vr[3] = {0.0, 0.0, 0.0};
       double vn = 0.0;
-      if (DAMP)
-        vn = -((v[i][0] - v[j][0]) * delx + (v[i][1] - v[j][1]) * dely +
-               (v[i][2] - v[j][2]) * delz) * rinv;
+      if (DAMP || TANG) {
+        vr[0] = v[i][0] - v[j][0];
+        vr[1] = v[i][1] - v[j][1];
+        vr[2] = v[i][2] - v[j][2];
+        vn = -(vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
+      }
+
       History h;
       h.dmax = history[0];
-      h.touched = has_touched ? history[1] : 0.0;
-
-      const Result res = normal_force<UNLOAD, ADH, DAMP != 0, EVFLAG != 0>(*cp, delta, vn, a12, inv_a12, h);
+      h.touched = (touched_slot > 0) ? history[touched_slot] : 0.0;
+      const Result res =
+          normal_force<UNLOAD, ADH, DAMP != 0, EVFLAG != 0>(*cp, delta, vn, a12, inv_a12, h);
 
       if (update_history) {
         touch[jj] = 1;
         history[0] = res.hist.dmax;
-        if (has_touched) history[1] = res.hist.touched;
+        if (touched_slot > 0) history[touched_slot] = res.hist.touched;
       }
       deep_overlap |= (2.0 * delta > (radi < radj ? radi : radj));
 
-      const double fpair = res.f * rinv;
-      const double fx = delx * fpair;
-      const double fy = dely * fpair;
-      const double fz = delz * fpair;
+      double fx = res.f * n[0];
+      double fy = res.f * n[1];
+      double fz = res.f * n[2];
+      double energy = res.energy;
+
+      if (TANG && delta > 0.0) {
+        // velocity of i relative to j at the contact point, in the tangent plane
+        const double wr[3] = {radi * omega[i][0] + radj * omega[j][0],
+                              radi * omega[i][1] + radj * omega[j][1],
+                              radi * omega[i][2] + radj * omega[j][2]};
+        // (contact point of i at -a_i n, of j at +a_j n: v_rel = v_r + n x wr)
+        const double vt[3] = {vr[0] + vn * n[0] + (n[1] * wr[2] - n[2] * wr[1]),
+                              vr[1] + vn * n[1] + (n[2] * wr[0] - n[0] * wr[2]),
+                              vr[2] + vn * n[2] + (n[0] * wr[1] - n[1] * wr[0])};
+        double *xi = &history[xi_slot];
+        const Tangential t = tangential_force(*cp, n, vt, xi, res.load, dt, update_history);
+        if (update_history) {
+          xi[0] = t.xi[0];
+          xi[1] = t.xi[1];
+          xi[2] = t.xi[2];
+        }
+        fx += t.f[0];
+        fy += t.f[1];
+        fz += t.f[2];
+        if (EVFLAG) energy += t.energy;
+
+        // torque of the tangential force about each centre: -a (n x f_t)
+        const double tor[3] = {n[1] * t.f[2] - n[2] * t.f[1], n[2] * t.f[0] - n[0] * t.f[2],
+                               n[0] * t.f[1] - n[1] * t.f[0]};
+        torque[i][0] -= radi * tor[0];
+        torque[i][1] -= radi * tor[1];
+        torque[i][2] -= radi * tor[2];
+        if (newton_pair || j < nlocal) {
+          torque[j][0] -= radj * tor[0];
+          torque[j][1] -= radj * tor[1];
+          torque[j][2] -= radj * tor[2];
+        }
+      } else if (TANG && update_history) {
+        // held by adhesion beyond contact: the tangential spring is gone
+        history[xi_slot] = history[xi_slot + 1] = history[xi_slot + 2] = 0.0;
+      }
+
       f[i][0] += fx;
       f[i][1] += fy;
       f[i][2] += fz;
@@ -231,7 +295,7 @@ template <int UNLOAD, int ADH, int DAMP, int EVFLAG> void PairGranLuding::eval()
         f[j][1] -= fy;
         f[j][2] -= fz;
       }
-      if (EVFLAG) ev_tally_xyz(i, j, nlocal, newton_pair, res.energy, 0.0, fx, fy, fz, delx, dely, delz);
+      if (EVFLAG) ev_tally_xyz(i, j, nlocal, newton_pair, energy, 0.0, fx, fy, fz, delx, dely, delz);
     }
   }
 
@@ -250,10 +314,10 @@ template <int UNLOAD, int ADH, int DAMP, int EVFLAG> void PairGranLuding::eval()
    optional terms in use, so the loop has no branch for a term that is off
 ------------------------------------------------------------------------- */
 
-template <int UNLOAD, int ADH, int DAMP> void PairGranLuding::select_kernel()
+template <int UNLOAD, int ADH, int DAMP, int TANG> void PairGranLuding::select_kernel()
 {
-  kernel[0] = &PairGranLuding::eval<UNLOAD, ADH, DAMP, 0>;
-  kernel[1] = &PairGranLuding::eval<UNLOAD, ADH, DAMP, 1>;
+  kernel[0] = &PairGranLuding::eval<UNLOAD, ADH, DAMP, TANG, 0>;
+  kernel[1] = &PairGranLuding::eval<UNLOAD, ADH, DAMP, TANG, 1>;
 }
 
 namespace {
@@ -277,25 +341,28 @@ void PairGranLuding::choose_kernel()
     }
   const int u = common_mode(unload_modes);
   const int a = common_mode(adh_modes);
-  const int d = any_damping;
 
-#define LUDING_SELECT_ADH(U, D)                    \
-  switch (a) {                                     \
-    case NONE: select_kernel<U, NONE, D>(); break; \
-    case REVERSIBLE: select_kernel<U, REVERSIBLE, D>(); break; \
-    case JUMPIN: select_kernel<U, JUMPIN, D>(); break; \
-    default: select_kernel<U, PER_PAIR, D>(); break; \
+#define LUDING_SELECT_ADH(U, D, T)                                \
+  switch (a) {                                                    \
+    case NONE: select_kernel<U, NONE, D, T>(); break;             \
+    case REVERSIBLE: select_kernel<U, REVERSIBLE, D, T>(); break; \
+    case JUMPIN: select_kernel<U, JUMPIN, D, T>(); break;         \
+    default: select_kernel<U, PER_PAIR, D, T>(); break;           \
   }
-#define LUDING_SELECT_UNLOAD(D)                    \
-  switch (u) {                                     \
-    case LINEAR: LUDING_SELECT_ADH(LINEAR, D) break; \
-    case SQRT: LUDING_SELECT_ADH(SQRT, D) break;   \
-    default: LUDING_SELECT_ADH(PER_PAIR, D) break; \
+#define LUDING_SELECT_UNLOAD(D, T)                       \
+  switch (u) {                                           \
+    case LINEAR: LUDING_SELECT_ADH(LINEAR, D, T) break;  \
+    case SQRT: LUDING_SELECT_ADH(SQRT, D, T) break;      \
+    default: LUDING_SELECT_ADH(PER_PAIR, D, T) break;    \
   }
-  if (d) {
-    LUDING_SELECT_UNLOAD(1)
+  if (any_damping && any_tangential) {
+    LUDING_SELECT_UNLOAD(1, 1)
+  } else if (any_damping) {
+    LUDING_SELECT_UNLOAD(1, 0)
+  } else if (any_tangential) {
+    LUDING_SELECT_UNLOAD(0, 1)
   } else {
-    LUDING_SELECT_UNLOAD(0)
+    LUDING_SELECT_UNLOAD(0, 0)
   }
 #undef LUDING_SELECT_UNLOAD
 #undef LUDING_SELECT_ADH
@@ -307,26 +374,23 @@ void PairGranLuding::allocate()
 {
   allocated = 1;
   const int n = atom->ntypes;
+  stride = n + 1;
 
   memory->create(setflag, n + 1, n + 1, "pair:setflag");
   for (int i = 1; i <= n; i++)
     for (int j = i; j <= n; j++) setflag[i][j] = 0;
   memory->create(cutsq, n + 1, n + 1, "pair:cutsq");
 
-  memory->create(k1, n + 1, n + 1, "pair:k1");
-  memory->create(kp, n + 1, n + 1, "pair:kp");
-  memory->create(kc, n + 1, n + 1, "pair:kc");
-  memory->create(phi_f, n + 1, n + 1, "pair:phi_f");
-  memory->create(gamma_n, n + 1, n + 1, "pair:gamma_n");
-  memory->create(fa, n + 1, n + 1, "pair:fa");
-  memory->create(kca, n + 1, n + 1, "pair:kca");
-  memory->create(unloading, n + 1, n + 1, "pair:unloading");
-  memory->create(adhesion, n + 1, n + 1, "pair:adhesion");
-
-  onerad_dynamic = new double[n + 1];
-  onerad_frozen = new double[n + 1];
-  maxrad_dynamic = new double[n + 1];
-  maxrad_frozen = new double[n + 1];
+  given.assign((size_t) stride * stride, Coeffs());
+  table.assign((size_t) stride * stride, Coeffs());
+  extracted.assign(NFIELDS, nullptr);
+  for (int k = 0; k < NFIELDS; k++) {
+    memory->create(extracted[k], n + 1, n + 1, "pair:coeff");
+    for (int i = 0; i <= n; i++)
+      for (int j = 0; j <= n; j++) extracted[k][i][j] = 0.0;
+  }
+  maxrad_dynamic.assign(n + 1, 0.0);
+  maxrad_frozen.assign(n + 1, 0.0);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -343,11 +407,10 @@ void PairGranLuding::settings(int narg, char **arg)
 /* ----------------------------------------------------------------------
    pair_coeff I J k1 kp kc phi_f [damping g] [unloading linear|sqrt]
               [adhesion none|reversible fa kca|jumpin fa kca]
+              [tangential kt mu gamma_t]
 ------------------------------------------------------------------------- */
 
 namespace {
-enum { V_K1, V_KP, V_KC, V_PHIF, V_GAMMA, V_FA, V_KCA, NVALUES };
-
 double parse_number(Error *error, const char *name, const char *str)
 {
   if (!utils::is_double(str))
@@ -359,25 +422,24 @@ double parse_number(Error *error, const char *name, const char *str)
 }
 }    // namespace
 
-void PairGranLuding::parse_coeffs(int narg, char **arg, int &unload, int &adh, double *values)
+Coeffs PairGranLuding::parse_coeffs(int narg, char **arg)
 {
   const char *usage = "pair_coeff I J k1 kp kc phi_f [damping gamma_n] [unloading linear|sqrt] "
-                      "[adhesion none|reversible fa kca|jumpin fa kca]";
+                      "[adhesion none|reversible fa kca|jumpin fa kca] [tangential kt mu gamma_t]";
   if (narg < 6)
     error->all(FLERR, "pair_coeff gran/luding: expected the four numbers k1 kp kc phi_f after "
                "the two atom types, got {}; usage: {}", narg - 2, usage);
 
-  values[V_K1] = parse_number(error, "k1", arg[2]);
-  values[V_KP] = parse_number(error, "kp", arg[3]);
-  values[V_KC] = parse_number(error, "kc", arg[4]);
-  values[V_PHIF] = parse_number(error, "phi_f", arg[5]);
-  values[V_GAMMA] = 0.0;
-  values[V_FA] = 0.0;
-  values[V_KCA] = 0.0;
-  unload = LINEAR;
-  adh = NONE;
+  Coeffs c = Coeffs();
+  c.k1 = parse_number(error, "k1", arg[2]);
+  c.kp = parse_number(error, "kp", arg[3]);
+  c.kc = parse_number(error, "kc", arg[4]);
+  c.phi_f = parse_number(error, "phi_f", arg[5]);
+  c.unloading = LINEAR;
+  c.adhesion = NONE;
+  c.tangential = 0;
 
-  bool seen_damping = false, seen_unloading = false, seen_adhesion = false;
+  bool seen_damping = false, seen_unloading = false, seen_adhesion = false, seen_tangential = false;
   int iarg = 6;
   while (iarg < narg) {
     const std::string key = arg[iarg];
@@ -393,16 +455,16 @@ void PairGranLuding::parse_coeffs(int narg, char **arg, int &unload, int &adh, d
     if (key == "damping") {
       once(seen_damping);
       need(1, "one number, gamma_n");
-      values[V_GAMMA] = parse_number(error, "damping gamma_n", arg[iarg + 1]);
+      c.gamma_n = parse_number(error, "damping gamma_n", arg[iarg + 1]);
       iarg += 2;
     } else if (key == "unloading") {
       once(seen_unloading);
       need(1, "a rule, linear or sqrt");
       const std::string rule = arg[iarg + 1];
       if (rule == "linear")
-        unload = LINEAR;
+        c.unloading = LINEAR;
       else if (rule == "sqrt")
-        unload = SQRT;
+        c.unloading = SQRT;
       else
         error->all(FLERR, "pair_coeff gran/luding: unknown unloading rule '{}' (use linear or sqrt)",
                    rule);
@@ -412,15 +474,15 @@ void PairGranLuding::parse_coeffs(int narg, char **arg, int &unload, int &adh, d
       need(1, "a mode, none, reversible fa kca, or jumpin fa kca");
       const std::string mode = arg[iarg + 1];
       if (mode == "none") {
-        adh = NONE;
+        c.adhesion = NONE;
         iarg += 2;
       } else if (mode == "reversible" || mode == "jumpin") {
-        adh = (mode == "reversible") ? REVERSIBLE : JUMPIN;
+        c.adhesion = (mode == "reversible") ? REVERSIBLE : JUMPIN;
         if (iarg + 3 >= narg)
           error->all(FLERR, "pair_coeff gran/luding: adhesion {} needs two numbers, fa and kca",
                      mode);
-        values[V_FA] = parse_number(error, "adhesion fa", arg[iarg + 2]);
-        values[V_KCA] = parse_number(error, "adhesion kca", arg[iarg + 3]);
+        c.fa = parse_number(error, "adhesion fa", arg[iarg + 2]);
+        c.kca = parse_number(error, "adhesion kca", arg[iarg + 3]);
         iarg += 4;
       } else {
         error->all(FLERR,
@@ -429,32 +491,43 @@ void PairGranLuding::parse_coeffs(int narg, char **arg, int &unload, int &adh, d
                    mode);
       }
     } else if (key == "tangential") {
-      error->all(FLERR, "pair_coeff gran/luding: keyword 'tangential' (friction) is not "
-                 "implemented yet in this version");
+      once(seen_tangential);
+      need(3, "three numbers, kt mu gamma_t");
+      c.tangential = 1;
+      c.kt = parse_number(error, "tangential kt", arg[iarg + 1]);
+      c.mu = parse_number(error, "tangential mu", arg[iarg + 2]);
+      c.gamma_t = parse_number(error, "tangential gamma_t", arg[iarg + 3]);
+      iarg += 4;
     } else {
       error->all(FLERR, "pair_coeff gran/luding: unknown keyword '{}'; usage: {}", key, usage);
     }
   }
 
   // the rules of model.md sec. 2, stated with the offending value
-  if (!(values[V_K1] > 0.0))
-    error->all(FLERR, "pair_coeff gran/luding: k1 ({}) must be > 0", values[V_K1]);
-  if (!(values[V_KP] >= values[V_K1]))
-    error->all(FLERR, "pair_coeff gran/luding: kp ({}) must be >= k1 ({})", values[V_KP],
-               values[V_K1]);
-  if (!(values[V_KC] >= 0.0))
-    error->all(FLERR, "pair_coeff gran/luding: kc ({}) must be >= 0", values[V_KC]);
-  if (!(values[V_PHIF] > 0.0 && values[V_PHIF] <= 1.0))
-    error->all(FLERR, "pair_coeff gran/luding: phi_f ({}) must be in (0, 1]", values[V_PHIF]);
-  if (!(values[V_GAMMA] >= 0.0))
-    error->all(FLERR, "pair_coeff gran/luding: damping gamma_n ({}) must be >= 0",
-               values[V_GAMMA]);
-  if (adh != NONE) {
-    if (!(values[V_FA] >= 0.0))
-      error->all(FLERR, "pair_coeff gran/luding: adhesion fa ({}) must be >= 0", values[V_FA]);
-    if (!(values[V_KCA] > 0.0))
-      error->all(FLERR, "pair_coeff gran/luding: adhesion kca ({}) must be > 0", values[V_KCA]);
+  if (!(c.k1 > 0.0)) error->all(FLERR, "pair_coeff gran/luding: k1 ({}) must be > 0", c.k1);
+  if (!(c.kp >= c.k1))
+    error->all(FLERR, "pair_coeff gran/luding: kp ({}) must be >= k1 ({})", c.kp, c.k1);
+  if (!(c.kc >= 0.0)) error->all(FLERR, "pair_coeff gran/luding: kc ({}) must be >= 0", c.kc);
+  if (!(c.phi_f > 0.0 && c.phi_f <= 1.0))
+    error->all(FLERR, "pair_coeff gran/luding: phi_f ({}) must be in (0, 1]", c.phi_f);
+  if (!(c.gamma_n >= 0.0))
+    error->all(FLERR, "pair_coeff gran/luding: damping gamma_n ({}) must be >= 0", c.gamma_n);
+  if (c.adhesion != NONE) {
+    if (!(c.fa >= 0.0))
+      error->all(FLERR, "pair_coeff gran/luding: adhesion fa ({}) must be >= 0", c.fa);
+    if (!(c.kca > 0.0))
+      error->all(FLERR, "pair_coeff gran/luding: adhesion kca ({}) must be > 0", c.kca);
   }
+  if (c.tangential) {
+    if (!(c.kt > 0.0))
+      error->all(FLERR, "pair_coeff gran/luding: tangential kt ({}) must be > 0", c.kt);
+    if (!(c.mu >= 0.0))
+      error->all(FLERR, "pair_coeff gran/luding: tangential mu ({}) must be >= 0", c.mu);
+    if (!(c.gamma_t >= 0.0))
+      error->all(FLERR, "pair_coeff gran/luding: tangential gamma_t ({}) must be >= 0",
+                 c.gamma_t);
+  }
+  return c;
 }
 
 void PairGranLuding::coeff(int narg, char **arg)
@@ -467,22 +540,12 @@ void PairGranLuding::coeff(int narg, char **arg)
   utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
   utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
 
-  int unload, adh;
-  double values[NVALUES];
-  parse_coeffs(narg, arg, unload, adh, values);
+  const Coeffs c = parse_coeffs(narg, arg);
 
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
     for (int j = MAX(jlo, i); j <= jhi; j++) {
-      k1[i][j] = values[V_K1];
-      kp[i][j] = values[V_KP];
-      kc[i][j] = values[V_KC];
-      phi_f[i][j] = values[V_PHIF];
-      gamma_n[i][j] = values[V_GAMMA];
-      fa[i][j] = values[V_FA];
-      kca[i][j] = values[V_KCA];
-      unloading[i][j] = unload;
-      adhesion[i][j] = adh;
+      given[i * stride + j] = c;
       setflag[i][j] = 1;
       count++;
     }
@@ -497,60 +560,41 @@ void PairGranLuding::coeff(int narg, char **arg)
 void PairGranLuding::mix_and_derive()
 {
   const int n = atom->ntypes;
-  stride = n + 1;
-  table.assign((size_t) stride * stride, Coeffs());
-  any_adhesion = any_jumpin = any_damping = 0;
+  any_adhesion = any_jumpin = any_damping = any_tangential = 0;
 
   for (int i = 1; i <= n; i++) {
     for (int j = i; j <= n; j++) {
-      if (!setflag[i][j]) {
-        if (unloading[i][i] != unloading[j][j])
-          error->all(FLERR,
-                     "pair gran/luding: types {} and {} use different unloading rules ({} and {}) "
-                     "and cannot be mixed; set 'pair_coeff {} {} ...' explicitly",
-                     i, j, unloading_name(unloading[i][i]), unloading_name(unloading[j][j]), i, j);
-        if (adhesion[i][i] != adhesion[j][j])
-          error->all(FLERR,
-                     "pair gran/luding: types {} and {} use different adhesion modes ({} and {}) "
-                     "and cannot be mixed; set 'pair_coeff {} {} ...' explicitly",
-                     i, j, adhesion_name(adhesion[i][i]), adhesion_name(adhesion[j][j]), i, j);
-        k1[i][j] = harmonic_mean(k1[i][i], k1[j][j]);
-        kp[i][j] = harmonic_mean(kp[i][i], kp[j][j]);
-        kc[i][j] = harmonic_mean(kc[i][i], kc[j][j]);
-        kca[i][j] = harmonic_mean(kca[i][i], kca[j][j]);
-        gamma_n[i][j] = harmonic_mean(gamma_n[i][i], gamma_n[j][j]);
-        phi_f[i][j] = 0.5 * (phi_f[i][i] + phi_f[j][j]);
-        fa[i][j] = sqrt(fa[i][i] * fa[j][j]);
-        unloading[i][j] = unloading[i][i];
-        adhesion[i][j] = adhesion[i][i];
-      }
-      // mirror so that extract() shows the values in use for both orders
-      k1[j][i] = k1[i][j];
-      kp[j][i] = kp[i][j];
-      kc[j][i] = kc[i][j];
-      kca[j][i] = kca[i][j];
-      gamma_n[j][i] = gamma_n[i][j];
-      phi_f[j][i] = phi_f[i][j];
-      fa[j][i] = fa[i][j];
-      unloading[j][i] = unloading[i][j];
-      adhesion[j][i] = adhesion[i][j];
-
       Coeffs c;
-      c.k1 = k1[i][j];
-      c.kp = kp[i][j];
-      c.kc = kc[i][j];
-      c.phi_f = phi_f[i][j];
-      c.gamma_n = gamma_n[i][j];
-      c.fa = fa[i][j];
-      c.kca = kca[i][j];
-      c.unloading = unloading[i][j];
-      c.adhesion = adhesion[i][j];
+      if (setflag[i][j]) {
+        c = given[i * stride + j];
+      } else {
+        const Coeffs &a = given[i * stride + i];
+        const Coeffs &b = given[j * stride + j];
+        auto must_agree = [&](int ma, int mb, const char *what, const char *na, const char *nb) {
+          if (ma != mb)
+            error->all(FLERR,
+                       "pair gran/luding: types {} and {} use different {} ({} and {}) and "
+                       "cannot be mixed; set 'pair_coeff {} {} ...' explicitly",
+                       i, j, what, na, nb, i, j);
+        };
+        must_agree(a.unloading, b.unloading, "unloading rules", unloading_name(a.unloading),
+                   unloading_name(b.unloading));
+        must_agree(a.adhesion, b.adhesion, "adhesion modes", adhesion_name(a.adhesion),
+                   adhesion_name(b.adhesion));
+        must_agree(a.tangential, b.tangential, "tangential settings",
+                   a.tangential ? "tangential" : "none", b.tangential ? "tangential" : "none");
+        c = a;
+        for (const Field &fld : FIELDS) c.*fld.member = mix(fld.mixing, a.*fld.member, b.*fld.member);
+      }
       derive(c);
       table[i * stride + j] = table[j * stride + i] = c;
+      for (int k = 0; k < NFIELDS; k++)
+        extracted[k][i][j] = extracted[k][j][i] = c.*FIELDS[k].member;
 
       if (c.adhesion != NONE) any_adhesion = 1;
       if (c.adhesion == JUMPIN) any_jumpin = 1;
       if (c.gamma_n > 0.0) any_damping = 1;
+      if (c.tangential) any_tangential = 1;
     }
   }
 }
@@ -569,6 +613,9 @@ void PairGranLuding::init_style()
                "'comm_modify vel yes' to the input");
 
   mix_and_derive();
+  if (any_tangential && (!atom->omega_flag || !atom->torque_flag))
+    error->all(FLERR, "pair gran/luding: tangential friction requires per-atom omega and torque "
+               "(use atom_style sphere)");
 
   // beyond-contact adhesion needs pairs up to a_i + a_j + |delta_a|: a
   // type-based list (a size list only holds pairs within a_i + a_j + skin)
@@ -580,19 +627,28 @@ void PairGranLuding::init_style()
 
   create_history_fix();
   choose_kernel();
+  find_max_radii();
+  check_timestep();
+  overlap_warned = 0;
+}
 
-  // largest radius per type, of grains present and announced by pour/deposit
+/* ----------------------------------------------------------------------
+   largest radius per type, of grains present and announced by pour/deposit
+------------------------------------------------------------------------- */
+
+void PairGranLuding::find_max_radii()
+{
   int freeze_group_bit = 0;
   for (auto *ifix : modify->get_fix_by_style("^freeze")) freeze_group_bit |= ifix->groupbit;
 
   const int n = atom->ntypes;
+  std::vector<double> dynamic(n + 1, 0.0), frozen(n + 1, 0.0);
   for (int i = 1; i <= n; i++) {
-    onerad_dynamic[i] = onerad_frozen[i] = 0.0;
     for (const char *inserter : {"^pour", "^deposit"}) {
       for (auto *ifix : modify->get_fix_by_style(inserter)) {
         int itype = i;
         auto *maxrad = (double *) ifix->extract("radius", itype);
-        if (maxrad && *maxrad > onerad_dynamic[i]) onerad_dynamic[i] = *maxrad;
+        if (maxrad && *maxrad > dynamic[i]) dynamic[i] = *maxrad;
       }
     }
   }
@@ -600,45 +656,55 @@ void PairGranLuding::init_style()
   const int *mask = atom->mask;
   const int *type = atom->type;
   for (int i = 0; i < atom->nlocal; i++) {
-    double &slot = (mask[i] & freeze_group_bit) ? onerad_frozen[type[i]] : onerad_dynamic[type[i]];
+    double &slot = (mask[i] & freeze_group_bit) ? frozen[type[i]] : dynamic[type[i]];
     slot = MAX(slot, radius[i]);
   }
-  MPI_Allreduce(&onerad_dynamic[1], &maxrad_dynamic[1], n, MPI_DOUBLE, MPI_MAX, world);
-  MPI_Allreduce(&onerad_frozen[1], &maxrad_frozen[1], n, MPI_DOUBLE, MPI_MAX, world);
-
-  check_timestep();
-  overlap_warned = 0;
+  MPI_Allreduce(dynamic.data(), maxrad_dynamic.data(), n + 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(frozen.data(), maxrad_frozen.data(), n + 1, MPI_DOUBLE, MPI_MAX, world);
 }
 
 /* ----------------------------------------------------------------------
-   fix NEIGH_HISTORY with 1 value per contact (dmax), 2 with jump-in
-   adhesion (dmax, touched); its ID is stable so restarts find it
+   fix NEIGH_HISTORY with 1 value per contact (dmax), +1 with jump-in
+   adhesion (touched), +3 with friction (xi); its ID is stable so restarts
+   find it
 ------------------------------------------------------------------------- */
+
+PairGranLuding::HistoryLayout PairGranLuding::needed_layout() const
+{
+  HistoryLayout need{1, -1, -1};
+  if (any_jumpin) need.touched = need.size++;
+  if (any_tangential) {
+    need.xi = need.size;
+    need.size += 3;
+  }
+  return need;
+}
 
 void PairGranLuding::create_history_fix()
 {
-  int needed = 1 + any_jumpin;
-  if (history_size_restart > 0) {
-    if (needed > history_size_restart)
+  HistoryLayout need = needed_layout();
+  if (layout_restart.size > 0) {
+    // the stored layout decides what the restarted history means
+    if ((need.touched >= 0 && layout_restart.touched < 0) || (need.xi >= 0 && layout_restart.xi < 0))
       error->all(FLERR,
-                 "pair gran/luding: the restart file keeps {} history value per contact, but "
-                 "jump-in adhesion needs 2; start jump-in runs from a data file instead",
-                 history_size_restart);
-    needed = history_size_restart;    // the stored layout decides
+                 "pair gran/luding: the restart file keeps no {} history, which these pair "
+                 "coefficients need; start such runs from a data file instead",
+                 (need.touched >= 0 && layout_restart.touched < 0) ? "jump-in" : "tangential");
+    need = layout_restart;
   }
 
   const std::string id = history_fix_id(instance_me);
-  const std::string cmd = fmt::format("{} all NEIGH_HISTORY {}", id, needed);
+  const std::string cmd = fmt::format("{} all NEIGH_HISTORY {}", id, need.size);
   if (fix_history == nullptr) {
     modify->replace_fix(dummy_fix_id(instance_me), cmd, 1);
-    size_history = needed;
-  } else if (needed > size_history) {
-    // pair_coeff switched jump-in on between runs: the layout must grow
+    layout = need;
+  } else if ((need.touched >= 0 && layout.touched < 0) || (need.xi >= 0 && layout.xi < 0)) {
+    // pair_coeff switched jump-in or friction on between runs: the layout grows
     modify->replace_fix(id, cmd, 1);
-    size_history = needed;
+    layout = need;
     if (comm->me == 0)
-      error->warning(FLERR, "pair gran/luding: jump-in adhesion was switched on between runs; "
-                     "contact history was reset");
+      error->warning(FLERR, "pair gran/luding: jump-in adhesion or friction was switched on "
+                     "between runs; contact history was reset");
   }
 
   Fix *fix = modify->get_fix_by_id(id);
@@ -651,36 +717,38 @@ void PairGranLuding::create_history_fix()
 
 /* ----------------------------------------------------------------------
    warn (once per run, rank 0) when dt is unsafe for the stiffest branch:
-   t_c(kp) = pi sqrt(mr / kp) for the lightest grains, or the damping time
-   pi mr / gamma_n if shorter (over-critical damping)
+   t_c(kp) = pi sqrt(mr / kp) for the lightest grains, the damping time
+   pi mr / gamma_n if shorter (over-critical damping), and the tangential
+   spring with rolling, pi sqrt(mr / (3.5 kt))
 ------------------------------------------------------------------------- */
 
 void PairGranLuding::check_timestep()
 {
   const int n = atom->ntypes;
-  std::vector<double> local(n + 1, std::numeric_limits<double>::max()), lightest(n + 1);
+  const double none = std::numeric_limits<double>::max();
+  std::vector<double> local(n + 1, none), lightest(n + 1);
   for (int i = 0; i < atom->nlocal; i++)
     local[atom->type[i]] = MIN(local[atom->type[i]], atom->rmass[i]);
   MPI_Allreduce(local.data(), lightest.data(), n + 1, MPI_DOUBLE, MPI_MIN, world);
 
-  double tmin = std::numeric_limits<double>::max();
+  double tmin = none;
   for (int i = 1; i <= n; i++) {
     for (int j = i; j <= n; j++) {
       const double mi = lightest[i], mj = lightest[j];
-      if (mi == std::numeric_limits<double>::max() || mj == std::numeric_limits<double>::max())
-        continue;
+      if (mi == none || mj == none) continue;
       const Coeffs &c = coeffs(i, j);
       const double mr = mi * mj / (mi + mj);
       double t = MY_PI * sqrt(mr / c.kp);
       if (c.gamma_n > 0.0) t = MIN(t, MY_PI * mr / c.gamma_n);
+      if (c.tangential) t = MIN(t, MY_PI * sqrt(mr / (3.5 * c.kt)));
       tmin = MIN(tmin, t);
     }
   }
-  if (tmin == std::numeric_limits<double>::max()) return;
+  if (tmin == none) return;
   if (comm->me == 0 && update->dt > UNSAFE_DT_FRACTION * tmin)
     error->warning(FLERR,
                    "pair gran/luding: timestep {:.6g} exceeds 1/20 of the shortest contact time "
-                   "{:.6g} (kp branch, lightest grains, damping included); recommended "
+                   "{:.6g} (stiffest branch, lightest grains, damping included); recommended "
                    "timestep <= {:.6g}",
                    update->dt, tmin, RECOMMENDED_DT_FRACTION * tmin);
 }
@@ -722,7 +790,7 @@ int PairGranLuding::history_index(int i, int j)
 }
 
 /* ----------------------------------------------------------------------
-   one pair, for compute pair/local: energy returned, fforce = f / r,
+   one pair, for compute pair/local: normal energy returned, fforce = f_n / r,
    svector = delta, dmax, k2, branch (history is read, never written)
 ------------------------------------------------------------------------- */
 
@@ -758,9 +826,9 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
     jj = history_index(j, i);
   }
   if (jj >= 0) {
-    const double *history = &fix_history->firstvalue[owner][size_history * jj];
+    const double *history = &fix_history->firstvalue[owner][layout.size * jj];
     h.dmax = history[0];
-    if (size_history > 1) h.touched = history[1];
+    if (layout.touched > 0) h.touched = history[layout.touched];
   }
 
   const Result res =
@@ -775,31 +843,36 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
 }
 
 /* ----------------------------------------------------------------------
-   fix neigh/history hands a pair's history to the partner atom: the
-   history overlap is symmetric, so it is copied, not negated
+   fix neigh/history hands a pair's history to the partner atom: dmax and
+   touched are symmetric and copied; the tangential spring is seen from the
+   other grain, so it changes sign
 ------------------------------------------------------------------------- */
 
 void PairGranLuding::transfer_history(double *source, double *target, int, int)
 {
-  for (int k = 0; k < size_history; k++) target[k] = source[k];
+  for (int k = 0; k < layout.size; k++) target[k] = source[k];
+  if (layout.xi >= 0)
+    for (int k = layout.xi; k < layout.xi + 3; k++) target[k] = -source[k];
 }
 
 /* ----------------------------------------------------------------------
-   restart: the layout of the history and every set type pair
+   restart: the history layout and every set type pair
 ------------------------------------------------------------------------- */
 
 void PairGranLuding::write_restart(FILE *fp)
 {
-  fwrite(&size_history, sizeof(int), 1, fp);
+  const int stored[3] = {layout.size, layout.touched, layout.xi};
+  fwrite(stored, sizeof(int), 3, fp);
   for (int i = 1; i <= atom->ntypes; i++) {
     for (int j = i; j <= atom->ntypes; j++) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
       if (setflag[i][j]) {
-        const double values[NVALUES] = {k1[i][j], kp[i][j], kc[i][j], phi_f[i][j],
-                                        gamma_n[i][j], fa[i][j], kca[i][j]};
-        const int modes[2] = {unloading[i][j], adhesion[i][j]};
-        fwrite(values, sizeof(double), NVALUES, fp);
-        fwrite(modes, sizeof(int), 2, fp);
+        const Coeffs &c = given[i * stride + j];
+        double values[NFIELDS];
+        for (int k = 0; k < NFIELDS; k++) values[k] = c.*FIELDS[k].member;
+        const int modes[NMODES] = {c.unloading, c.adhesion, c.tangential};
+        fwrite(values, sizeof(double), NFIELDS, fp);
+        fwrite(modes, sizeof(int), NMODES, fp);
       }
     }
   }
@@ -809,32 +882,29 @@ void PairGranLuding::read_restart(FILE *fp)
 {
   allocate();
   const int me = comm->me;
-  if (me == 0) utils::sfread(FLERR, &history_size_restart, sizeof(int), 1, fp, nullptr, error);
-  MPI_Bcast(&history_size_restart, 1, MPI_INT, 0, world);
+  int stored[3] = {0, -1, -1};
+  if (me == 0) utils::sfread(FLERR, stored, sizeof(int), 3, fp, nullptr, error);
+  MPI_Bcast(stored, 3, MPI_INT, 0, world);
+  layout_restart = {stored[0], stored[1], stored[2]};
 
   for (int i = 1; i <= atom->ntypes; i++) {
     for (int j = i; j <= atom->ntypes; j++) {
       if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
       MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
-      if (setflag[i][j]) {
-        double values[NVALUES];
-        int modes[2];
-        if (me == 0) {
-          utils::sfread(FLERR, values, sizeof(double), NVALUES, fp, nullptr, error);
-          utils::sfread(FLERR, modes, sizeof(int), 2, fp, nullptr, error);
-        }
-        MPI_Bcast(values, NVALUES, MPI_DOUBLE, 0, world);
-        MPI_Bcast(modes, 2, MPI_INT, 0, world);
-        k1[i][j] = values[V_K1];
-        kp[i][j] = values[V_KP];
-        kc[i][j] = values[V_KC];
-        phi_f[i][j] = values[V_PHIF];
-        gamma_n[i][j] = values[V_GAMMA];
-        fa[i][j] = values[V_FA];
-        kca[i][j] = values[V_KCA];
-        unloading[i][j] = modes[0];
-        adhesion[i][j] = modes[1];
+      if (!setflag[i][j]) continue;
+      double values[NFIELDS];
+      int modes[NMODES];
+      if (me == 0) {
+        utils::sfread(FLERR, values, sizeof(double), NFIELDS, fp, nullptr, error);
+        utils::sfread(FLERR, modes, sizeof(int), NMODES, fp, nullptr, error);
       }
+      MPI_Bcast(values, NFIELDS, MPI_DOUBLE, 0, world);
+      MPI_Bcast(modes, NMODES, MPI_INT, 0, world);
+      Coeffs &c = given[i * stride + j];
+      for (int k = 0; k < NFIELDS; k++) c.*FIELDS[k].member = values[k];
+      c.unloading = modes[0];
+      c.adhesion = modes[1];
+      c.tangential = modes[2];
     }
   }
 }
@@ -845,13 +915,14 @@ void PairGranLuding::read_restart(FILE *fp)
 
 std::string PairGranLuding::coeff_string(int i, int j) const
 {
-  std::string s = fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}", k1[i][j], kp[i][j], kc[i][j],
-                              phi_f[i][j]);
-  if (gamma_n[i][j] > 0.0) s += fmt::format(" damping {:.17g}", gamma_n[i][j]);
-  if (unloading[i][j] == SQRT) s += " unloading sqrt";
-  if (adhesion[i][j] != NONE)
-    s += fmt::format(" adhesion {} {:.17g} {:.17g}", adhesion_name(adhesion[i][j]), fa[i][j],
-                     kca[i][j]);
+  const Coeffs &c = setflag[i][j] ? given[i * stride + j] : coeffs(i, j);
+  std::string s = fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}", c.k1, c.kp, c.kc, c.phi_f);
+  if (c.gamma_n > 0.0) s += fmt::format(" damping {:.17g}", c.gamma_n);
+  if (c.unloading == SQRT) s += " unloading sqrt";
+  if (c.adhesion != NONE)
+    s += fmt::format(" adhesion {} {:.17g} {:.17g}", adhesion_name(c.adhesion), c.fa, c.kca);
+  if (c.tangential)
+    s += fmt::format(" tangential {:.17g} {:.17g} {:.17g}", c.kt, c.mu, c.gamma_t);
   return s;
 }
 
@@ -866,22 +937,22 @@ void PairGranLuding::write_data_all(FILE *fp)
     for (int j = i; j <= atom->ntypes; j++) fmt::print(fp, "{} {} {}\n", i, j, coeff_string(i, j));
 }
 
-/* ---------------------------------------------------------------------- */
+/* ----------------------------------------------------------------------
+   extract("k1" ... "gamma_t"): the per-type-pair values in use (mixed
+   where not set), valid after the first run's init
+------------------------------------------------------------------------- */
 
 void *PairGranLuding::extract(const char *name, int &dim)
 {
   dim = 2;
-  if (strcmp(name, "k1") == 0) return (void *) k1;
-  if (strcmp(name, "kp") == 0) return (void *) kp;
-  if (strcmp(name, "kc") == 0) return (void *) kc;
-  if (strcmp(name, "phi_f") == 0) return (void *) phi_f;
-  if (strcmp(name, "gamma_n") == 0 || strcmp(name, "damping") == 0) return (void *) gamma_n;
-  if (strcmp(name, "fa") == 0) return (void *) fa;
-  if (strcmp(name, "kca") == 0) return (void *) kca;
+  const std::string key = (strcmp(name, "damping") == 0) ? "gamma_n" : name;
+  for (int k = 0; k < NFIELDS && k < (int) extracted.size(); k++)
+    if (key == FIELDS[k].name) return (void *) extracted[k];
   return nullptr;
 }
 
 double PairGranLuding::memory_usage()
 {
-  return Pair::memory_usage() + (double) table.size() * sizeof(Coeffs);
+  return Pair::memory_usage() + (double) (table.size() + given.size()) * sizeof(Coeffs) +
+      (double) NFIELDS * stride * stride * sizeof(double);
 }

@@ -43,39 +43,47 @@ class PairGranLuding : public Pair {
   double memory_usage() override;
 
  protected:
-  // per type pair, as the user gave them (i <= j; mirrored for extract())
-  double **k1, **kp, **kc, **phi_f, **gamma_n, **fa, **kca;
-  int **unloading, **adhesion;
-
-  // per type pair, mixed and derived at init: what the kernel reads
-  std::vector<Luding::Coeffs> table;
+  // per type pair, row-major (ntypes+1)^2: the numbers as given in pair_coeff
+  // (valid where setflag is set), and the mixed, derived table the kernel reads
+  std::vector<Luding::Coeffs> given, table;
   int stride;
   const Luding::Coeffs &coeffs(int itype, int jtype) const { return table[itype * stride + jtype]; }
 
   // what the current run needs, decided at init
-  int any_adhesion, any_jumpin, any_damping;
-  int size_history;
-  int history_size_restart;    // history size recorded in a restart file (0 if none)
+  int any_adhesion, any_jumpin, any_damping, any_tangential;
+
+  // where each contact's values sit in fix neigh/history: dmax always at 0,
+  // jump-in's touched flag and the tangential spring xi[3] only when used
+  struct HistoryLayout {
+    int size, touched, xi;    // slot offsets, -1 if absent
+  };
+  HistoryLayout layout;
+  HistoryLayout layout_restart;    // from a restart file (size 0 if none)
+  HistoryLayout needed_layout() const;
 
   class Fix *fix_dummy;
   class FixNeighHistory *fix_history;
 
   // largest radii per type, for the cutoff (as gran/hooke/history does)
-  double *onerad_dynamic, *onerad_frozen, *maxrad_dynamic, *maxrad_frozen;
+  std::vector<double> maxrad_dynamic, maxrad_frozen;
+
+  // per-type-pair arrays handed out by extract(), one per coefficient
+  std::vector<double **> extracted;
 
   // kernel chosen once per run; [evflag]
   typedef void (PairGranLuding::*Kernel)();
   Kernel kernel[2];
-  template <int UNLOAD, int ADH, int DAMP, int EVFLAG> void eval();
-  template <int UNLOAD, int ADH, int DAMP> void select_kernel();
+  template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void eval();
+  template <int UNLOAD, int ADH, int DAMP, int TANG> void select_kernel();
   void choose_kernel();
 
   int overlap_warned;
   void allocate();
   void mix_and_derive();
+  void find_max_radii();
   void check_timestep();
   void create_history_fix();
-  void parse_coeffs(int narg, char **arg, int &unload, int &adh, double *values);
+  Luding::Coeffs parse_coeffs(int narg, char **arg);
   std::string coeff_string(int i, int j) const;
   int history_index(int i, int j);
 };

@@ -53,7 +53,10 @@ def lammps_error(commands, preamble=BOX):
     ("100 500 100 0.05 adhesion reversible 1e-6", ["needs two numbers, fa and kca"]),
     ("100 500 100 0.05 friction 1", ["unknown keyword 'friction'"]),
     ("100 500 100 0.05 damping 1 damping 2", ["'damping' given twice"]),
-    ("100 500 100 0.05 tangential 1 0.5 0", ["'tangential'", "not implemented"]),
+    ("100 500 100 0.05 tangential 0 0.5 0", ["tangential kt (0)", "> 0"]),
+    ("100 500 100 0.05 tangential 1e3 -0.5 0", ["tangential mu (-0.5)", ">= 0"]),
+    ("100 500 100 0.05 tangential 1e3 0.5 -1", ["tangential gamma_t (-1)", ">= 0"]),
+    ("100 500 100 0.05 tangential 1e3 0.5", ["'tangential' needs three numbers"]),
 ])
 def test_bad_pair_coeff_names_parameter_value_and_rule(args, expected):
     message = lammps_error(f"pair_coeff 1 1 {args}")
@@ -74,6 +77,9 @@ def test_unmixable_modes_name_the_type_pair():
     message = lammps_error("pair_coeff 1 1 100 500 100 0.05 adhesion reversible 1e-6 100\n"
                            "pair_coeff 2 2 100 500 100 0.05\nrun 0")
     assert "types 1 and 2" in message and "adhesion" in message
+    message = lammps_error("pair_coeff 1 1 100 500 100 0.05 tangential 1e3 0.5 0\n"
+                           "pair_coeff 2 2 100 500 100 0.05\nrun 0")
+    assert "types 1 and 2" in message and "tangential" in message
 
 
 def test_missing_ghost_velocities_is_an_error():
