@@ -49,6 +49,7 @@ namespace Luding {
     double sqrt_c;        // sqrt tensile reset: (1 + beta) / eta = (k1 + kc) / (kp - k1)
     double range;         // |delta_a| = fa / kca: reach of non-contact adhesion (0 if none)
     double u0;            // adhesion potential at delta = 0: -fa^2 / (2 kca)
+    double inv_kt;        // 1 / kt (0 without friction)
   };
 
   inline void derive(Coeffs &c)
@@ -59,6 +60,7 @@ namespace Luding {
     c.a12_per_dp = elastic ? 0.0 : c.dk / (c.kp * c.phi_f);
     c.tensile_c = elastic ? 0.0 : 4.0 * (c.k1 + c.kc) / c.dk;
     c.sqrt_c = elastic ? 0.0 : (c.k1 + c.kc) / c.dk;
+    c.inv_kt = (c.kt > 0.0) ? 1.0 / c.kt : 0.0;
     if (c.adhesion == NONE) {
       c.fa = 0.0;
       c.range = 0.0;
@@ -231,7 +233,7 @@ namespace Luding {
       const double scale = flimit / std::sqrt(fmag2);
       for (int k = 0; k < 3; k++) {
         t.f[k] *= scale;
-        xi[k] = (c.kt > 0.0) ? -t.f[k] / c.kt : 0.0;
+        xi[k] = -t.f[k] * c.inv_kt;
       }
     }
     t.xi[0] = xi[0];

@@ -89,7 +89,7 @@ std::string dummy_fix_id(int instance) { return history_fix_id(instance) + "_DUM
 /* ---------------------------------------------------------------------- */
 
 PairGranLuding::PairGranLuding(LAMMPS *lmp) :
-    Pair(lmp), stride(0), any_adhesion(0), any_jumpin(0), any_damping(0), any_tangential(0),
+    Pair(lmp), stride(0), any_adhesion(0), any_jumpin(0), any_damping(0), any_tangential(0), uniform(0),
     layout{1, -1, -1}, layout_restart{0, -1, -1}, fix_dummy(nullptr), fix_history(nullptr),
     overlap_warned(0)
 {
@@ -172,6 +172,8 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
   double **firsthistory = fix_history->firstvalue;
 
   int deep_overlap = 0;
+  // one set of coefficients for every pair spares a per-neighbour type load
+  const Coeffs *all_pairs = uniform ? &table[stride + 1] : nullptr;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -200,7 +202,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
       const Coeffs *cp = nullptr;
       double reach = radsum;
       if (ADH != NONE) {
-        cp = &crow[type[j]];
+        cp = all_pairs ? all_pairs : &crow[type[j]];
         reach += cp->range;
       }
       if (rsq >= reach * reach) {
@@ -212,7 +214,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
         }
         continue;
       }
-      if (ADH == NONE) cp = &crow[type[j]];
+      if (ADH == NONE) cp = all_pairs ? all_pairs : &crow[type[j]];
 
       // one division gives 1/r, a12 and 1/a12
       const double r = sqrt(rsq);
@@ -597,6 +599,18 @@ void PairGranLuding::mix_and_derive()
       if (c.tangential) any_tangential = 1;
     }
   }
+
+  uniform = 1;
+  const Coeffs &first = table[stride + 1];
+  for (int i = 1; i <= n; i++)
+    for (int j = i; j <= n; j++) {
+      const Coeffs &c = table[i * stride + j];
+      for (const Field &fld : FIELDS)
+        if (c.*fld.member != first.*fld.member) uniform = 0;
+      if (c.unloading != first.unloading || c.adhesion != first.adhesion ||
+          c.tangential != first.tangential)
+        uniform = 0;
+    }
 }
 
 /* ---------------------------------------------------------------------- */

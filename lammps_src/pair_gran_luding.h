@@ -51,6 +51,7 @@ class PairGranLuding : public Pair {
 
   // what the current run needs, decided at init
   int any_adhesion, any_jumpin, any_damping, any_tangential;
+  int uniform;    // every type pair has the same coefficients
 
   // where each contact's values sit in fix neigh/history: dmax always at 0,
   // jump-in's touched flag and the tangential spring xi[3] only when used

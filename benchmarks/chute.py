@@ -1,0 +1,126 @@
+"""Pair cost of gran/luding against LAMMPS's own granular styles on the chute.
+
+LAMMPS's own benchmark (bench/in.chute, 32,000 grains flowing down a rough
+frozen base, shipped in the lammps wheel) is run with each pair style for the
+same number of steps, alternating the styles in one session, and the LAMMPS
+"Pair" time of each run is read from its log.  Ratios are against
+gran/hooke/history measured in the same session.
+
+    python benchmarks/chute.py [--steps 1000] [--repeats 3] [--replicate 1 1 1] [--np 1]
+
+Parameters: gran/hooke/history as in bench/in.chute (kn = 2e5, gamma_n = 50
+mass-scaled, mu = 0.5, no tangential damping); gran/luding with k1 = kn,
+kp = 5 k1, kc = k1/4, phi_f = 0.05, and, where on, gamma_n = 50 * m_eff
+(13 for unit grains: the same damping force), fa = 1, kca = 1e4 (reach 1e-4),
+tangential kt = 2/7 kn, mu = 0.5.  Not part of the test suite.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+
+import lammps  # noqa: F401  (runs the mesocontact entry point: LAMMPS_PLUGIN_PATH, libmpi)
+
+BENCH = os.path.join(os.path.dirname(lammps.__file__), "share", "lammps", "bench")
+LMP = os.path.join(os.path.dirname(sys.executable), "lmp")
+MPIRUN = os.path.join(os.path.dirname(sys.executable), "mpirun")
+
+LUDING = "100000.0 500000.0 25000.0 0.05"   # placeholder replaced below
+STYLES = {
+    "hooke/history": ("pair_style gran/hooke/history 200000.0 NULL 50.0 NULL 0.5 0",
+                      "pair_coeff * *"),
+    "granular hooke": ("pair_style granular",
+                       "pair_coeff * * hooke 200000.0 0.5 tangential linear_history 57142.857 0.0 0.5 "
+                       "damping mass_velocity"),
+    "luding normal": ("pair_style gran/luding", "pair_coeff * * 200000 1000000 50000 0.05"),
+    "luding damping": ("pair_style gran/luding",
+                       "pair_coeff * * 200000 1000000 50000 0.05 damping 13.09"),
+    "luding adhesion": ("pair_style gran/luding",
+                        "pair_coeff * * 200000 1000000 50000 0.05 adhesion reversible 1.0 10000"),
+    "luding friction": ("pair_style gran/luding",
+                        "pair_coeff * * 200000 1000000 50000 0.05 damping 13.09 "
+                        "tangential 57142.857 0.5 0"),
+}
+
+
+def chute_input(pair_style, pair_coeff, steps, replicate):
+    return f"""units lj
+atom_style sphere
+boundary p p fs
+newton off
+comm_modify vel yes
+read_data {os.path.join(BENCH, 'data.chute')}
+replicate {' '.join(str(r) for r in replicate)}
+{pair_style}
+{pair_coeff}
+neighbor 0.1 bin
+neigh_modify every 1 delay 0
+timestep 0.0001
+group bottom type 2
+group active subtract all bottom
+neigh_modify exclude group bottom bottom
+fix 1 all gravity 1.0 chute 26.0
+fix 2 bottom freeze
+fix 3 active nve/sphere
+thermo {steps}
+run {steps}
+"""
+
+
+def run_once(name, steps, replicate, nprocs, workdir):
+    path = os.path.join(workdir, "in.chute")
+    with open(path, "w") as fh:
+        fh.write(chute_input(*STYLES[name], steps, replicate))
+    log = os.path.join(workdir, "log.chute")
+    cmd = [LMP, "-in", path, "-log", log, "-screen", "none"]
+    if nprocs > 1:
+        cmd = [MPIRUN, "-np", str(nprocs)] + cmd
+    subprocess.run(cmd, check=True, cwd=workdir)
+    text = open(log).read()
+    pair = float(re.search(r"^Pair\s*\|\s*([0-9.eE+-]+)", text, re.M).group(1))
+    loop = float(re.search(r"Loop time of ([0-9.eE+-]+)", text).group(1))
+    neighs = int(re.search(r"Total # of neighbors = (\d+)", text).group(1))
+    return pair, loop, neighs
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--replicate", type=int, nargs=3, default=(1, 1, 1))
+    ap.add_argument("--np", type=int, default=1, dest="nprocs")
+    ap.add_argument("--styles", nargs="*", default=list(STYLES))
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+
+    times = {name: [] for name in args.styles}
+    info = {}
+    with tempfile.TemporaryDirectory() as workdir:
+        for _ in range(args.repeats):
+            for name in args.styles:  # alternate, so drifts in machine load hit all styles
+                pair, loop, neighs = run_once(name, args.steps, args.replicate, args.nprocs, workdir)
+                times[name].append(pair)
+                info[name] = (loop, neighs)
+    base = statistics.median(times["hooke/history"]) if "hooke/history" in times else None
+    print(f"chute x{args.replicate}, {args.steps} steps, np {args.nprocs}, "
+          f"{args.repeats} alternating repeats; Pair time (median) [s]")
+    rows = []
+    for name in args.styles:
+        med = statistics.median(times[name])
+        ratio = med / base if base else float("nan")
+        rows.append(dict(style=name, pair_s=med, runs=times[name], ratio=ratio,
+                         loop_s=info[name][0], neighbors=info[name][1]))
+        print(f"  {name:18s} {med:8.4f}  ratio {ratio:5.3f}  neighbors {info[name][1]}")
+    if args.json:
+        print(json.dumps(dict(steps=args.steps, replicate=args.replicate, np=args.nprocs, rows=rows)))
+
+
+if __name__ == "__main__":
+    main()
