@@ -150,8 +150,13 @@ namespace Luding {
 
       // 4. irreversible tensile branch: clamp to -kc delta and lower dmax
       //    so that the k2 line of the new dmax passes through (delta, -kc delta)
-      if (fhys < -c.kc * delta) {
-        fhys = -c.kc * delta;
+      const double tensile_line = -c.kc * delta;
+      if (!(fhys < tensile_line)) {
+        // re-evaluating a contact whose dmax was just reset puts it on the
+        // tensile line to round-off: report it there (the force is the same)
+        if (fhys - tensile_line <= 1.0e-12 * k2 * delta) r.branch = BRANCH_TENSILE;
+      } else {
+        fhys = tensile_line;
         r.branch = BRANCH_TENSILE;
         if (unloading == SQRT) {
           const double sn = sqrt_tensile_root(delta * inv_delta_p, c.sqrt_c);

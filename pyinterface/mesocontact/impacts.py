@@ -120,7 +120,7 @@ class _ReferenceTwoGrain:
     def advance(self, nsteps: int) -> np.ndarray:
         eng = self.engine
         rows = np.empty((nsteps, 4))
-        eng.setup()  # like LAMMPS's run setup: forces at the current state, history frozen
+        # no eng.setup(): "run N pre no" skips LAMMPS's setup (run.cpp); step() sets up once
         for k in range(nsteps):
             eng.step()
             dx = eng.x[0] - eng.x[1]

@@ -133,9 +133,9 @@ class LammpsTwoGrain:
     """A two-grain collision inside a live LAMMPS instance, advanced in chunks.
 
     ``advance(n)`` issues ``run n pre no post no`` and returns the new rows of
-    (delta, vn, fn, pe), one per step.  Like every LAMMPS ``run``, each chunk
-    starts with a setup force evaluation at the current state (which does not
-    change the contact history); the reference engine replicates this.
+    (delta, vn, fn, pe), one per step.  With ``pre no`` LAMMPS skips the setup
+    (no force re-evaluation between chunks, see src/run.cpp), so the chunks
+    join into exactly one long run; only the first ``run 0`` has a setup.
     """
 
     def __init__(self, setup: TwoGrainSetup, *, log: str | None = None):

@@ -1,0 +1,135 @@
+"""LAMMPS ``pair_style gran/luding`` against the NumPy reference engine, step by step
+(mesocontact.crosscheck; shared/design/model.md secs. 3, 4, 8).
+
+Mode (a), synchronised: at every step the reference evaluates the state LAMMPS's
+force evaluation saw (x_{n+1}, v_{n+1/2} = v_n + dt/2 f_n/m, LAMMPS's history
+after step n) and must reproduce LAMMPS's forces and new history dmax to
+round-off.  Mode (b), free-running: both integrate alone from one initial state.
+
+Tolerances: forces 1e-10 of the step's largest pair force (round-off is
+measured at 1e-16 to 1e-13, see the crosscheck module docstring); dmax 1e-10
+delta_p (measured <= 3e-13: the tensile reset dmax(delta) amplifies the 2e-18 m
+periodic-image round-off of delta by up to ~100 near delta = 0).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from mesocontact import cli, law
+from mesocontact.crosscheck import BRANCH_NAMES, crosscheck, format_report
+
+
+@pytest.fixture(scope="module")
+def packing():
+    # 80 grains, 150 steps: ~1 s (LAMMPS 0.1 s, synchronised 0.3 s, free 0.1 s)
+    return crosscheck("packing", n=80, steps=150, seed=1)
+
+
+def test_packing_forces_and_history_match_lammps_every_step(packing):
+    """Mode (a): per-atom forces to 1e-10 of the largest pair force of each step
+    (measured 4e-14), dmax to 1e-10 delta_p (measured 6e-14), the same pairs in
+    range in both engines, and x_{n+1} = x_n + dt v_{n+1/2} reproduced to the
+    periodic wrap's round-off (velocity Verlet, model.md sec. 8)."""
+    r = packing
+    assert r.passed, r.failures
+    assert r.max_rel_force <= 1e-10
+    assert r.max_dmax_rel <= 1e-10
+    assert r.max_k2_rel <= 1e-10
+    assert r.pair_mismatch == 0
+    box = 2e-3 * 5                     # lattice of 5^3 sites, spacing 2 mm
+    assert r.max_reconstruction <= 4 * np.finfo(float).eps * box
+
+
+def test_packing_visits_every_branch(packing):
+    """Loading, k2 un/reloading, tensile (-kc delta), non-contact adhesion
+    (model.md secs. 4-5) and the kp limit branch beyond delta_p (eq. 11) are all
+    visited in LAMMPS (pair/local) and in the synchronised reference, by many
+    distinct pairs."""
+    r = packing
+    for name in BRANCH_NAMES.values():
+        assert r.branch_lammps[name] > 0, name
+        assert r.branch_reference[name] > 0, name
+        assert r.branch_pairs[name] >= 10, name
+    # steps that are not tensile get the same code from both engines; tensile steps
+    # may be reported as k2 by single() (re-evaluated from the lowered history)
+    assert set(r.branch_mismatch) <= {(3, 2)}
+    assert r.branch_lammps["loading"] == r.branch_reference["loading"]
+    assert r.branch_lammps["non-contact"] == r.branch_reference["non-contact"]
+
+
+def test_packing_free_run_agrees_to_roundoff_growth(packing):
+    """Mode (b): over the first 10 steps (w t ~ 1, no chaotic amplification yet) the
+    trajectories agree within the bound implied by mode (a)'s tolerance (~1e-12 a;
+    measured: bit-identical); later the difference grows but stays far below a
+    (measured 2e-15 a after 150 steps)."""
+    r = packing
+    assert r.tol_free < 1e-11
+    assert np.max(r.free_dx_rel[:10]) <= r.tol_free
+    assert np.max(r.free_dx_rel) < 1e-10
+    assert np.max(r.free_dv_rel) < 1e-10
+
+
+@pytest.mark.parametrize("kw", [
+    dict(),                                        # reversible adhesion, damping, unequal radii
+    dict(adhesion="jumpin", unloading="sqrt"),     # touched flag propagated from LAMMPS overlaps
+    dict(frozen=True, radius2=3e-3),               # frozen substrate partner (fix freeze)
+], ids=["reversible", "jumpin-sqrt", "frozen"])
+def test_impact_matches_lammps_through_every_branch(kw):
+    """A head-on collision at chi = 2 with adhesion and damping: the synchronised
+    forces agree to 1e-10 (measured <= 2e-14), and since two grains are not
+    chaotic the free-running trajectories agree to round-off over the whole
+    collision (measured |dx| <= 1e-16 a, |dv| <= 4e-16 v)."""
+    r = crosscheck("impact", steps=300, require_branches=True, **kw)
+    assert r.passed, r.failures
+    assert r.max_rel_force <= 1e-10
+    assert r.max_dmax_rel <= 1e-12
+    assert np.max(r.free_dx_rel) <= 1e-12
+    assert np.max(r.free_dv_rel) <= 1e-12
+    assert r.branch_lammps["dmax>delta_p"] > 0 and r.branch_lammps["non-contact"] > 0
+
+
+def test_crosscheck_detects_a_force_error(monkeypatch):
+    """A relative force error of 1e-8 in the reference law must fail mode (a)."""
+    real = law.contact_force
+
+    def wrong(*args, **kwargs):
+        res = real(*args, **kwargs)
+        return res._replace(force=res.force * (1.0 + 1e-8))
+
+    monkeypatch.setattr(law, "contact_force", wrong)
+    r = crosscheck("impact", steps=120)
+    assert not r.passed
+    assert 1e-9 < r.max_rel_force < 1e-7
+    assert any("force" in f for f in r.failures)
+
+
+def test_missing_branch_fails_loudly():
+    """Without adhesion the non-contact branch is never visited: with branch
+    checking on, that is a failure that names the branch."""
+    r = crosscheck("impact", steps=200, adhesion="none", require_branches=True)
+    assert r.max_rel_force <= 1e-10
+    assert not r.passed
+    assert any("non-contact" in f for f in r.failures)
+
+
+def test_cli_prints_table_last_line_and_exit_code(capsys):
+    """``mesocontact crosscheck``: table, then 'max relative force difference: X',
+    or one JSON object last with --json; exit 1 when X exceeds --tol."""
+    assert cli.main(["crosscheck", "--scene", "impact", "--steps", "150"]) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    assert out[-1].startswith("max relative force difference: ")
+    assert float(out[-1].split(":")[1]) <= 1e-10
+    assert cli.main(["crosscheck", "--scene", "impact", "--steps", "150", "--json",
+                     "--tol", "1e-30"]) == 1
+    out = capsys.readouterr().out.strip().splitlines()
+    d = json.loads(out[-1])
+    assert d["passed"] is False and d["max_rel_force"] > 1e-30
+    assert out[-2].startswith("max relative force difference: ")
+
+
+def test_format_report_mentions_both_modes(packing):
+    text = format_report(packing)
+    assert "(a) synchronised" in text and "(b) free-running" in text
+    assert text.splitlines()[-1].startswith("max relative force difference:")
