@@ -143,26 +143,35 @@ void PairGranLuding::compute(int eflag, int vflag)
 
 /* ----------------------------------------------------------------------
    the neighbour loop; everything physical happens in luding_contact.h
+
+   Most neighbours are not touching.  The loop only sorts them out; the
+   interacting pairs go to interact(), kept out of line so the sorting loop
+   stays small enough to live in registers.
 ------------------------------------------------------------------------- */
+
+#if defined(__GNUC__)
+#define LUDING_NOINLINE __attribute__((noinline))
+#else
+#define LUDING_NOINLINE
+#endif
 
 template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLuding::eval()
 {
-  // history is written in real steps only, never in setup
-  const bool update_history = (update->setupflag == 0);
-  const int hs = layout.size;
-  const int touched_slot = (ADH == JUMPIN || ADH == PER_PAIR) ? layout.touched : -1;
-  const int xi_slot = layout.xi;
-  const double dt = update->dt;
+  Step st;
+  st.update_history = (update->setupflag == 0);    // never written in setup
+  st.hs = layout.size;
+  st.touched_slot = (ADH == JUMPIN || ADH == PER_PAIR) ? layout.touched : -1;
+  st.xi_slot = layout.xi;
+  st.dt = update->dt;
+  st.nlocal = atom->nlocal;
+  st.newton_pair = force->newton_pair;
+  st.deep_overlap = 0;
 
   double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
-  double **omega = atom->omega;
-  double **torque = atom->torque;
   const double *radius = atom->radius;
   const int *type = atom->type;
-  const int nlocal = atom->nlocal;
-  const int newton_pair = force->newton_pair;
+  const bool update_history = st.update_history;
+  const int hs = st.hs;
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -171,7 +180,6 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
   int **firsttouch = fix_history->firstflag;
   double **firsthistory = fix_history->firstvalue;
 
-  int deep_overlap = 0;
   // one set of coefficients for every pair spares a per-neighbour type load
   const Coeffs *all_pairs = uniform ? &table[stride + 1] : nullptr;
 
@@ -193,9 +201,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
       const double dely = ytmp - x[j][1];
       const double delz = ztmp - x[j][2];
       const double rsq = delx * delx + dely * dely + delz * delz;
-      const double radj = radius[j];
-      const double radsum = radi + radj;
-      double *history = &allhistory[hs * jj];
+      const double radsum = radi + radius[j];
 
       // without adhesion only overlapping pairs interact; with it, pairs
       // within the adhesion range |delta_a| beyond contact too
@@ -210,98 +216,18 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
         // already apart, so test before writing
         if (update_history && touch[jj]) {
           touch[jj] = 0;
-          for (int k = 0; k < hs; k++) history[k] = 0.0;
+          for (int k = 0; k < hs; k++) allhistory[hs * jj + k] = 0.0;
         }
         continue;
       }
       if (ADH == NONE) cp = all_pairs ? all_pairs : &crow[type[j]];
-
-      // one division gives 1/r, a12 and 1/a12
-      const double r = sqrt(rsq);
-      const double rr = radi * radj;
-      const double w = 1.0 / (r * radsum * rr);
-      const double rinv = w * radsum * rr;
-      const double a12 = 2.0 * rr * rr * r * w;
-      const double inv_a12 = 0.5 * radsum * radsum * r * w;
-      const double delta = radsum - r;
-      const double n[3] = {delx * rinv, dely * rinv, delz * rinv};
-      double vr[3] = {0.0, 0.0, 0.0};
-      double vn = 0.0;
-      if (DAMP || TANG) {
-        vr[0] = v[i][0] - v[j][0];
-        vr[1] = v[i][1] - v[j][1];
-        vr[2] = v[i][2] - v[j][2];
-        vn = -(vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
-      }
-
-      History h;
-      h.dmax = history[0];
-      h.touched = (touched_slot > 0) ? history[touched_slot] : 0.0;
-      const Result res =
-          normal_force<UNLOAD, ADH, DAMP != 0, EVFLAG != 0>(*cp, delta, vn, a12, inv_a12, h);
-
-      if (update_history) {
-        touch[jj] = 1;
-        history[0] = res.hist.dmax;
-        if (touched_slot > 0) history[touched_slot] = res.hist.touched;
-      }
-      deep_overlap |= (2.0 * delta > (radi < radj ? radi : radj));
-
-      double fx = res.f * n[0];
-      double fy = res.f * n[1];
-      double fz = res.f * n[2];
-      double energy = res.energy;
-
-      if (TANG && delta > 0.0) {
-        // velocity of i relative to j at the contact point, in the tangent plane
-        const double wr[3] = {radi * omega[i][0] + radj * omega[j][0],
-                              radi * omega[i][1] + radj * omega[j][1],
-                              radi * omega[i][2] + radj * omega[j][2]};
-        // (contact point of i at -a_i n, of j at +a_j n: v_rel = v_r + n x wr)
-        const double vt[3] = {vr[0] + vn * n[0] + (n[1] * wr[2] - n[2] * wr[1]),
-                              vr[1] + vn * n[1] + (n[2] * wr[0] - n[0] * wr[2]),
-                              vr[2] + vn * n[2] + (n[0] * wr[1] - n[1] * wr[0])};
-        double *xi = &history[xi_slot];
-        const Tangential t = tangential_force(*cp, n, vt, xi, res.load, dt, update_history);
-        if (update_history) {
-          xi[0] = t.xi[0];
-          xi[1] = t.xi[1];
-          xi[2] = t.xi[2];
-        }
-        fx += t.f[0];
-        fy += t.f[1];
-        fz += t.f[2];
-        if (EVFLAG) energy += t.energy;
-
-        // torque of the tangential force about each centre: -a (n x f_t)
-        const double tor[3] = {n[1] * t.f[2] - n[2] * t.f[1], n[2] * t.f[0] - n[0] * t.f[2],
-                               n[0] * t.f[1] - n[1] * t.f[0]};
-        torque[i][0] -= radi * tor[0];
-        torque[i][1] -= radi * tor[1];
-        torque[i][2] -= radi * tor[2];
-        if (newton_pair || j < nlocal) {
-          torque[j][0] -= radj * tor[0];
-          torque[j][1] -= radj * tor[1];
-          torque[j][2] -= radj * tor[2];
-        }
-      } else if (TANG && update_history) {
-        // held by adhesion beyond contact: the tangential spring is gone
-        history[xi_slot] = history[xi_slot + 1] = history[xi_slot + 2] = 0.0;
-      }
-
-      f[i][0] += fx;
-      f[i][1] += fy;
-      f[i][2] += fz;
-      if (newton_pair || j < nlocal) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
-      }
-      if (EVFLAG) ev_tally_xyz(i, j, nlocal, newton_pair, energy, 0.0, fx, fy, fz, delx, dely, delz);
+      if (update_history) touch[jj] = 1;
+      interact<UNLOAD, ADH, DAMP, TANG, EVFLAG>(st, *cp, i, j, delx, dely, delz, rsq,
+                                                &allhistory[hs * jj]);
     }
   }
 
-  if (deep_overlap && !overlap_warned) {
+  if (st.deep_overlap && !overlap_warned) {
     overlap_warned = 1;
     error->warning(FLERR,
                    "pair gran/luding: an overlap exceeds half the smaller grain radius at step {}; "
@@ -309,6 +235,106 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
                    "too soft for these grains)",
                    update->ntimestep);
   }
+}
+
+/* ----------------------------------------------------------------------
+   one interacting pair: geometry, the law, history, forces, torques, tally
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG>
+LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, int j,
+                                              double delx, double dely, double delz, double rsq,
+                                              double *history)
+{
+  double **v = atom->v;
+  double **f = atom->f;
+  const double radi = atom->radius[i];
+  const double radj = atom->radius[j];
+  const double radsum = radi + radj;
+
+  // one division gives 1/r, a12 and 1/a12
+  const double r = sqrt(rsq);
+  const double rr = radi * radj;
+  const double w = 1.0 / (r * radsum * rr);
+  const double rinv = w * radsum * rr;
+  const double a12 = 2.0 * rr * rr * r * w;
+  const double inv_a12 = 0.5 * radsum * radsum * r * w;
+  const double delta = radsum - r;
+  const double n[3] = {delx * rinv, dely * rinv, delz * rinv};
+  double vr[3] = {0.0, 0.0, 0.0};
+  double vn = 0.0;
+  if (DAMP || TANG) {
+    vr[0] = v[i][0] - v[j][0];
+    vr[1] = v[i][1] - v[j][1];
+    vr[2] = v[i][2] - v[j][2];
+    vn = -(vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
+  }
+
+  History h;
+  h.dmax = history[0];
+  h.touched = (st.touched_slot > 0) ? history[st.touched_slot] : 0.0;
+  const Result res = normal_force<UNLOAD, ADH, DAMP != 0, EVFLAG != 0>(c, delta, vn, a12, inv_a12, h);
+
+  if (st.update_history) {
+    history[0] = res.hist.dmax;
+    if (st.touched_slot > 0) history[st.touched_slot] = res.hist.touched;
+  }
+  st.deep_overlap |= (2.0 * delta > (radi < radj ? radi : radj));
+
+  double fx = res.f * n[0];
+  double fy = res.f * n[1];
+  double fz = res.f * n[2];
+  double energy = res.energy;
+  const bool j_force = st.newton_pair || j < st.nlocal;
+
+  if (TANG && delta > 0.0) {
+    double **omega = atom->omega;
+    double **torque = atom->torque;
+    // velocity of i relative to j at the contact point, in the tangent plane
+    // (contact point of i at -a_i n, of j at +a_j n: v_rel = v_r + n x wr)
+    const double wr[3] = {radi * omega[i][0] + radj * omega[j][0],
+                          radi * omega[i][1] + radj * omega[j][1],
+                          radi * omega[i][2] + radj * omega[j][2]};
+    const double vt[3] = {vr[0] + vn * n[0] + (n[1] * wr[2] - n[2] * wr[1]),
+                          vr[1] + vn * n[1] + (n[2] * wr[0] - n[0] * wr[2]),
+                          vr[2] + vn * n[2] + (n[0] * wr[1] - n[1] * wr[0])};
+    double *xi = &history[st.xi_slot];
+    const Tangential t = tangential_force(c, n, vt, xi, res.load, st.dt, st.update_history);
+    if (st.update_history) {
+      xi[0] = t.xi[0];
+      xi[1] = t.xi[1];
+      xi[2] = t.xi[2];
+    }
+    fx += t.f[0];
+    fy += t.f[1];
+    fz += t.f[2];
+    if (EVFLAG) energy += t.energy;
+
+    // torque of the tangential force about each centre: -a (n x f_t)
+    const double tor[3] = {n[1] * t.f[2] - n[2] * t.f[1], n[2] * t.f[0] - n[0] * t.f[2],
+                           n[0] * t.f[1] - n[1] * t.f[0]};
+    torque[i][0] -= radi * tor[0];
+    torque[i][1] -= radi * tor[1];
+    torque[i][2] -= radi * tor[2];
+    if (j_force) {
+      torque[j][0] -= radj * tor[0];
+      torque[j][1] -= radj * tor[1];
+      torque[j][2] -= radj * tor[2];
+    }
+  } else if (TANG && st.update_history) {
+    // held by adhesion beyond contact: the tangential spring is gone
+    history[st.xi_slot] = history[st.xi_slot + 1] = history[st.xi_slot + 2] = 0.0;
+  }
+
+  f[i][0] += fx;
+  f[i][1] += fy;
+  f[i][2] += fz;
+  if (j_force) {
+    f[j][0] -= fx;
+    f[j][1] -= fy;
+    f[j][2] -= fz;
+  }
+  if (EVFLAG) ev_tally_xyz(i, j, st.nlocal, st.newton_pair, energy, 0.0, fx, fy, fz, delx, dely, delz);
 }
 
 /* ----------------------------------------------------------------------

@@ -75,6 +75,16 @@ class PairGranLuding : public Pair {
   typedef void (PairGranLuding::*Kernel)();
   Kernel kernel[2];
   template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void eval();
+
+  // what interact() needs of the current step, set once per eval()
+  struct Step {
+    bool update_history;
+    int hs, touched_slot, xi_slot, nlocal, newton_pair, deep_overlap;
+    double dt;
+  };
+  template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG>
+  void interact(Step &, const Luding::Coeffs &, int i, int j, double delx, double dely,
+                double delz, double rsq, double *history);
   template <int UNLOAD, int ADH, int DAMP, int TANG> void select_kernel();
   void choose_kernel();
 

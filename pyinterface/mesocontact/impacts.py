@@ -181,12 +181,14 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
     units : str
         LAMMPS unit style for the ``lammps`` engine (numbers are passed as given).
     """
+    # plain floats: numpy scalars would print as np.float64(...) in LAMMPS input
+    radius, density, velocity = float(radius), float(density), float(velocity)
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
     if not (velocity > 0.0 and math.isfinite(velocity)):
         raise ValueError(f"velocity must be a finite speed > 0, got {velocity!r}")
-    radius2 = radius if radius2 is None else radius2
-    density2 = density if density2 is None else density2
+    radius2 = radius if radius2 is None else float(radius2)
+    density2 = density if density2 is None else float(density2)
     m1, m2 = sphere_mass(radius, density), sphere_mass(radius2, density2)
     mr = reduced_mass(m1, math.inf if frozen else m2)
     a12 = reduced_radius(radius, radius2)

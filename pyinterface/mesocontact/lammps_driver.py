@@ -59,9 +59,11 @@ class TwoGrainSetup:
 
     def initial_state(self):
         """Positions and velocities: the gap starts one step of travel outside
-        the interaction range, velocities are split so the centre of mass
+        the interaction range (outside contact for jump-in adhesion, which
+        pulls only once touched), velocities are split so the centre of mass
         rests (grain 2 rests if frozen)."""
-        gap = self.reach + 1.0 * self.v_inf * self.dt
+        reach = 0.0 if self.params.adhesion == "jumpin" else self.reach
+        gap = reach + 1.0 * self.v_inf * self.dt
         x1 = -(self.radius1 + 0.5 * gap)
         x2 = self.radius2 + 0.5 * gap
         if self.frozen2:
