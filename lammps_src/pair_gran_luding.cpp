@@ -105,7 +105,7 @@ PairGranLuding::PairGranLuding(LAMMPS *lmp) :
   no_virial_fdotr_compute = 1;
   finitecutflag = 1;
   writedata = 1;
-  single_extra = 4;    // delta dmax k2 branch
+  single_extra = 10;    // delta dmax k2 branch, f_t[3], xi[3]
   svector = new double[single_extra];
   nondefault_history_transfer = 1;    // dmax is copied to the partner, not negated
   beyond_contact = 0;
@@ -287,7 +287,7 @@ LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, 
   double energy = res.energy;
   const bool j_force = st.newton_pair || j < st.nlocal;
 
-  if (TANG && delta > 0.0) {
+  if (TANG && delta > 0.0 && c.tangential) {
     double **omega = atom->omega;
     double **torque = atom->torque;
     // velocity of i relative to j at the contact point, in the tangent plane
@@ -322,7 +322,8 @@ LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, 
       torque[j][2] -= radj * tor[2];
     }
   } else if (TANG && st.update_history) {
-    // held by adhesion beyond contact: the tangential spring is gone
+    // held by adhesion beyond contact (or a pair set without friction):
+    // no tangential spring
     history[st.xi_slot] = history[st.xi_slot + 1] = history[st.xi_slot + 2] = 0.0;
   }
 
@@ -759,7 +760,8 @@ void PairGranLuding::create_history_fix()
    warn (once per run, rank 0) when dt is unsafe for the stiffest branch:
    t_c(kp) = pi sqrt(mr / kp) for the lightest grains, the damping time
    pi mr / gamma_n if shorter (over-critical damping), and the tangential
-   spring with rolling, pi sqrt(mr / (3.5 kt))
+   spring with rolling, pi sqrt(mr / (3.5 kt)), and its damping time
+   pi m_t / gamma_t with m_t = mr / 3.5
 ------------------------------------------------------------------------- */
 
 void PairGranLuding::check_timestep()
@@ -781,6 +783,7 @@ void PairGranLuding::check_timestep()
       double t = MY_PI * sqrt(mr / c.kp);
       if (c.gamma_n > 0.0) t = MIN(t, MY_PI * mr / c.gamma_n);
       if (c.tangential) t = MIN(t, MY_PI * sqrt(mr / (3.5 * c.kt)));
+      if (c.tangential && c.gamma_t > 0.0) t = MIN(t, MY_PI * (mr / 3.5) / c.gamma_t);
       tmin = MIN(tmin, t);
     }
   }
@@ -830,8 +833,10 @@ int PairGranLuding::history_index(int i, int j)
 }
 
 /* ----------------------------------------------------------------------
-   one pair, for compute pair/local: normal energy returned, fforce = f_n / r,
-   svector = delta, dmax, k2, branch (history is read, never written)
+   one pair, for compute pair/local (history is read, never written):
+   returns the energy (normal part, plus the tangential spring), fforce =
+   f_n / r, svector = delta, dmax, k2, branch, then with friction the
+   tangential force on i (3) and the spring xi seen from i (3)
 ------------------------------------------------------------------------- */
 
 double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
@@ -851,15 +856,14 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
   const double delta = radsum - r;
   double **x = atom->x;
   double **v = atom->v;
-  const double delx = x[i][0] - x[j][0];
-  const double dely = x[i][1] - x[j][1];
-  const double delz = x[i][2] - x[j][2];
-  const double vn =
-      -((v[i][0] - v[j][0]) * delx + (v[i][1] - v[j][1]) * dely + (v[i][2] - v[j][2]) * delz) / r;
+  const double n[3] = {(x[i][0] - x[j][0]) / r, (x[i][1] - x[j][1]) / r, (x[i][2] - x[j][2]) / r};
+  const double vr[3] = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
+  const double vn = -(vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
 
   // the pair's history sits with i (j in i's list) or with j
   History h;
   h.dmax = h.touched = 0.0;
+  double xi[3] = {0.0, 0.0, 0.0};
   int owner = i, jj = history_index(i, j);
   if (jj < 0 && j < atom->nlocal) {
     owner = j;
@@ -869,6 +873,10 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
     const double *history = &fix_history->firstvalue[owner][layout.size * jj];
     h.dmax = history[0];
     if (layout.touched > 0) h.touched = history[layout.touched];
+    if (layout.xi >= 0) {
+      const double sign = (owner == i) ? 1.0 : -1.0;    // xi is stored as seen by its owner
+      for (int k = 0; k < 3; k++) xi[k] = sign * history[layout.xi + k];
+    }
   }
 
   const Result res =
@@ -879,7 +887,24 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
   svector[1] = res.hist.dmax;
   svector[2] = res.k2;
   svector[3] = res.branch;
-  return res.energy;
+  double energy = res.energy;
+
+  if (c.tangential && delta > 0.0) {
+    double **omega = atom->omega;
+    const double wr[3] = {radi * omega[i][0] + radj * omega[j][0],
+                          radi * omega[i][1] + radj * omega[j][1],
+                          radi * omega[i][2] + radj * omega[j][2]};
+    const double vt[3] = {vr[0] + vn * n[0] + (n[1] * wr[2] - n[2] * wr[1]),
+                          vr[1] + vn * n[1] + (n[2] * wr[0] - n[0] * wr[2]),
+                          vr[2] + vn * n[2] + (n[0] * wr[1] - n[1] * wr[0])};
+    const Tangential t = tangential_force(c, n, vt, xi, res.load, update->dt, false);
+    for (int k = 0; k < 3; k++) {
+      svector[4 + k] = t.f[k];
+      svector[7 + k] = t.xi[k];
+    }
+    energy += t.energy;
+  }
+  return energy;
 }
 
 /* ----------------------------------------------------------------------

@@ -15,7 +15,10 @@ sticky particles" (Granular Matter 2014), with the branches
   lowered so that ``delta_min(dmax) = delta`` (eq. 9);
 * non-contact adhesion ``-fa`` (``delta > 0``) and ``-fa - kca delta``
   (``delta_a < delta <= 0``), reversible or jump-in (sec. 2.3);
-* linear viscous damping ``gamma_n vn`` for ``delta > 0``.
+* linear viscous damping ``gamma_n vn`` for ``delta > 0``;
+* optional tangential friction (:func:`tangential_force`, a separate function
+  called only when friction is on): a linear tangential spring with damping
+  and the adhesion-shifted Coulomb limit ``|f_t| <= mu (f_hys + kc delta)``.
 
 Everything is a pure, vectorised function of per-contact arrays: no loop over
 contacts, no state. Optional terms cost nothing when off: the code path is
@@ -41,8 +44,12 @@ __all__ = [
     "ADHESION",
     "Coeffs",
     "LawResult",
+    "TangentialCoeffs",
+    "TangentialResult",
     "coeffs",
     "contact_force",
+    "tangential_coeffs",
+    "tangential_force",
     "tensile_dmax",
 ]
 
@@ -90,6 +97,11 @@ class LawResult(NamedTuple):
         3 tensile (-kc), 4 non-contact adhesion.
     k2 : ndarray or float
         Un/reloading stiffness of the (possibly reset) history, force/distance.
+    load : ndarray or None
+        Normal load of the Coulomb limit, ``f_hys + kc delta`` (>= 0 in
+        contact, 0 apart), i.e. the hysteretic-plus-adhesion contact force
+        ``f_hys - fa`` shifted by ``kc delta + fa``, without the viscous term;
+        force. Only computed when asked for (``want_load=True``), else None.
     """
 
     force: np.ndarray
@@ -98,6 +110,7 @@ class LawResult(NamedTuple):
     energy: np.ndarray
     branch: np.ndarray
     k2: np.ndarray | float
+    load: np.ndarray | None = None
 
 
 def coeffs(params, index=None) -> Coeffs:
@@ -192,7 +205,8 @@ def tensile_dmax(delta, k1, kp, kc, delta_p, unloading="linear"):
     return s * delta_p, s
 
 
-def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True) -> LawResult:
+def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True, *,
+                  want_load=False) -> LawResult:
     """Normal force, new history, energy and branch of each contact (model.md 4-7).
 
     Parameters
@@ -214,6 +228,10 @@ def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True) -> LawR
         If False (LAMMPS setup, ``single()``), the history is returned
         unchanged; the force, energy and branch are still those of the updated
         (local) history, i.e. what a real step would compute from this state.
+    want_load : bool
+        Also return ``load = f_hys + kc delta`` (the Coulomb-limit bracket of
+        :func:`tangential_force`); off by default so that frictionless callers
+        pay nothing for it.
 
     Returns
     -------
@@ -256,6 +274,8 @@ def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True) -> LawR
         f = np.where(contact, f, 0.0)
         energy = 0.5 * f * f / k2                   # = k2 (delta - delta0)^2 / 2
 
+    load = np.where(contact, f + kc * delta, 0.0) if want_load else None
+
     adhesion = c.adhesion
     inrange = None
     touched_new = touched
@@ -287,5 +307,132 @@ def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True) -> LawR
     branch = branch.astype(np.int8)
 
     if update:
-        return LawResult(f, dml, touched_new, energy, branch, k2)
-    return LawResult(f, dmax, touched, energy, branch, k2)
+        return LawResult(f, dml, touched_new, energy, branch, k2, load)
+    return LawResult(f, dmax, touched, energy, branch, k2, load)
+
+
+# --------------------------------------------------------------- friction
+class TangentialCoeffs(NamedTuple):
+    """Tangential friction coefficients, scalars or one value per contact.
+
+    ``kt`` spring stiffness (force/distance, > 0), ``mu`` Coulomb coefficient,
+    ``gamma_t`` tangential viscous damping (force*time/distance). Build with
+    :func:`tangential_coeffs`.
+    """
+
+    kt: float | np.ndarray
+    mu: float | np.ndarray
+    gamma_t: float | np.ndarray
+
+
+class TangentialResult(NamedTuple):
+    """Output of :func:`tangential_force`, one row per contact.
+
+    Attributes
+    ----------
+    force : ndarray (M, 3)
+        Tangential force on atom i (the atom ``n`` points to), force; the
+        force on j is its negative.
+    xi : ndarray (M, 3)
+        Spring elongation after the call (in the tangent plane; on the Coulomb
+        limit when sliding), distance. The input projected, and not
+        incremented, when ``update`` is False.
+    energy : ndarray (M,)
+        ``0.5 kt |xi|^2``, energy.
+    slip : ndarray (M,) of bool
+        The Coulomb limit was reached (sliding).
+    """
+
+    force: np.ndarray
+    xi: np.ndarray
+    energy: np.ndarray
+    slip: np.ndarray
+
+
+def tangential_coeffs(params, index=None) -> TangentialCoeffs:
+    """Friction coefficients from :class:`~mesocontact.params.Params`.
+
+    Parameters
+    ----------
+    params : Params or sequence of Params
+        One parameter set (scalar coefficients), or a table of them. Entries
+        without friction contribute ``kt = mu = gamma_t = 0`` (no tangential
+        force); a single Params must have friction.
+    index : array of int, optional
+        With a table: row of ``params`` for each contact.
+    """
+    if hasattr(params, "k1"):
+        if params.kt is None:
+            raise ValueError("params: no tangential friction (kt, mu, gamma_t are None)")
+        return TangentialCoeffs(float(params.kt), float(params.mu), float(params.gamma_t))
+    table = list(params)
+    if not table:
+        raise ValueError("params: empty table of Params")
+    cols = np.array([[p.kt, p.mu, p.gamma_t] if p.kt is not None else [0.0, 0.0, 0.0]
+                     for p in table], dtype=float)
+    if index is not None:
+        cols = cols[np.asarray(index)]
+    return TangentialCoeffs(*(np.ascontiguousarray(cols[:, k]) for k in range(3)))
+
+
+def tangential_force(c: TangentialCoeffs, n, vt, xi, load, dt, update=True) -> TangentialResult:
+    """Tangential force with the adhesion-shifted Coulomb limit (contacts only).
+
+    The tangential spring ``xi`` (a 3-vector per contact, kept in the tangent
+    plane) and damping give the trial force ``f_t = -(kt xi + gamma_t v_t)``.
+    The Coulomb limit is ``|f_t| <= mu * max(load, 0)`` with ``load = f_hys +
+    kc delta`` (:attr:`LawResult.load`): the hysteretic-plus-adhesion contact
+    force ``f_hys - fa`` plus ``kc delta + fa``, without the viscous term, so
+    that an adhesive contact resists sliding even under tension. When the
+    trial force exceeds the limit the contact slides: ``f_t`` is scaled onto
+    the limit along the trial direction and the spring is set to ``xi =
+    -f_t / kt`` (it sits on the limit).
+
+    In a real step (``update``) the spring first advances, ``xi += v_t dt``;
+    then (always) it is projected onto the current tangent plane, ``xi -=
+    (xi . n) n``. Sliding and projection change the returned ``xi`` only; the
+    caller stores it in real steps.
+
+    Parameters
+    ----------
+    c : TangentialCoeffs
+        Scalars or one value per contact.
+    n : array_like (M, 3)
+        Unit normals, from j to i.
+    vt : array_like (M, 3)
+        Tangential velocity of i relative to j at the contact point,
+        ``v_r - (v_r . n) n + n x (a_i w_i + a_j w_j)``, distance/time.
+    xi : array_like (M, 3)
+        Spring before the call, distance.
+    load : array_like (M,)
+        Normal load of the Coulomb limit, force.
+    dt : float
+        Time step, time.
+    update : bool
+        Real step (advance the spring) or setup (do not).
+
+    Returns
+    -------
+    TangentialResult
+    """
+    n = np.asarray(n, dtype=float)
+    vt = np.asarray(vt, dtype=float)
+    xi = np.array(xi, dtype=float)              # a copy: the caller's array is never written
+    if update:
+        xi += vt * dt
+    xi -= np.einsum("ij,ij->i", xi, n)[:, None] * n
+    kt = np.asarray(c.kt, dtype=float)
+    gt = np.asarray(c.gamma_t, dtype=float)
+    col = (lambda a: a[:, None]) if kt.ndim else (lambda a: a)      # noqa: E731
+    ft = -(col(kt) * xi + (gt[:, None] if gt.ndim else gt) * vt)
+    f2 = np.einsum("ij,ij->i", ft, ft)
+    flim = c.mu * np.maximum(np.asarray(load, dtype=float), 0.0)
+    slip = f2 > flim * flim
+    if slip.any():
+        # onto the limit along the trial force; the spring sits on the limit
+        s = np.flatnonzero(slip)
+        ft[s] *= (_at(flim, s) / np.sqrt(f2[s]))[:, None]
+        kts = col(_at(kt, s))
+        xi[s] = np.divide(-ft[s], kts, out=np.zeros_like(ft[s]), where=kts > 0.0)
+    energy = 0.5 * kt * np.einsum("ij,ij->i", xi, xi)
+    return TangentialResult(ft, xi, energy, slip)

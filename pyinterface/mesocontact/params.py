@@ -8,8 +8,14 @@ contact models for sticky particles", eqs. 4, 11-13, 20, 25, B.3) and the
 helpers a user needs to set up a simulation (contact time, time step).
 
 Units are whatever consistent set the user works in (LAMMPS ``si`` in the
-examples): stiffnesses force/distance, ``damping`` force*time/distance,
-``fa`` force, lengths distance, masses mass.
+examples): stiffnesses force/distance, ``damping`` and ``gamma_t``
+force*time/distance, ``fa`` force, lengths distance, masses mass.
+
+Optional tangential friction (``pair_coeff ... tangential kt mu gamma_t``):
+a linear tangential spring ``kt`` with damping ``gamma_t`` and the
+adhesion-shifted Coulomb limit ``|f_t| <= mu (f_hys + kc delta)``
+(:func:`mesocontact.law.tangential_force`). Off unless all three of ``kt``,
+``mu``, ``gamma_t`` are given.
 """
 
 from __future__ import annotations
@@ -90,6 +96,12 @@ class Params:
         Non-contact adhesion stiffness, force/distance, > 0. ``None`` means
         ``kca = kc`` when adhesion is on (the paper's choice); must be given
         explicitly if ``kc == 0``. Stored as ``None`` when adhesion is none.
+    kt, mu, gamma_t : float or None, optional
+        Tangential friction (``pair_coeff ... tangential kt mu gamma_t``):
+        spring stiffness kt (force/distance, > 0), Coulomb coefficient mu
+        (>= 0) and tangential viscous damping gamma_t (force*time/distance,
+        >= 0, not mass-scaled, like ``damping``). Give all three or none
+        (``None``: frictionless, the default).
 
     Raises
     ------
@@ -106,6 +118,9 @@ class Params:
     adhesion: str = "none"
     fa: float = 0.0
     kca: float | None = None
+    kt: float | None = None
+    mu: float | None = None
+    gamma_t: float | None = None
 
     # ------------------------------------------------------------------ checks
     def __post_init__(self):
@@ -169,6 +184,28 @@ class Params:
         s(self, "damping", damping)
         s(self, "fa", fa)
         s(self, "kca", kca)
+        self._check_tangential()
+
+    def _check_tangential(self):
+        names = ("kt", "mu", "gamma_t")
+        given = [getattr(self, k) is not None for k in names]
+        if not any(given):
+            return
+        if not all(given):
+            missing = ", ".join(k for k, g in zip(names, given) if not g)
+            raise ValueError(
+                f"tangential friction needs all of kt, mu, gamma_t (missing: {missing}); "
+                "give all three, or none for a frictionless contact")
+        kt, mu, gamma_t = (_number(k, getattr(self, k)) for k in names)
+        if not kt > 0.0:
+            raise ValueError(f"kt ({kt!r}) must be > 0")
+        if not mu >= 0.0:
+            raise ValueError(f"mu ({mu!r}) must be >= 0")
+        if not gamma_t >= 0.0:
+            raise ValueError(f"gamma_t ({gamma_t!r}) must be >= 0")
+        object.__setattr__(self, "kt", kt)
+        object.__setattr__(self, "mu", mu)
+        object.__setattr__(self, "gamma_t", gamma_t)
 
     # -------------------------------------------------------------- reference
     @classmethod
@@ -196,6 +233,13 @@ class Params:
     def beta(self):
         """Adhesivity beta = kc / k1 (eq. 25), dimensionless."""
         return self.kc / self.k1
+
+    @property
+    def tangential(self):
+        """``(kt, mu, gamma_t)`` if tangential friction is on, else ``None``."""
+        if self.kt is None:
+            return None
+        return (self.kt, self.mu, self.gamma_t)
 
     @property
     def elastic(self):
@@ -301,11 +345,21 @@ class Params:
         relaxation time mr/damping (times pi) so that heavy (even over-critical)
         damping, whose explicit update is only stable for dt < 2 mr/damping,
         stays stable and resolved.
+
+        With tangential friction the half period of the tangential spring
+        with rolling, ``pi sqrt(mr / (3.5 kt))`` (effective tangential mass
+        m_t = (2/7) mr for solid spheres), and the tangential damping time
+        ``pi m_t / gamma_t`` enter the minimum too, as in the LAMMPS
+        time-step warning.
         """
         mr_ = np.asarray(mr, dtype=float)
         t = np.pi * np.sqrt(mr_ / self.kp)
         if self.damping > 0.0:
             t = np.minimum(t, np.pi * mr_ / self.damping)
+        if self.kt is not None:
+            t = np.minimum(t, np.pi * np.sqrt(mr_ / (3.5 * self.kt)))
+            if self.gamma_t > 0.0:
+                t = np.minimum(t, np.pi * (mr_ / 3.5) / self.gamma_t)
         dt = t / 50.0
         return dt if _is_array(mr) else float(dt)
 
@@ -315,7 +369,8 @@ class Params:
 
         ``"k1 kp kc phi_f"``, then ``damping g`` if damping > 0, ``unloading
         sqrt`` if sqrt, ``adhesion reversible|jumpin fa kca`` if adhesion is
-        on. Numbers use ``repr(float(x))`` so they parse back exactly.
+        on, ``tangential kt mu gamma_t`` if friction is on. Numbers use
+        ``repr(float(x))`` so they parse back exactly.
         """
         r = lambda x: repr(float(x))  # noqa: E731
         parts = [r(self.k1), r(self.kp), r(self.kc), r(self.phi_f)]
@@ -325,6 +380,8 @@ class Params:
             parts += ["unloading", "sqrt"]
         if self.adhesion != "none":
             parts += ["adhesion", self.adhesion, r(self.fa), r(self.kca)]
+        if self.kt is not None:
+            parts += ["tangential", r(self.kt), r(self.mu), r(self.gamma_t)]
         return " ".join(parts)
 
     # -------------------------------------------------------- transformations
@@ -352,7 +409,8 @@ class Params:
 
         k1, kp, kc, kca and damping by the harmonic mean 2ab/(a+b) (0 if either
         is 0), phi_f by the arithmetic mean, fa by the geometric mean. The
-        unloading and adhesion modes must agree.
+        unloading and adhesion modes must agree. With friction: kt and gamma_t
+        harmonic, mu arithmetic; friction must be on for both or for neither.
 
         Raises
         ------
@@ -372,7 +430,17 @@ class Params:
                 f"adhesion modes differ ({self.adhesion!r} vs {other.adhesion!r}); "
                 "cannot mix, set the I J pair explicitly"
             )
+        if (self.kt is None) != (other.kt is None):
+            raise ValueError(
+                "tangential friction is on for one type and off for the other "
+                f"({self.tangential!r} vs {other.tangential!r}); "
+                "cannot mix, set the I J pair explicitly"
+            )
         on = self.adhesion != "none"
+        friction = {}
+        if self.kt is not None:
+            friction = dict(kt=_harmonic(self.kt, other.kt), mu=0.5 * (self.mu + other.mu),
+                            gamma_t=_harmonic(self.gamma_t, other.gamma_t))
         return Params(
             k1=_harmonic(self.k1, other.k1),
             kp=_harmonic(self.kp, other.kp),
@@ -383,6 +451,7 @@ class Params:
             adhesion=self.adhesion,
             fa=math.sqrt(self.fa * other.fa) if on else 0.0,
             kca=_harmonic(self.kca, other.kca) if on else None,
+            **friction,
         )
 
 

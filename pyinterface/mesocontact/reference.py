@@ -18,8 +18,26 @@ against it trajectory by trajectory:
   frozen atoms zeroed; they never move);
 * orthogonal periodic boxes (any subset of axes), minimum image.
 
-Units are any consistent set (SI in the examples). Rotation is not integrated
-(the law is normal-only: it exerts no torque).
+Units are any consistent set (SI in the examples).
+
+Rotation and friction (``Params(kt=..., mu=..., gamma_t=...)``, LAMMPS
+``pair_coeff ... tangential kt mu gamma_t``; 3-d only): the angular velocities
+``omega`` are integrated exactly like ``fix nve/sphere`` (solid spheres,
+``omega += dt/2 T / (0.4 m a^2)`` in both half steps); the tangential force of
+:func:`mesocontact.law.tangential_force` acts at the contact point with torques
+``T_i -= a_i n x f_t``, ``T_j -= a_j n x f_t``; ``fix freeze`` zeroes the
+torque of frozen atoms too, so their omega stays 0. Without friction nothing of
+this is computed (omega stays as given, torques are 0).
+
+The tangential spring ``xi`` of a pair is stored with the pair key
+(id_i < id_j) **in the orientation of the lower-ID atom i**: the tangential
+force on atom i is ``-(kt xi + gamma_t v_t)`` with ``v_t`` the velocity of i
+relative to j at the contact point. LAMMPS stores it in the orientation of
+whichever atom owns the pair in its neighbour list (and negates it when the
+pair changes owner, ``transfer_history``), i.e. as ``-xi`` when that is the
+higher-ID atom. Everywhere in this module a dict ``{(a, b): xi}`` means "the
+spring seen from atom a": keys with a > b are negated on input, and outputs
+always use (lower, higher) keys.
 
 Neighbour lists (like LAMMPS ``neighbor skin bin``): candidate pairs within
 ``a_i + a_j + |delta_a|max + skin`` are found with :class:`scipy.spatial.cKDTree`
@@ -76,7 +94,23 @@ class Evaluation(NamedTuple):
     touched : ndarray (M,) of int8
         Jump-in flag after the evaluation (0 unless adhesion is jumpin).
     energy, k2 : ndarray (M,)
-        Law energy and un/reloading stiffness of each pair.
+        Law energy and un/reloading stiffness of each pair (the energy
+        includes ``0.5 kt |xi|^2`` with friction).
+    torques : ndarray (N, 3) or None
+        With friction: total torque on each atom as the integrator sees it
+        (frozen atoms zeroed); None without friction.
+    pair_torques : ndarray (N, 3) or None
+        With friction: torques from the pairs only (no freeze).
+    ft : ndarray (M, 3) or None
+        With friction: tangential force on atom id_i (0 for pairs apart).
+    xi : ndarray (M, 3) or None
+        With friction: tangential spring of each pair after the evaluation, in
+        the orientation of id_i (the input, unchanged, if ``update`` is False).
+    slip : ndarray (M,) of bool or None
+        With friction: the pair slides (Coulomb limit reached).
+    xi_new : dict or None
+        With friction: ``{(id_i, id_j): xi}`` of all non-zero springs after
+        the evaluation (the given ones, re-oriented, if ``update`` is False).
     """
 
     forces: np.ndarray
@@ -92,6 +126,21 @@ class Evaluation(NamedTuple):
     touched: np.ndarray
     energy: np.ndarray
     k2: np.ndarray
+    torques: np.ndarray | None = None
+    pair_torques: np.ndarray | None = None
+    ft: np.ndarray | None = None
+    xi: np.ndarray | None = None
+    slip: np.ndarray | None = None
+    xi_new: dict | None = None
+
+
+class _Tangential(NamedTuple):
+    """Friction part of one force evaluation (internal)."""
+
+    torque: np.ndarray   # (N, 3) pair torques
+    xi: np.ndarray       # (M, 3) springs as written (unchanged if not update)
+    ft: np.ndarray       # (M, 3) tangential force on atom i
+    slip: np.ndarray     # (M,) bool
 
 
 class _Group(NamedTuple):
@@ -111,6 +160,16 @@ class _Candidates(NamedTuple):
     a12: np.ndarray      # 2 a_i a_j / (a_i + a_j)
     da: np.ndarray       # delta_a of the pair's type pair (0 without adhesion)
     groups: tuple        # of _Group
+    tang: law.TangentialCoeffs | None = None   # friction coefficients (None: off)
+
+
+def _cross(a, b):
+    """Row-wise cross product of (M, 3) arrays (np.cross is slow for small M)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 def _check_array(name, a, shape=None, positive=False):
@@ -157,6 +216,9 @@ class ReferenceEngine:
         Acceleration g; ``m g`` is added to every mobile atom (``fix gravity``).
     skin : float, optional
         Neighbour skin (performance only); default 0.2 * median radius.
+    omega : array_like (N, 3), optional
+        Initial angular velocities (1/time); default 0. Only integrated when
+        some type pair has friction (then dim must be 3); frozen atoms get 0.
 
     Attributes
     ----------
@@ -167,10 +229,13 @@ class ReferenceEngine:
     ke, pe : float
         Translational kinetic energy and potential energy (sum of the law
         energies of the last force evaluation).
+    omega, torque : ndarray (N, 3)
+        Angular velocities and torques (as the integrator sees them); with
+        friction only (``ke_rot`` is the rotational kinetic energy).
     """
 
     def __init__(self, x, v, radius, mass, params, dt, *, ids=None, types=None,
-                 box=None, frozen=None, gravity=None, skin=None):
+                 box=None, frozen=None, gravity=None, skin=None, omega=None):
         self.x = _check_array("x", x)
         if self.x.ndim != 2 or self.x.shape[1] not in (2, 3):
             raise ValueError(f"x: shape {self.x.shape}, expected (N, 2) or (N, 3)")
@@ -202,6 +267,12 @@ class ReferenceEngine:
             raise ValueError(f"skin ({skin!r}) must be >= 0")
         self._margin = self._da_max + self.skin
         self._check_box()
+        if self._friction and dim != 3:
+            raise ValueError("friction (kt, mu, gamma_t) needs 3-d positions: rotation is 3-d")
+        self.omega = np.zeros((n, 3)) if omega is None else _check_array("omega", omega, (n, 3))
+        self.omega[self.frozen] = 0.0
+        self.torque = np.zeros((n, 3))
+        self._pair_T = np.zeros((n, 3))
 
         self.v[self.frozen] = 0.0
         self.f = np.zeros((n, dim))
@@ -221,6 +292,8 @@ class ReferenceEngine:
         self._hd = np.zeros(0)
         self._ht = np.zeros(0, np.int8)
         self._pending = None        # history set before any neighbour list exists
+        self._hx = np.zeros((0, 3)) if self._friction else None   # springs, id_i orientation
+        self._pending_xi = None     # springs set before any neighbour list exists
         self._forces_ready = False
 
     @property
@@ -236,6 +309,11 @@ class ReferenceEngine:
         self._dt = dt
         self._dtfm = 0.5 * dt * self._inv_m       # LAMMPS dtf / rmass
         self._dtv = dt
+        # fix nve/sphere: dtirotate = (dtf / inertia) / (radius^2 rmass), inertia 0.4
+        self._dtirot = np.zeros(len(self.radius))
+        mob = ~self.frozen
+        self._dtirot[mob] = (0.5 * dt / 0.4) / (self.radius[mob] * self.radius[mob]
+                                                * self.mass[mob])
 
     # ----------------------------------------------------------- construction
     def _setup_box(self, box, dim):
@@ -302,6 +380,14 @@ class ReferenceEngine:
         self._tp_da = np.array([p.delta_a for p in plist])
         self._da_max = float(np.max(np.abs(self._tp_da)))
         self._damped = any(p.damping != 0.0 for p in plist)
+        self._friction = any(p.kt is not None for p in plist)
+        self._tang_table = None
+        if self._friction:
+            if all(p.tangential == plist[0].tangential for p in plist):
+                self._tang_coeffs = law.tangential_coeffs(plist[0])
+            else:                           # per type pair; frictionless pairs get zeros
+                self._tang_coeffs = None
+                self._tang_table = plist
         modes = sorted({(p.unloading, p.adhesion) for p in plist})
         self._tp_group = np.array([modes.index((p.unloading, p.adhesion)) for p in plist])
         # per group: scalar coefficients if all its type pairs agree, else a
@@ -390,8 +476,12 @@ class ReferenceEngine:
             if table_g is not None:
                 c = law.coeffs(table_g, tp if sel is None else tp[sel])
             groups.append(_Group(sel, c))
+        tang = None
+        if self._friction:
+            tang = self._tang_coeffs if self._tang_table is None else \
+                law.tangential_coeffs(self._tang_table, tp)
         return _Candidates(i, j, key, ri + rj, 2.0 * ri * rj / (ri + rj),
-                           self._tp_da[tp], tuple(groups))
+                           self._tp_da[tp], tuple(groups), tang)
 
     def _history_to(self, cand, keys, dmax, touched):
         """History arrays aligned with ``cand`` from sorted (keys, dmax, touched)."""
@@ -404,6 +494,35 @@ class ReferenceEngine:
             hd[pos_c[ok]] = dmax[ok]
             ht[pos_c[ok]] = touched[ok]
         return hd, ht
+
+    def _xi_to(self, cand, keys, xi):
+        """Spring array (M, 3) aligned with ``cand`` from sorted (keys, xi)."""
+        hx = np.zeros((len(cand.key), 3))
+        if len(keys) and len(cand.key):
+            pos = np.minimum(np.searchsorted(cand.key, keys), len(cand.key) - 1)
+            ok = cand.key[pos] == keys
+            hx[pos[ok]] = xi[ok]
+        return hx
+
+    def _xi_arrays(self, xi):
+        """Sorted (keys, xi) from ``{(a, b): xi seen from a}`` (negated if a > b)."""
+        items = list((xi or {}).items())
+        keys = np.zeros(len(items), np.int64)
+        vals = np.zeros((len(items), 3))
+        for n, ((a, b), val) in enumerate(items):
+            a, b = int(a), int(b)
+            lo, hi = min(a, b), max(a, b)
+            if not (0 < lo and hi < self._key_base) or a == b:
+                raise ValueError(f"tangential history: pair ({a}, {b}) has an unknown atom ID")
+            w = np.array(val, dtype=float).reshape(3)
+            keys[n], vals[n] = lo * self._key_base + hi, (w if a < b else -w)
+        order = np.argsort(keys, kind="stable")
+        return keys[order], vals[order]
+
+    def _xi_view(self, keys, xi):
+        nz = np.any(xi != 0.0, axis=1)
+        return {(int(k // self._key_base), int(k % self._key_base)): xi[m].copy()
+                for m, k in zip(np.flatnonzero(nz), keys[nz])}
 
     def _reneighbor(self):
         """Wrap positions into the box and rebuild the list, carrying the history."""
@@ -424,8 +543,19 @@ class ReferenceEngine:
             keys, hd, ht = self._cand.key[nz], self._hd[nz], self._ht[nz]
         else:
             keys, hd, ht = np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int8)
+        if self._friction:
+            if self._pending_xi is not None:
+                xkeys, xv = self._pending_xi
+                self._pending_xi = None
+            elif self._cand is not None:
+                nzx = np.any(self._hx != 0.0, axis=1)
+                xkeys, xv = self._cand.key[nzx], self._hx[nzx]
+            else:
+                xkeys, xv = np.zeros(0, np.int64), np.zeros((0, 3))
         self._cand = self._candidates(self.x, self._margin)
         self._hd, self._ht = self._history_to(self._cand, keys, hd, ht)
+        if self._friction:
+            self._hx = self._xi_to(self._cand, xkeys, xv)
         self._x_build = self.x.copy()
         self.nreneighbor += 1
 
@@ -436,8 +566,13 @@ class ReferenceEngine:
         return np.max(np.einsum("ij,ij->i", d, d), initial=0.0) > 0.25 * self.skin ** 2
 
     # ------------------------------------------------------------- the forces
-    def _compute(self, x, v, cand, hd, ht, update):
-        """Law on every candidate pair; pair forces on atoms; per-pair results."""
+    def _compute(self, x, v, cand, hd, ht, update, omega=None, hx=None):
+        """Law on every candidate pair; pair forces on atoms; per-pair results.
+
+        With friction (``cand.tang``) the 9th result is a :class:`_Tangential`
+        (torques, springs, tangential forces, slip), else None.
+        """
+        fric = cand.tang is not None
         i, j = cand.i, cand.j
         # component-wise (structure of arrays): contiguous gathers are 5x faster
         xt, dim = np.ascontiguousarray(x.T), x.shape[1]
@@ -451,33 +586,81 @@ class ReferenceEngine:
             vn = -sum((vt[k].take(i) - vt[k].take(j)) * dx[k] for k in range(dim)) / r
         else:
             vn = 0.0
+        kw = dict(want_load=True) if fric else {}
+        load = None
         if len(cand.groups) == 1:
             c = cand.groups[0].coeffs
             res = law.contact_force(c, delta, vn, hd, ht if c.adhesion == "jumpin" else None,
-                                    cand.a12, update)
+                                    cand.a12, update, **kw)
             fpair, dm, en, br, k2 = res.force, res.dmax, res.energy, res.branch, res.k2
+            load = res.load
             tn = res.touched if c.adhesion == "jumpin" else ht
             k2 = np.broadcast_to(k2, delta.shape)
         else:
             m = len(delta)
             fpair, dm, en, k2 = np.zeros(m), hd.copy(), np.zeros(m), np.zeros(m)
             br, tn = np.zeros(m, np.int8), ht.copy()
+            load = np.zeros(m) if fric else None
             for g in cand.groups:
                 s, c = g.sel, g.coeffs
                 jump = c.adhesion == "jumpin"
                 res = law.contact_force(c, delta[s], vn if np.ndim(vn) == 0 else vn[s], hd[s],
-                                        ht[s] if jump else None, cand.a12[s], update)
+                                        ht[s] if jump else None, cand.a12[s], update, **kw)
                 fpair[s], dm[s], en[s], br[s], k2[s] = (res.force, res.dmax, res.energy,
                                                         res.branch, res.k2)
                 if jump:
                     tn[s] = res.touched
+                if fric:
+                    load[s] = res.load
         fr = fpair / r
         n = x.shape[0]
         F = np.empty((n, dim))
         for k in range(dim):
             fk = dx[k] * fr
             F[:, k] = np.bincount(i, fk, n) - np.bincount(j, fk, n)
-        return F, delta, fpair, dm, tn, en, br, k2
+        tang = None
+        if fric:
+            tang, en = self._friction_forces(x, v, omega, cand, dx, r, delta, load, hx, update,
+                                             F, en)
+        return F, delta, fpair, dm, tn, en, br, k2, tang
+
+    def _friction_forces(self, x, v, omega, cand, dx, r, delta, load, hx, update, F, en):
+        """Tangential forces and torques of the contacts (adds to F and en in place)."""
+        n_atoms, m = x.shape[0], len(delta)
+        c = np.flatnonzero(delta > 0.0)
+        ic, jc = cand.i[c], cand.j[c]
+        nrm = np.stack([dx[k][c] / r[c] for k in range(3)], axis=1)     # from j to i
+        vr = v[ic] - v[jc]
+        ai, aj = self.radius[ic], self.radius[jc]
+        w = omega if omega is not None else np.zeros((n_atoms, 3))
+        wr = ai[:, None] * w[ic] + aj[:, None] * w[jc]
+        # velocity of i relative to j at the contact point (i's at -a_i n, j's at +a_j n),
+        # tangential part: v_r - (v_r.n) n + n x (a_i w_i + a_j w_j)
+        vt = vr - np.einsum("ij,ij->i", vr, nrm)[:, None] * nrm + _cross(nrm, wr)
+        tc = cand.tang
+        tc_c = law.TangentialCoeffs(*(a if np.ndim(a) == 0 else a[c] for a in tc))
+        xi_old = hx[c] if hx is not None and len(hx) else np.zeros((len(c), 3))
+        res = law.tangential_force(tc_c, nrm, vt, xi_old, load[c], self.dt, update)
+        ft = np.zeros((m, 3))
+        ft[c] = res.force
+        slip = np.zeros(m, bool)
+        slip[c] = res.slip
+        if update:
+            xi = np.zeros((m, 3))           # apart (also held by adhesion): spring gone
+            xi[c] = res.xi
+            if np.ndim(tc_c.kt):            # type pairs without friction keep no spring
+                xi[c[tc_c.kt == 0.0]] = 0.0
+        else:
+            xi = np.zeros((m, 3)) if hx is None else hx.copy()
+        en = en + np.bincount(c, res.energy, m) if len(c) else en
+        tor = _cross(nrm, res.force)                                     # n x f_t
+        # f_t on i, -f_t on j; torques -a_i n x f_t on i, -a_j n x f_t on j
+        slots = (3 * np.concatenate([ic, jc])[:, None] + np.arange(3)).ravel()
+        F += np.bincount(slots, np.concatenate([res.force, -res.force]).ravel(),
+                         3 * n_atoms).reshape(n_atoms, 3)
+        T = -np.bincount(slots, np.concatenate([ai[:, None] * tor, aj[:, None] * tor]).ravel(),
+                         3 * n_atoms).reshape(n_atoms, 3)
+        return _Tangential(T, xi, ft, slip), en
 
     def _post_force(self, F):
         """fix gravity, then fix freeze (in this order)."""
@@ -488,11 +671,22 @@ class ReferenceEngine:
         F[self.frozen] = 0.0
         return F
 
+    def _post_torque(self, T):
+        """fix freeze zeroes the torque of frozen atoms too."""
+        T = T.copy()
+        T[self.frozen] = 0.0
+        return T
+
     def _force(self, update):
-        F, delta, fpair, dm, tn, en, br, k2 = self._compute(
-            self.x, self.v, self._cand, self._hd, self._ht, update)
+        F, delta, fpair, dm, tn, en, br, k2, tang = self._compute(
+            self.x, self.v, self._cand, self._hd, self._ht, update, self.omega, self._hx)
         if update:
             self._hd, self._ht = dm, tn
+            if tang is not None:
+                self._hx = tang.xi
+        if tang is not None:
+            self._pair_T = tang.torque
+            self.torque = self._post_torque(tang.torque)
         self._pair_f = F
         self.f = self._post_force(F)
         self.pe = float(np.sum(en))
@@ -518,12 +712,16 @@ class ReferenceEngine:
         dtfm = self._dtfm[:, None]
         self.v += dtfm * self.f
         self.x += self._dtv * self.v
+        if self._friction:
+            self.omega += self._dtirot[:, None] * self.torque
         self.ntimestep += 1
         self.time += self.dt
         if self._need_reneighbor():
             self._reneighbor()
         self._force(update=True)
         self.v += dtfm * self.f
+        if self._friction:
+            self.omega += self._dtirot[:, None] * self.torque
 
     def run(self, nsteps):
         """LAMMPS ``run nsteps``: :meth:`setup`, then ``nsteps`` :meth:`step` calls."""
@@ -540,6 +738,40 @@ class ReferenceEngine:
         """Translational kinetic energy sum(m v^2 / 2) of the mobile atoms, energy."""
         mob = ~self.frozen
         return float(0.5 * np.sum(self.mass[mob, None] * self.v[mob] ** 2))
+
+    @property
+    def ke_rot(self):
+        """Rotational kinetic energy sum(0.2 m a^2 |omega|^2) of the mobile atoms, energy."""
+        mob = ~self.frozen
+        return float(0.2 * np.sum(self.mass[mob] * self.radius[mob] ** 2
+                                  * np.sum(self.omega[mob] ** 2, axis=1)))
+
+    @property
+    def tangential_history(self):
+        """``{(id_i, id_j): xi}`` (id_i < id_j, xi seen from id_i) of all non-zero springs.
+
+        Empty without friction. Assign a dict ``{(a, b): xi seen from a}`` to
+        set it (keys with a > b are negated into the id_i orientation).
+        """
+        if not self._friction:
+            return {}
+        if self._pending_xi is not None:
+            return self._xi_view(*self._pending_xi)
+        if self._cand is None:
+            return {}
+        return self._xi_view(self._cand.key, self._hx)
+
+    @tangential_history.setter
+    def tangential_history(self, xi):
+        if not self._friction:
+            if xi:
+                raise ValueError("tangential history given, but no type pair has friction")
+            return
+        keys, vals = self._xi_arrays(xi)
+        if self._cand is None:
+            self._pending_xi = (keys, vals)
+        else:
+            self._hx = self._xi_to(self._cand, keys, vals)
 
     @property
     def unwrapped_x(self):
@@ -588,7 +820,7 @@ class ReferenceEngine:
         return keys[order], hd[order], ht[order]
 
     # ------------------------------------------------------ pure evaluation
-    def evaluate(self, x, v, history, update=True) -> Evaluation:
+    def evaluate(self, x, v, history, update=True, *, omega=None, xi=None) -> Evaluation:
         """One force evaluation from a given state, without touching the engine.
 
         Parameters
@@ -599,6 +831,12 @@ class ReferenceEngine:
             ``{(id_i, id_j): (dmax, touched)}`` (or ``dmax`` alone).
         update : bool
             Real step (True) or LAMMPS setup / ``run 0`` (False: history kept).
+        omega : array_like (N, 3), optional
+            Angular velocities (friction only); default 0.
+        xi : dict, optional
+            Tangential springs ``{(a, b): xi seen from atom a}`` (friction
+            only; a > b is negated into the orientation of the lower ID, so
+            LAMMPS's (owner, partner) springs can be passed as they are).
 
         Returns
         -------
@@ -610,7 +848,19 @@ class ReferenceEngine:
         cand = self._candidates(x, self._da_max)
         keys, hd0, ht0 = self._history_arrays(history)
         hd, ht = self._history_to(cand, keys, hd0, ht0)
-        F, delta, fpair, dm, tn, en, br, k2 = self._compute(x, v, cand, hd, ht, update)
+        hx = None
+        if self._friction:
+            w = np.zeros((len(x), 3)) if omega is None else _check_array("omega", omega,
+                                                                         (len(x), 3))
+            w[self.frozen] = 0.0
+            xkeys, xv = self._xi_arrays(xi)
+            hx = self._xi_to(cand, xkeys, xv)
+        elif omega is not None or xi:
+            raise ValueError("omega / xi given, but no type pair has friction")
+        else:
+            w = None
+        F, delta, fpair, dm, tn, en, br, k2, tang = self._compute(x, v, cand, hd, ht, update,
+                                                                  w, hx)
         if update:
             nz = (dm != 0.0) | (tn != 0)
             hist_new = {(int(k // self._key_base), int(k % self._key_base)): (float(d), int(t))
@@ -618,12 +868,18 @@ class ReferenceEngine:
         else:
             hist_new = self._history_view(keys, hd0, ht0)
         sel = delta > cand.da
+        extra = {}
+        if tang is not None:
+            extra = dict(torques=self._post_torque(tang.torque), pair_torques=tang.torque,
+                         ft=tang.ft[sel], xi=tang.xi[sel], slip=tang.slip[sel],
+                         xi_new=self._xi_view(cand.key, tang.xi) if update
+                         else self._xi_view(xkeys, xv))
         return Evaluation(
             forces=self._post_force(F), history_new=hist_new, pe=float(np.sum(en)),
             pairs=np.stack([self.ids[cand.i[sel]], self.ids[cand.j[sel]]], axis=1),
             delta=delta[sel], f=fpair[sel], dmax=dm[sel], branch=br[sel], pair_forces=F,
             index=np.stack([cand.i[sel], cand.j[sel]], axis=1), touched=tn[sel],
-            energy=en[sel], k2=np.asarray(k2)[sel])
+            energy=en[sel], k2=np.asarray(k2)[sel], **extra)
 
     def _history_view(self, keys, hd, ht):
         return {(int(k // self._key_base), int(k % self._key_base)): (float(d), int(t))
