@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import math
 import sys
 
 # modules providing subcommands, in the order --help lists them
@@ -22,10 +23,24 @@ COMMAND_MODULES = (
 )
 
 
+def _plain(obj):
+    """JSON-ready copy: numpy scalars/arrays to Python, NaN and inf to null."""
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if hasattr(obj, "tolist"):
+        return _plain(obj.tolist())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
 def emit_json(obj) -> None:
-    """Print one JSON object as the last line of output (the --json contract)."""
+    """Print one JSON object as the last line of output (the --json contract);
+    values that are not finite numbers become null, so the line stays valid JSON."""
     sys.stdout.flush()
-    print(json.dumps(obj, default=float))
+    print(json.dumps(_plain(obj), allow_nan=False))
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,229 @@
+"""``mesocontact pack | compact``: many-grain scenes.
+
+Thin command-line layer over :mod:`mesocontact.scenes` (which builds and runs
+the LAMMPS scenes) and :mod:`mesocontact.packing_figures` (the plots). Each
+subcommand prints a readable report; ``--plot`` writes a PNG; ``--json``
+prints one JSON object as the last line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+
+from .cli import emit_json
+
+
+def _positive(text):
+    x = float(text)
+    if not (x > 0 and math.isfinite(x)):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return x
+
+
+def _nonneg(text):
+    x = float(text)
+    if not (x >= 0 and math.isfinite(x)):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    return x
+
+
+def _count(text):
+    n = int(text)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 1")
+    return n
+
+
+class _Help(argparse.HelpFormatter):
+    """Appends "(default: X)" unless the help mentions the default or it is None/False."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        d = action.default
+        if "default" in text or d is None or d is False or d is argparse.SUPPRESS:
+            return text
+        return f"{text} (default: {d})"
+
+
+def _run(func):
+    """Parameter errors become a one-line message and exit code 2."""
+    def wrapped(args):
+        try:
+            return func(args)
+        except ValueError as err:
+            print(f"mesocontact {args.command}: error: {err}", file=sys.stderr)
+            return 2
+    wrapped.__doc__ = func.__doc__
+    return wrapped
+
+
+def _outpath(args):
+    os.makedirs(args.outdir, exist_ok=True)
+    return os.path.join(args.outdir, args.output)
+
+
+def _common(p, output):
+    p.add_argument("--n", type=_count, default=p.get_default("n"), help="number of grains")
+    p.add_argument("--seed", type=_count, default=1, help="random seed (positions, radii)")
+    p.add_argument("--beta", type=_nonneg, default=p.get_default("beta"),
+                   help="contact adhesion kc = beta k1")
+    p.add_argument("--steps-per-tc", type=_positive, default=50.0, metavar="N",
+                   help="dt = t_c/N, t_c of the stiffest branch (kp), lightest pair")
+    p.add_argument("--plot", action="store_true", help=f"write {output}")
+    p.add_argument("--output", default=output, help="figure file name (with --plot)")
+    p.add_argument("--outdir", default=".", help="directory for the figure")
+    p.add_argument("--log", default=None, help="LAMMPS log file (default: none)")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object with the results as the last line")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+# ------------------------------------------------------------------ pack
+def cmd_pack(args):
+    """Pour, settle and measure a bed; --plot writes pack.png."""
+    from . import packing_figures, scenes  # noqa: PLC0415
+
+    cfg = scenes.PackConfig(
+        n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
+        floor_cells=args.floor, drag_speed=args.drag_speed or None, ke_tol=args.ke_tol,
+        max_time=args.max_time, steps_per_tc=args.steps_per_tc)
+    c = cfg
+    print(f"pour: {c.n} grains, radius {c.radius:g} m (+-{100 * c.polydispersity:g} %), density "
+          f"{c.density:g} kg/m^3, onto a rough floor of {c.floor_cells}x{c.floor_cells} frozen "
+          f"grains (periodic x, y; box {c.width * 1e3:.2f} mm wide)")
+    print(f"pair_coeff * * {c.params.pair_coeff()}")
+    adh = f"fa = {c.fa:.4g} N, kca = {c.kca:.4g} N/m (range {c.adhesion_range:g} a)" \
+        if c.bond > 0 else "no adhesion"
+    drag = f"drag: terminal speed {c.drag_speed:g} m/s" if c.drag_speed else "no drag (free fall)"
+    print(f"Bo = {c.bond:g} ({adh}); mu = {c.mu:g}; {drag}; dt = {c.dt:.4g} s")
+    r = scenes.pack(cfg, progress=not args.quiet, log=args.log)
+    s = r.summary()
+    d0 = 2 * c.radius
+    print(f"{'settled' if r.settled else 'NOT settled (time cap)'} after {r.sim_time:.3f} s "
+          f"({r.steps} steps): KE per grain = {r.ke_ratio:.2e} m0 g d0")
+    print(f"bed height {s['bed_height_d']:.2f} d; slab {s['slab_d'][0]:.2f} .. "
+          f"{s['slab_d'][1]:.2f} d above the floor ({r.n_slab} grains)")
+    print(f"packing fraction  {r.packing_fraction:.4f}")
+    print(f"coordination      {r.coordination:.3f} (rattlers excluded; "
+          f"{r.coordination_all:.3f} with them; rattlers {100 * r.rattler_fraction:.1f} %)")
+    print(f"floor grains moved at most {r.floor_displacement / d0:.2e} d")
+    print(f"wall time {r.wall_time:.1f} s")
+    if args.plot:
+        path = packing_figures.plot_pack(r, _outpath(args))
+        print(f"wrote {path}")
+        s["figure"] = path
+    if args.json:
+        emit_json(s)
+    return 0
+
+
+# ---------------------------------------------------------------- compact
+def cmd_compact(args):
+    """Compress and unload a sticky packing; --plot writes compaction.png."""
+    from . import packing_figures, scenes  # noqa: PLC0415
+
+    cfg = scenes.CompactConfig(
+        n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
+        phi_start=args.phi_start, phi_max=args.phi_max, dphi=args.dphi,
+        relax_time=args.relax_time, deform_time=args.deform_time,
+        steps_per_tc=args.steps_per_tc)
+    c = cfg
+    print(f"compaction: {c.n} grains in a periodic box, no gravity, "
+          f"{'mu = %g' % c.mu if c.mu > 0 else 'frictionless'}; phi {c.phi_start:g} -> "
+          f"{c.phi_max:g} -> {c.phi_start:g} in steps of {c.dphi:g}")
+    print(f"pair_coeff * * {c.params.pair_coeff()}")
+    print(f"Bo = {c.bond:g} (fa = {c.fa:.4g} N), beta = {c.beta:g}; dt = {c.dt:.4g} s")
+    r = scenes.compact(cfg, progress=not args.quiet, log=args.log)
+    print()
+    print(f"{'':9} {'phi':>7} {'P (Pa)':>11} {'Z':>6} {'limit':>6} {'k_eff (N/m)':>12}")
+    for k in range(r.phi.size):
+        branch = "loading" if r.loading[k] else "unloading"
+        keff = r.k_eff[k]
+        print(f"{branch:9} {r.phi[k]:7.4f} {r.pressure[k]:11.2f} {r.coordination[k]:6.2f} "
+              f"{r.limit_fraction[k]:6.3f} {keff:12.1f}" if math.isfinite(keff) else
+              f"{branch:9} {r.phi[k]:7.4f} {r.pressure[k]:11.2f} {r.coordination[k]:6.2f} "
+              f"{r.limit_fraction[k]:6.3f} {'-':>12}")
+    print()
+    print(f"loading pressure rises through {r.p_tol:.3g} Pa (1 % of the peak) at   "
+          f"phi = {r.phi_onset:.4f}")
+    print(f"unloading pressure falls through it at                        "
+          f"phi = {r.phi_residual:.4f}  (irreversible compaction)")
+    print(f"unloading pressure falls through 0 (then held in tension) at  "
+          f"phi = {r.phi_zero:.4f}")
+    print(f"limit branch (dmax >= delta_p): {100 * r.limit_fraction[r.loading][-1]:.1f} % of "
+          f"contacts at phi = {r.phi[r.loading][-1]:.3f}")
+    print(f"wall time {r.wall_time:.1f} s ({r.steps} steps)")
+    s = r.summary()
+    if args.plot:
+        path = packing_figures.plot_compaction(r, _outpath(args))
+        print(f"wrote {path}")
+        s["figure"] = path
+    if args.json:
+        emit_json(s)
+    return 0
+
+
+# -------------------------------------------------------------- register
+def register(subparsers):
+    """Add pack and compact to the ``mesocontact`` parser."""
+    from .scenes import CompactConfig, PackConfig  # noqa: PLC0415
+
+    fmt = _Help
+    pk = PackConfig()
+    p = subparsers.add_parser(
+        "pack", formatter_class=fmt,
+        help="pour grains onto a rough floor; packing fraction and coordination",
+        description="Pours N grains (radius 1.1 mm +- 10 %, 2000 kg/m^3, k1 = 100, kp = 500 "
+                    "N/m, phi_f = 0.05, gamma_n = 0.01 kg/s, friction kt = 2/7 k1) under "
+                    "gravity, through a drag that caps the falling speed (gentle "
+                    "deposition), onto a frozen rough floor, periodic in x and y; settles "
+                    "until the kinetic energy per grain is below KE_TOL m0 g d0; reports "
+                    "the packing fraction in a slab 2 d above the floor and 2 d below the "
+                    "free surface, and the contacts per grain there. Adhesion as a Bond "
+                    "number Bo = fa/(m0 g), reversible, range fa/kca = 0.05 a. "
+                    "The default (N = 400) takes about 10-20 s.")
+    p.set_defaults(n=pk.n, beta=pk.beta)
+    p.add_argument("--bond", type=_nonneg, default=0.0, metavar="BO",
+                   help="Bond number fa/(m0 g); 0 = dry")
+    p.add_argument("--mu", type=_nonneg, default=pk.mu, help="Coulomb friction coefficient")
+    p.add_argument("--floor", type=_count, default=pk.floor_cells, metavar="CELLS",
+                   help="floor grains per side (box width CELLS x 2a)")
+    p.add_argument("--drag-speed", type=_nonneg, default=pk.drag_speed, metavar="V_T",
+                   help="terminal falling speed set by the drag (fix viscous), m/s; "
+                        "0 = no drag (free fall)")
+    p.add_argument("--ke-tol", type=_positive, default=pk.ke_tol,
+                   help="settled when KE per grain < KE_TOL m0 g d0")
+    p.add_argument("--max-time", type=_positive, default=None,
+                   help="time cap of the settling, s (default: the larger of 1 s and three "
+                        "times the landing time of the column)")
+    _common(p, "pack.png")
+    p.set_defaults(func=_run(cmd_pack))
+
+    cc = CompactConfig()
+    p = subparsers.add_parser(
+        "compact", formatter_class=fmt,
+        help="compress and unload a sticky packing; pressure vs volume fraction",
+        description="Compresses N sticky grains (reference contact, kc = beta k1, reversible "
+                    "adhesion fa = Bo m0 g) in a periodic box, no gravity, frictionless by "
+                    "default, in volume steps (fix deform, then relaxation at constant "
+                    "volume) up to PHI_MAX and back; records the virial pressure, the "
+                    "contacts per grain and the fraction of contacts on the limit branch "
+                    "(dmax >= delta_p, eq. 11). --plot writes compaction.png. The default "
+                    "(N = 400, dphi = 0.01) takes about 10-20 s.")
+    p.set_defaults(n=cc.n, beta=cc.beta)
+    p.add_argument("--bond", type=_nonneg, default=cc.bond, metavar="BO",
+                   help="adhesion fa = BO m0 g (no gravity acts: BO is fa in grain weights)")
+    p.add_argument("--mu", type=_nonneg, default=cc.mu, help="Coulomb friction; 0 = none")
+    p.add_argument("--phi-start", type=_positive, default=cc.phi_start,
+                   help="first (and last) volume fraction")
+    p.add_argument("--phi-max", type=_positive, default=cc.phi_max, help="largest volume fraction")
+    p.add_argument("--dphi", type=_positive, default=cc.dphi, help="volume fraction step")
+    p.add_argument("--deform-time", type=_positive, default=cc.deform_time,
+                   help="time of each compression step, s")
+    p.add_argument("--relax-time", type=_positive, default=cc.relax_time,
+                   help="relaxation at constant volume after each step, s")
+    _common(p, "compaction.png")
+    p.set_defaults(func=_run(cmd_compact))

@@ -1,0 +1,104 @@
+"""Plots of the many-grain scenes (:mod:`mesocontact.scenes`) as PNG files.
+
+Like :mod:`mesocontact.figures`: matplotlib's object API on the Agg canvas,
+data in, path out, no simulation here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import PatchCollection
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle
+
+__all__ = ["plot_pack", "plot_compaction"]
+
+
+def _figure(ncols, size):
+    fig = Figure(figsize=size, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(1, ncols, squeeze=True)
+
+
+def plot_pack(result, path):
+    """Side view of the bed (grains coloured by contact number) and phi(z), slab marked."""
+    c = result.config
+    d0 = 2 * c.radius
+    z0 = result.floor_top
+    fig, (ax, bx) = _figure(2, (9.0, 5.2))
+
+    # side view: x-z projection, back to front so nearer grains (larger y) are on top
+    x, r = result.x, result.r
+    order = np.argsort(x[:, 1] % c.width)
+    xs = (x[order, 0] % c.width) / d0
+    zs = (x[order, 2] - z0) / d0
+    patches = [Circle((xi, zi), ri / d0) for xi, zi, ri in zip(xs, zs, r[order])]
+    col = PatchCollection(patches, cmap="viridis", edgecolor="k", linewidth=0.3)
+    col.set_array(np.asarray(result.contacts[order], dtype=float))
+    col.set_clim(0, 10)
+    ax.add_collection(col)
+    fig.colorbar(col, ax=ax, label="contacts per grain", shrink=0.8)
+    for zb in result.slab:
+        ax.axhline((zb - z0) / d0, color="tab:red", ls="--", lw=1)
+    ax.axhline(0, color="0.3", lw=2)
+    ax.set_xlim(0, c.width / d0)
+    ax.set_ylim(-0.6, (result.surface - z0) / d0 + 1.5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / d")
+    ax.set_ylabel("height above the floor / d")
+    ax.set_title(f"N = {c.n}, Bo = {c.bond:g}, mu = {c.mu:g}")
+
+    zp = (result.profile_z - z0) / d0
+    bx.plot(result.profile_phi, zp, color="tab:blue", lw=1)
+    lo, hi = ((zb - z0) / d0 for zb in result.slab)
+    bx.axhspan(lo, hi, color="tab:red", alpha=0.12, label="measurement slab")
+    bx.axvline(result.packing_fraction, color="tab:red", lw=1,
+               label=f"slab phi = {result.packing_fraction:.3f}")
+    bx.axhline((result.surface - z0) / d0, color="0.4", ls=":", label="free surface")
+    bx.set_ylim(ax.get_ylim())
+    bx.set_xlim(0, 1)
+    bx.set_xlabel("horizontal solid fraction phi(z)")
+    bx.legend(loc="upper right", fontsize=8)
+    bx.set_title(f"Z = {result.coordination:.2f} (rattlers excluded)")
+    fig.savefig(path, dpi=120)
+    return str(path)
+
+
+def plot_compaction(result, path):
+    """Pressure vs volume fraction (loading, unloading), the limit-branch fraction and
+    the effective contact stiffness k_eff = 3 pi d (dP/dphi) / Z against k1 and kp."""
+    c = result.config
+    fig, (ax, bx, cx) = _figure(3, (13.5, 4.4))
+    load = result.loading
+    for mask, label, style in ((load, "loading", "o-"), (~load, "unloading", "s--")):
+        kw = dict(ms=3.5, mfc="none", label=label)
+        ax.plot(result.phi[mask], result.pressure[mask], style, **kw)
+        bx.plot(result.phi[mask], result.limit_fraction[mask], style, **kw)
+        cx.plot(result.phi[mask], result.k_eff[mask], style, **kw)
+    ax.axhline(0, color="0.5", lw=0.8)
+    top = float(np.nanmax(result.pressure))
+    for phi, text in ((result.phi_onset, "onset"), (result.phi_residual, "residual")):
+        if np.isfinite(phi):
+            ax.axvline(phi, color="0.4", ls=":", lw=1)
+            ax.annotate(f"{text}\n{phi:.3f}", (phi, 0.6 * top), ha="right", va="bottom",
+                        fontsize=8, xytext=(-3, 0), textcoords="offset points")
+    ax.set_xlabel("volume fraction phi")
+    ax.set_ylabel("pressure (Pa)")
+    ax.set_title(f"irreversible compaction (Bo = {c.bond:g}, beta = {c.beta:g})")
+    ax.legend(fontsize=8, loc="upper left")
+    bx.set_xlabel("volume fraction phi")
+    bx.set_ylabel("fraction of contacts with dmax >= delta_p")
+    bx.set_title("contacts that reached the limit branch")
+    bx.set_ylim(-0.02, 1.02)
+    bx.legend(fontsize=8, loc="upper left")
+    for k, name in ((c.k1, "k1"), (c.kp, "kp")):
+        cx.axhline(k, color="0.4", ls=":", lw=1)
+        cx.annotate(name, (result.phi.min(), k), va="bottom", fontsize=8)
+    cx.set_ylim(0, 1.2 * c.kp)
+    cx.set_xlabel("volume fraction phi")
+    cx.set_ylabel("k_eff = 3 pi d (dP/dphi) / Z  (N/m)")
+    cx.set_title("stiffening towards kp")
+    cx.legend(fontsize=8, loc="upper left")
+    fig.savefig(path, dpi=120)
+    return str(path)

@@ -1,0 +1,161 @@
+"""Many-grain scenes (mesocontact.scenes): a bed poured under gravity and a compaction.
+
+Small beds keep the file under a minute: 200 grains on a 5 x 5 rough floor make a
+bed about 7 d high, so the bulk slab (2 d above the floor, 2 d below the free
+surface) is about 3 d thick and holds ~60 grains. Measured on this scene
+(seeds 1-4): dry phi = 0.576-0.593 (seed-to-seed standard deviation ~0.007),
+Z = 5.0-5.3; Bo = 10: phi = 0.466-0.471, Z ~ 4.9-5.0. About 3-4 s per pour.
+"""
+
+import contextlib
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+
+from mesocontact import cli, scenes
+
+SMALL = dict(n=200, floor_cells=5)
+DRY_SEEDS = (1, 2, 3)
+STICKY_SEEDS = (1, 2)
+BOND = 10.0
+
+
+def _cli_json(argv):
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = cli.main(argv)
+    assert code == 0, out.getvalue()
+    return out.getvalue(), json.loads(out.getvalue().strip().splitlines()[-1])
+
+
+@pytest.fixture(scope="module")
+def dry_cli():
+    """`mesocontact pack --n 200 --floor 5 --seed 1 --json`: the dry bed of seed 1."""
+    return _cli_json(["pack", "--n", str(SMALL["n"]), "--floor", str(SMALL["floor_cells"]),
+                      "--seed", str(DRY_SEEDS[0]), "--json", "--quiet"])
+
+
+@pytest.fixture(scope="module")
+def dry(dry_cli):
+    """Packing fractions of dry frictional beds, seeds 1-3 (seed 1 from the CLI), and
+    the full results of seeds 2 and 3."""
+    results = [scenes.pack(seed=s, **SMALL) for s in DRY_SEEDS[1:]]
+    phis = [dry_cli[1]["packing_fraction"]] + [r.packing_fraction for r in results]
+    return np.array(phis), results
+
+
+@pytest.fixture(scope="module")
+def sticky():
+    return [scenes.pack(seed=s, bond=BOND, **SMALL) for s in STICKY_SEEDS]
+
+
+@pytest.fixture(scope="module")
+def compaction():
+    return scenes.compact(n=150, dphi=0.03)
+
+
+# ------------------------------------------------------------ geometry helpers
+def test_slab_volume_fraction_is_exact_for_cut_spheres():
+    """A sphere inside the slab counts fully, one centred on a plane by half
+    (the segment volume pi [r^2 h - ((z2-z)^3 - (z1-z)^3)/3])."""
+    r = np.array([1.0, 1.0, 1.0])
+    z = np.array([5.0, 2.0, 20.0])          # inside, centred on zlo, outside
+    phi = scenes.slab_volume_fraction(z, r, 2.0, 8.0, area=10.0)
+    assert phi == pytest.approx((4 / 3 * math.pi * 1.5) / 60.0, rel=1e-12)
+
+
+def test_coordination_culls_rattlers_iteratively():
+    """A chain end with one contact is a rattler; removing it leaves its partner
+    with one live contact, which is then culled too. Floor contacts count."""
+    grains = [1, 2, 3, 4, 5]
+    floor = [100]
+    pairs = [(1, 2), (2, 3), (3, 1), (1, 100), (3, 4), (4, 5)]
+    contacts, rattler, backbone = scenes.coordination(pairs, grains, floor)
+    assert contacts.tolist() == [3, 2, 3, 2, 1]
+    assert rattler.tolist() == [False, False, False, True, True]
+    assert backbone.tolist() == [3, 2, 2, 0, 0]
+
+
+# ------------------------------------------------------------------- pouring
+def test_pack_cli_json_reports_packing_fraction_and_coordination(dry_cli):
+    text, data = dry_cli
+    for key in ("packing_fraction", "coordination", "n", "bond", "wall_time"):
+        assert key in data, key
+    assert data["n"] == SMALL["n"] and data["bond"] == 0.0
+    assert data["settled"]
+    assert "packing fraction" in text and "coordination" in text
+
+
+def test_dry_frictional_bed_is_a_random_packing(dry):
+    """Dry grains with mu = 0.5 deposited gently (drag-limited at 0.1 m/s) pack
+    between random loose packing (~0.55 for frictional spheres sedimented slowly,
+    Onoda & Liniger 1990, Jerkins et al. 2008; about 0.58 for mu = 0.5 in
+    simulations, Silbert 2010) and random close packing (~0.64, reached by
+    frictionless or vigorously tapped grains; this scene with mu = 0 gives 0.638). Radii uniform in a(1 +- 0.1) shift both limits by
+    less than 0.005, so [0.55, 0.64] holds for every seed."""
+    phis, _ = dry
+    assert np.all((phis > 0.55) & (phis < 0.64)), phis
+
+
+def test_adhesion_loosens_the_bed_beyond_seed_scatter(dry, sticky):
+    """Bo = fa/(m0 g) = 10 with friction: grains stick where they first touch
+    (capture below v_f^a = fa/sqrt(m kca) ~ 0.07 m/s, eq. 20, reached after the
+    first inelastic bounce at 0.1 m/s) instead of rolling into pockets.
+    Measured: phi drops by ~0.11 while the dry seed-to-seed scatter is ~0.007;
+    required: every sticky bed looser than every dry one, and the mean drop more
+    than three (pooled) standard deviations."""
+    phis, _ = dry
+    sphis = np.array([r.packing_fraction for r in sticky])
+    assert all(r.settled for r in sticky)
+    assert sphis.max() < phis.min(), (phis, sphis)
+    scatter = max(np.std(phis, ddof=1), np.std(sphis, ddof=1))
+    assert phis.mean() - sphis.mean() > 3 * scatter, (phis, sphis, scatter)
+
+
+def test_floor_grains_never_move(dry, sticky):
+    """fix freeze and no integration for the floor: positions are bit-identical."""
+    _, results = dry
+    for r in results + sticky:
+        assert r.floor_displacement == 0.0
+
+
+def test_settled_dry_bed_exceeds_frictional_isostatic_coordination(dry):
+    """A rigid packing of frictional spheres needs as many constraints as degrees of
+    freedom: 3 per contact (normal and two tangential), 6 per grain, so
+    3 N Z / 2 >= 6 N, Z >= d + 1 = 4 (rattlers excluded). Under gravity contacts
+    are slightly compressed, so a settled bed lies above the bound (measured
+    5.0-5.3) and, for mu = 0.5, below the frictionless isostatic value 6 plus a
+    margin for the compression."""
+    _, results = dry
+    for r in results:
+        assert r.settled
+        assert 4.0 < r.coordination < 6.5, r.coordination
+
+
+# ---------------------------------------------------------------- compaction
+def test_compaction_is_irreversible(compaction):
+    """Plastic contacts (k1 < kp) keep their deformation: the unloaded packing stops
+    carrying load (pressure through 1 % of the peak) at a higher density than where
+    the loading pressure rose through the same level, and between the two the
+    unloading pressure lies below the loading one (measured: onset ~0.64,
+    residual ~0.685)."""
+    r = compaction
+    assert r.phi_residual > r.phi_onset + 0.01, (r.phi_onset, r.phi_residual)
+    load = dict(zip(np.round(r.phi[r.loading], 6), r.pressure[r.loading]))
+    for f, p in zip(np.round(r.phi[~r.loading], 6), r.pressure[~r.loading]):
+        if r.phi_onset < f < r.config.phi_max:
+            assert p < load[f], (f, p, load[f])
+
+
+def test_limit_branch_fraction_rises_with_density(compaction):
+    """Contacts reach the limit branch when dmax >= delta_p = kp/(kp-k1) phi_f a12
+    (eq. 11); the share grows with compression from ~0 at phi_start to most contacts
+    at phi_max (measured 0 -> 0.94)."""
+    r = compaction
+    lim = r.limit_fraction[r.loading]
+    assert lim[0] < 0.05
+    assert lim[-1] > 0.8
+    assert np.all(np.diff(lim) > -0.03), lim
