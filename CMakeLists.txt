@@ -83,5 +83,11 @@ target_include_directories(ludingplugin PRIVATE
 # LAMMPS and MPI symbols resolve from the process that loads the plugin
 # (lmp or liblammps.so opened by Python), so we link neither
 target_compile_options(ludingplugin PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# -O2 after CMake's -O3: -O3's partial vectorisation of the contact code adds
+# shuffles; -O2 runs ~18% fewer instructions in the friction kernel (callgrind
+# on the chute benchmark, see BENCHMARKS.md)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(ludingplugin PRIVATE $<$<CONFIG:Release>:-O2>)
+endif()
 
 install(TARGETS ludingplugin LIBRARY DESTINATION mesocontact/plugins)
