@@ -82,8 +82,10 @@ const char *adhesion_name(int mode)
   return mode == REVERSIBLE ? "reversible" : (mode == JUMPIN ? "jumpin" : "none");
 }
 
-std::string history_fix_id(int instance) { return "NEIGH_HISTORY_LUDING" + std::to_string(instance); }
-std::string dummy_fix_id(int instance) { return history_fix_id(instance) + "_DUMMY"; }
+// the history fix of the first gran/luding in a LAMMPS instance is always
+// NEIGH_HISTORY_LUDING, whatever else ran in the process before (a restart
+// finds its history by this ID); further ones (pair hybrid) get a suffix
+const char *const HISTORY_ID = "NEIGH_HISTORY_LUDING";
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -113,7 +115,11 @@ PairGranLuding::PairGranLuding(LAMMPS *lmp) :
 
   // placeholder replaced by fix NEIGH_HISTORY in init_style(), so that the
   // history fix keeps this position in the fix list (LAMMPS convention)
-  fix_dummy = modify->add_fix(dummy_fix_id(instance_me) + " all DUMMY");
+  history_id = HISTORY_ID;
+  for (int k = 1; modify->get_fix_by_id(history_id) || modify->get_fix_by_id(history_id + "_DUMMY");
+       k++)
+    history_id = HISTORY_ID + std::string("_") + std::to_string(k);
+  fix_dummy = modify->add_fix(history_id + "_DUMMY all DUMMY");
 }
 
 /* ---------------------------------------------------------------------- */
@@ -123,7 +129,7 @@ PairGranLuding::~PairGranLuding()
   if (copymode) return;
   delete[] svector;
 
-  const std::string id = fix_history ? history_fix_id(instance_me) : dummy_fix_id(instance_me);
+  const std::string id = fix_history ? history_id : history_id + "_DUMMY";
   if (modify->get_fix_by_id(id)) modify->delete_fix(id);
 
   for (auto &array : extracted) memory->destroy(array);
@@ -734,10 +740,10 @@ void PairGranLuding::create_history_fix()
     need = layout_restart;
   }
 
-  const std::string id = history_fix_id(instance_me);
+  const std::string &id = history_id;
   const std::string cmd = fmt::format("{} all NEIGH_HISTORY {}", id, need.size);
   if (fix_history == nullptr) {
-    modify->replace_fix(dummy_fix_id(instance_me), cmd, 1);
+    modify->replace_fix(history_id + "_DUMMY", cmd, 1);
     layout = need;
   } else if ((need.touched >= 0 && layout.touched < 0) || (need.xi >= 0 && layout.xi < 0)) {
     // pair_coeff switched jump-in or friction on between runs: the layout grows
@@ -758,7 +764,8 @@ void PairGranLuding::create_history_fix()
 
 /* ----------------------------------------------------------------------
    warn (once per run, rank 0) when dt is unsafe for the stiffest branch:
-   t_c(kp) = pi sqrt(mr / kp) for the lightest grains, the damping time
+   t_c = pi sqrt(mr / k) with k the largest of kp, kc and kca, for the
+   lightest grains, the damping time
    pi mr / gamma_n if shorter (over-critical damping), and the tangential
    spring with rolling, pi sqrt(mr / (3.5 kt)), and its damping time
    pi m_t / gamma_t with m_t = mr / 3.5
@@ -780,7 +787,8 @@ void PairGranLuding::check_timestep()
       if (mi == none || mj == none) continue;
       const Coeffs &c = coeffs(i, j);
       const double mr = mi * mj / (mi + mj);
-      double t = MY_PI * sqrt(mr / c.kp);
+      // the stiffest spring: kp, or the (unstable) tensile and adhesive ramps
+      double t = MY_PI * sqrt(mr / MAX(c.kp, MAX(c.kc, c.adhesion != NONE ? c.kca : 0.0)));
       if (c.gamma_n > 0.0) t = MIN(t, MY_PI * mr / c.gamma_n);
       if (c.tangential) t = MIN(t, MY_PI * sqrt(mr / (3.5 * c.kt)));
       if (c.tangential && c.gamma_t > 0.0) t = MIN(t, MY_PI * (mr / 3.5) / c.gamma_t);
@@ -849,11 +857,11 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
   const double radj = atom->radius[j];
   const double radsum = radi + radj;
   const Coeffs &c = coeffs(itype, jtype);
-  const double reach = radsum + c.range;
-  if (rsq >= reach * reach) return 0.0;
-
   const double r = sqrt(rsq);
   const double delta = radsum - r;
+  svector[0] = delta;
+  if (delta <= -c.range) return 0.0;    // beyond reach: nothing acts
+
   double **x = atom->x;
   double **v = atom->v;
   const double n[3] = {(x[i][0] - x[j][0]) / r, (x[i][1] - x[j][1]) / r, (x[i][2] - x[j][2]) / r};
@@ -926,6 +934,18 @@ void PairGranLuding::transfer_history(double *source, double *target, int, int)
 
 void PairGranLuding::write_restart(FILE *fp)
 {
+  // Between runs the write_restart command migrates atoms and rebuilds the
+  // ghost atoms but not the neighbour lists, and then fix neigh/history
+  // packs its data from the stale list: contacts with a ghost partner get the
+  // wrong partner IDs, in the file and in memory (LAMMPS's own granular
+  // styles share this).  Finish what a run's setup does here, before the
+  // fixes write theirs: rebuild the lists and hand the history (saved by
+  // atom ID at the end of the run) to the new list.
+  if (update->whichflag == 0 && fix_history && list) {
+    neighbor->build(1);
+    static_cast<Fix *>(fix_history)->post_neighbor();
+  }
+
   const int stored[3] = {layout.size, layout.touched, layout.xi};
   fwrite(stored, sizeof(int), 3, fp);
   for (int i = 1; i <= atom->ntypes; i++) {

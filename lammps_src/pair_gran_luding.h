@@ -18,6 +18,7 @@ PairStyle(gran/luding,PairGranLuding);
 
 #include "luding_contact.h"
 
+#include <string>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -64,6 +65,7 @@ class PairGranLuding : public Pair {
 
   class Fix *fix_dummy;
   class FixNeighHistory *fix_history;
+  std::string history_id;    // ID of the fix NEIGH_HISTORY that keeps our history
 
   // largest radii per type, for the cutoff (as gran/hooke/history does)
   std::vector<double> maxrad_dynamic, maxrad_frozen;

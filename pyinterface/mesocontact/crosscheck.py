@@ -431,6 +431,11 @@ def _synchronised(scene, run, steps):
     rad = np.zeros(base)
     rad[ids] = run.radius
     dp_per_a12 = _pair_tables(scene)
+    nt = int(scene.types.max()) + 1
+    reach = np.zeros((nt, nt))              # |delta_a| of each type pair (0 without adhesion)
+    for ti in range(1, nt):
+        for tj in range(1, nt):
+            reach[ti, tj] = -scene.pair_params(ti, tj).delta_a
     jumpin = any(p.adhesion == "jumpin" for p in scene.params.values())
     dtf = 0.5 * scene.dt                    # fix nve/sphere: dtf = 0.5 dt ftm2v (si: 1)
     dtfm = dtf / run.rmass                  # ... dtfm = dtf / rmass[i]
@@ -457,12 +462,12 @@ def _synchronised(scene, run, steps):
         out["rel"][n] = dF / fs if fs > 0.0 else (0.0 if dF == 0.0 else math.inf)
         near += int(np.count_nonzero(np.abs(ev.delta) < 1e-12 * rad[ev.pairs[:, 0]]))
 
-        # LAMMPS pairs after step n+1 (drop the zero rows of out-of-range pairs)
+        # LAMMPS pairs after step n+1 (pair/local also lists pairs out of reach)
         loc = run.local[n + 1]
         i1 = loc[:, 0].astype(np.int64)
         i2 = loc[:, 1].astype(np.int64)
         br = loc[:, 5].astype(np.int64)
-        keep = (br != 0) | (loc[:, 2] != 0.0) | (loc[:, 3] != 0.0)
+        keep = loc[:, 2] > -reach[tidx[i1], tidx[i2]]
         lo, hi = np.minimum(i1, i2)[keep], np.maximum(i1, i2)[keep]
         ld, lm, lk, lb = loc[keep, 2], loc[keep, 3], loc[keep, 4], br[keep]
         lkey = lo * base + hi

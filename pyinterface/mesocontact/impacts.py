@@ -69,13 +69,17 @@ class _Outcome:
     stuck: bool = False
 
 
-def _outcome(params: Params, mr: float, v_inf: float, delta: np.ndarray, vn: np.ndarray) -> _Outcome:
-    """Read a per-step series of overlap and approach speed.
+def _outcome(params: Params, mr: float, v_inf: float, delta: np.ndarray, vn: np.ndarray,
+             fn: np.ndarray | None = None) -> _Outcome:
+    """Read a per-step series of overlap, approach speed (and normal force).
 
     Separated: after first contact the pair is outside the interaction range
     and moving apart; from then on no force acts, so -vn is v_f^inf.
     Bound: it turned back (moving apart, then approaching) while still inside
     the range; the law cannot return the energy to escape (model.md sec. 7).
+    Or it came to rest in contact at a force balance (speed below 1e-9 v_inf
+    and force below 1e-9 of the largest): an over-critically damped pair
+    creeps to its force-free overlap without ever turning, and stays.
     """
     reach = -params.delta_a
     touching = np.flatnonzero(delta > 0.0)
@@ -94,6 +98,11 @@ def _outcome(params: Params, mr: float, v_inf: float, delta: np.ndarray, vn: np.
 
     gone = np.flatnonzero((d <= -reach) & (v < 0.0))
     turned = np.flatnonzero((v[:-1] < 0.0) & (v[1:] >= 0.0) & (d[1:] > -reach)) + 1
+    if fn is not None and turned.size == 0:
+        f = np.abs(fn[k0:])
+        rest = np.flatnonzero((d > 0.0) & (np.abs(v) <= 1e-9 * v_inf) & (f <= 1e-9 * f.max()))
+        if rest.size and (gone.size == 0 or rest[0] < gone[0]):
+            turned = rest[:1]
     if turned.size and (gone.size == 0 or turned[0] < gone[0]):
         return _Outcome(True, 0.0, e_n if left.size and left[0] < turned[0] else 0.0, True)
     if gone.size:
@@ -142,7 +151,7 @@ def _time_series(engine: str, setup: TwoGrainSetup, mr: float, chunk: int, max_s
             parts.append(runner.advance(chunk))
             steps += chunk
             rows = np.concatenate(parts)
-            out = _outcome(setup.params, mr, setup.v_inf, rows[:, 0], rows[:, 1])
+            out = _outcome(setup.params, mr, setup.v_inf, rows[:, 0], rows[:, 1], rows[:, 2])
             if out.decided:
                 return out, rows, steps
             if steps >= max_steps:
@@ -210,9 +219,7 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
     if not (dt > 0.0 and math.isfinite(dt)):
         raise ValueError(f"dt must be a finite time step > 0, got {dt!r}")
     setup = TwoGrainSetup(params, radius, radius2, m1, m2, velocity, dt, frozen2=frozen, units=units)
-    t_c = params.contact_time(mr, "k1")
-    if not math.isfinite(t_c):
-        t_c = math.pi * math.sqrt(mr / params.k1)
+    t_c = math.pi * math.sqrt(mr / params.k1)  # undamped: the damped t_c diverges at critical damping
     t_max = 2000.0 * t_c if t_max is None else t_max
     chunk = max(64, int(math.ceil(t_c / dt)))
     out, rows, steps = _time_series(engine, setup, mr, chunk, int(t_max / dt) + chunk, log)

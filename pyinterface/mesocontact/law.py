@@ -271,6 +271,9 @@ def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True, *,
             dml[t] = dmax_t
             k2[t] = _at(k1, t) + kdt * s_t
             f[t] = -kct * dt_
+        # as in the C++ law: a contact re-evaluated right after a tensile reset
+        # sits on the tensile line to round-off; report it there (same force)
+        tens = tens | (contact & (f + kc * delta <= 1e-12 * k2 * delta))
         f = np.where(contact, f, 0.0)
         energy = 0.5 * f * f / k2                   # = k2 (delta - delta0)^2 / 2
 

@@ -340,8 +340,10 @@ class Params:
     def recommended_dt(self, mr):
         """A safe time step for velocity Verlet, time.
 
-        ``dt = min(pi sqrt(mr/kp), pi mr / damping) / 50``: one fiftieth of the
-        undamped contact time on the stiffest branch (kp), capped by the viscous
+        ``dt = min(pi sqrt(mr/k), pi mr / damping) / 50``: one fiftieth of the
+        undamped contact time on the stiffest branch (k the largest of kp, kc
+        and, with adhesion, kca: the tensile and adhesive ramps are springs
+        too, unstable ones), capped by the viscous
         relaxation time mr/damping (times pi) so that heavy (even over-critical)
         damping, whose explicit update is only stable for dt < 2 mr/damping,
         stays stable and resolved.
@@ -353,7 +355,8 @@ class Params:
         time-step warning.
         """
         mr_ = np.asarray(mr, dtype=float)
-        t = np.pi * np.sqrt(mr_ / self.kp)
+        stiffest = max(self.kp, self.kc, self.kca if self.adhesion != "none" else 0.0)
+        t = np.pi * np.sqrt(mr_ / stiffest)
         if self.damping > 0.0:
             t = np.minimum(t, np.pi * mr_ / self.damping)
         if self.kt is not None:
