@@ -32,7 +32,6 @@ BENCH = os.path.join(os.path.dirname(lammps.__file__), "share", "lammps", "bench
 LMP = os.path.join(os.path.dirname(sys.executable), "lmp")
 MPIRUN = os.path.join(os.path.dirname(sys.executable), "mpirun")
 
-LUDING = "100000.0 500000.0 25000.0 0.05"   # placeholder replaced below
 STYLES = {
     "hooke/history": ("pair_style gran/hooke/history 200000.0 NULL 50.0 NULL 0.5 0",
                       "pair_coeff * *"),
@@ -50,7 +49,13 @@ STYLES = {
 }
 
 
-def chute_input(pair_style, pair_coeff, steps, replicate):
+def chute_input(pair_style, pair_coeff, steps, replicate, static=False):
+    """bench/in.chute with the given pair style.  static: no gravity and no
+    time integration, so every style evaluates the same configuration (the
+    same neighbours and contacts) each step: the cost per evaluation, free of
+    how each law changes the flow (with dynamics the contact count differs
+    between laws; it is reported)."""
+    motion = "" if static else "fix 1 all gravity 1.0 chute 26.0\nfix 3 active nve/sphere\n"
     return f"""units lj
 atom_style sphere
 boundary p p fs
@@ -66,18 +71,20 @@ timestep 0.0001
 group bottom type 2
 group active subtract all bottom
 neigh_modify exclude group bottom bottom
-fix 1 all gravity 1.0 chute 26.0
 fix 2 bottom freeze
-fix 3 active nve/sphere
-thermo {steps}
+{motion}compute contacts all contact/atom
+compute ncontacts all reduce sum c_contacts
+thermo_style custom step c_ncontacts
+thermo_modify norm yes
+thermo {max(1, steps // 10)}
 run {steps}
 """
 
 
-def run_once(name, steps, replicate, nprocs, workdir):
+def run_once(name, steps, replicate, nprocs, workdir, static=False):
     path = os.path.join(workdir, "in.chute")
     with open(path, "w") as fh:
-        fh.write(chute_input(*STYLES[name], steps, replicate))
+        fh.write(chute_input(*STYLES[name], steps, replicate, static))
     log = os.path.join(workdir, "log.chute")
     cmd = [LMP, "-in", path, "-log", log, "-screen", "none"]
     if nprocs > 1:
@@ -87,7 +94,10 @@ def run_once(name, steps, replicate, nprocs, workdir):
     pair = float(re.search(r"^Pair\s*\|\s*([0-9.eE+-]+)", text, re.M).group(1))
     loop = float(re.search(r"Loop time of ([0-9.eE+-]+)", text).group(1))
     neighs = int(re.search(r"Total # of neighbors = (\d+)", text).group(1))
-    return pair, loop, neighs
+    # mean contacts per grain over the thermo lines of the run
+    block = re.search(r"^\s*Step\s+c_ncontacts\s*\n(.*?)^Loop time", text, re.M | re.S).group(1)
+    contacts = [float(line.split()[1]) for line in block.splitlines() if len(line.split()) == 2]
+    return pair, loop, neighs, statistics.mean(contacts)
 
 
 def main(argv=None):
@@ -97,29 +107,37 @@ def main(argv=None):
     ap.add_argument("--replicate", type=int, nargs=3, default=(1, 1, 1))
     ap.add_argument("--np", type=int, default=1, dest="nprocs")
     ap.add_argument("--styles", nargs="*", default=list(STYLES))
+    ap.add_argument("--mode", choices=("dynamic", "static", "both"), default="both")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
-    times = {name: [] for name in args.styles}
-    info = {}
-    with tempfile.TemporaryDirectory() as workdir:
-        for _ in range(args.repeats):
-            for name in args.styles:  # alternate, so drifts in machine load hit all styles
-                pair, loop, neighs = run_once(name, args.steps, args.replicate, args.nprocs, workdir)
-                times[name].append(pair)
-                info[name] = (loop, neighs)
-    base = statistics.median(times["hooke/history"]) if "hooke/history" in times else None
-    print(f"chute x{args.replicate}, {args.steps} steps, np {args.nprocs}, "
-          f"{args.repeats} alternating repeats; Pair time (median) [s]")
-    rows = []
-    for name in args.styles:
-        med = statistics.median(times[name])
-        ratio = med / base if base else float("nan")
-        rows.append(dict(style=name, pair_s=med, runs=times[name], ratio=ratio,
-                         loop_s=info[name][0], neighbors=info[name][1]))
-        print(f"  {name:18s} {med:8.4f}  ratio {ratio:5.3f}  neighbors {info[name][1]}")
+    modes = ("dynamic", "static") if args.mode == "both" else (args.mode,)
+    report = dict(steps=args.steps, replicate=args.replicate, np=args.nprocs, modes={})
+    for mode in modes:
+        times = {name: [] for name in args.styles}
+        info = {}
+        with tempfile.TemporaryDirectory() as workdir:
+            for _ in range(args.repeats):
+                for name in args.styles:  # alternate, so drifts in machine load hit all styles
+                    pair, loop, neighs, contacts = run_once(
+                        name, args.steps, args.replicate, args.nprocs, workdir, mode == "static")
+                    times[name].append(pair)
+                    info[name] = (loop, neighs, contacts)
+        base = statistics.median(times["hooke/history"]) if "hooke/history" in times else None
+        print(f"chute x{tuple(args.replicate)} {mode}, {args.steps} steps, np {args.nprocs}, "
+              f"{args.repeats} alternating repeats; Pair time (median)")
+        rows = []
+        for name in args.styles:
+            med = statistics.median(times[name])
+            ratio = med / base if base else float("nan")
+            rows.append(dict(style=name, pair_s=med, runs=times[name], ratio=ratio,
+                             loop_s=info[name][0], neighbors=info[name][1],
+                             contacts_per_grain=info[name][2]))
+            print(f"  {name:18s} {med:8.4f} s  ratio {ratio:5.3f}  neighbours {info[name][1]:7d}"
+                  f"  contacts/grain {info[name][2]:.3f}")
+        report["modes"][mode] = rows
     if args.json:
-        print(json.dumps(dict(steps=args.steps, replicate=args.replicate, np=args.nprocs, rows=rows)))
+        print(json.dumps(report))
 
 
 if __name__ == "__main__":

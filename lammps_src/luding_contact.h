@@ -217,7 +217,8 @@ namespace Luding {
     double energy;   // 0.5 kt |xi|^2
   };
 
-  inline Tangential tangential_force(const Coeffs &c, const double *n, const double *vt,
+  // always inlined: at -O2 the compiler would call it out of line
+  inline __attribute__((always_inline)) Tangential tangential_force(const Coeffs &c, const double *n, const double *vt,
                                      const double *xi_old, double load, double dt, bool advance)
   {
     Tangential t;

@@ -172,6 +172,10 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
   st.nlocal = atom->nlocal;
   st.newton_pair = force->newton_pair;
   st.deep_overlap = 0;
+  st.v = atom->v;
+  st.f = atom->f;
+  st.omega = atom->omega;
+  st.torque = atom->torque;
 
   double **x = atom->x;
   const double *radius = atom->radius;
@@ -207,7 +211,8 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
       const double dely = ytmp - x[j][1];
       const double delz = ztmp - x[j][2];
       const double rsq = delx * delx + dely * dely + delz * delz;
-      const double radsum = radi + radius[j];
+      const double radj = radius[j];
+      const double radsum = radi + radj;
 
       // without adhesion only overlapping pairs interact; with it, pairs
       // within the adhesion range |delta_a| beyond contact too
@@ -228,7 +233,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
       }
       if (ADH == NONE) cp = all_pairs ? all_pairs : &crow[type[j]];
       if (update_history) touch[jj] = 1;
-      interact<UNLOAD, ADH, DAMP, TANG, EVFLAG>(st, *cp, i, j, delx, dely, delz, rsq,
+      interact<UNLOAD, ADH, DAMP, TANG, EVFLAG>(st, *cp, i, j, radi, radj, delx, dely, delz, rsq,
                                                 &allhistory[hs * jj]);
     }
   }
@@ -249,14 +254,21 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
 
 template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG>
 LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, int j,
-                                              double delx, double dely, double delz, double rsq,
+                                              double radi, double radj, double delx,
+                                              double dely, double delz, double rsq,
                                               double *history)
 {
-  double **v = atom->v;
-  double **f = atom->f;
-  const double radi = atom->radius[i];
-  const double radj = atom->radius[j];
+  double **v = st.v;
+  double **f = st.f;
   const double radsum = radi + radj;
+  // with friction, fetch the rotation early: its loads then overlap the rest
+  double wr[3] = {0.0, 0.0, 0.0};
+  if (TANG) {
+    double **omega = st.omega;
+    wr[0] = radi * omega[i][0] + radj * omega[j][0];
+    wr[1] = radi * omega[i][1] + radj * omega[j][1];
+    wr[2] = radi * omega[i][2] + radj * omega[j][2];
+  }
 
   // one division gives 1/r, a12 and 1/a12
   const double r = sqrt(rsq);
@@ -294,13 +306,9 @@ LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, 
   const bool j_force = st.newton_pair || j < st.nlocal;
 
   if (TANG && delta > 0.0 && c.tangential) {
-    double **omega = atom->omega;
-    double **torque = atom->torque;
+    double **torque = st.torque;
     // velocity of i relative to j at the contact point, in the tangent plane
     // (contact point of i at -a_i n, of j at +a_j n: v_rel = v_r + n x wr)
-    const double wr[3] = {radi * omega[i][0] + radj * omega[j][0],
-                          radi * omega[i][1] + radj * omega[j][1],
-                          radi * omega[i][2] + radj * omega[j][2]};
     const double vt[3] = {vr[0] + vn * n[0] + (n[1] * wr[2] - n[2] * wr[1]),
                           vr[1] + vn * n[1] + (n[2] * wr[0] - n[0] * wr[2]),
                           vr[2] + vn * n[2] + (n[0] * wr[1] - n[1] * wr[0])};

@@ -83,10 +83,11 @@ class PairGranLuding : public Pair {
     bool update_history;
     int hs, touched_slot, xi_slot, nlocal, newton_pair, deep_overlap;
     double dt;
+    double **v, **f, **omega, **torque;
   };
   template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG>
-  void interact(Step &, const Luding::Coeffs &, int i, int j, double delx, double dely,
-                double delz, double rsq, double *history);
+  void interact(Step &, const Luding::Coeffs &, int i, int j, double radi, double radj,
+                double delx, double dely, double delz, double rsq, double *history);
   template <int UNLOAD, int ADH, int DAMP, int TANG> void select_kernel();
   void choose_kernel();
 
