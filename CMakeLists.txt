@@ -16,6 +16,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 set(LAMMPS_SOURCE_DIR "" CACHE PATH "optional LAMMPS src/ tree whose headers replace our declarations")
+option(LUDING_NORMAL_ONLY "benchmark build: compile only the plain normal-force kernel" OFF)
 
 # --- where the wheels are (also inside pip's isolated build environment) ---
 find_package(Python COMPONENTS Interpreter REQUIRED)
@@ -66,6 +67,7 @@ add_library(ludingplugin MODULE
   lammps_src/pair_gran_luding.cpp)
 set_target_properties(ludingplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_compile_definitions(ludingplugin PRIVATE
+  $<$<BOOL:${LUDING_NORMAL_ONLY}>:LUDING_NORMAL_ONLY>
   LUDING_LAMMPS_VERSION="${LUDING_LAMMPS_VERSION}"
   $<TARGET_PROPERTY:LAMMPS::lammps,INTERFACE_COMPILE_DEFINITIONS>)
 if(LAMMPS_SOURCE_DIR)

@@ -120,6 +120,9 @@ namespace Luding {
   {
     const int unloading = (UNLOAD == PER_PAIR) ? c.unloading : UNLOAD;
     const int adhesion = (ADH == PER_PAIR) ? c.adhesion : ADH;
+#ifdef LUDING_NORMAL_ONLY
+    (void) adhesion;
+#endif
 
     Result r;
     r.f = 0.0;
@@ -174,6 +177,7 @@ namespace Luding {
       r.hist.dmax = dmax_new;
       if (ENERGY) r.energy = 0.5 * fhys * fhys / k2;    // 0.5 k2 (delta - delta0)^2
 
+#ifndef LUDING_NORMAL_ONLY    // (benchmark build without the optional terms, see BENCHMARKS.md)
       // 5. constant adhesive pull in contact
       if (adhesion != NONE) {
         r.f -= c.fa;
@@ -183,8 +187,10 @@ namespace Luding {
 
       // 6. viscous damping, in contact only, never clipped
       if (DAMP) r.f += c.gamma_n * vn;
-
-    } else if (adhesion != NONE) {
+#endif
+    }
+#ifndef LUDING_NORMAL_ONLY
+    else if (adhesion != NONE) {
       // non-contact adhesion for delta_a < delta <= 0
       const bool in_range = (delta > -c.range);
       const bool active = in_range && (adhesion == REVERSIBLE || h.touched > 0.0);
@@ -195,6 +201,7 @@ namespace Luding {
       }
       if (adhesion == JUMPIN && in_range) r.hist.touched = h.touched;
     }
+#endif
     return r;
   }
 

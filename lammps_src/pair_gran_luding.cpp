@@ -385,6 +385,15 @@ void PairGranLuding::choose_kernel()
   const int u = common_mode(unload_modes);
   const int a = common_mode(adh_modes);
 
+#ifdef LUDING_NORMAL_ONLY
+  // benchmark build: the one kernel of a plain scene, nothing else compiled
+  if (u != LINEAR || a != NONE || any_damping || any_tangential)
+    error->all(FLERR, "pair gran/luding: this build (LUDING_NORMAL_ONLY) has only linear "
+               "unloading without damping, adhesion or friction");
+  select_kernel<LINEAR, NONE, 0, 0>();
+  return;
+#endif
+
 #define LUDING_SELECT_ADH(U, D, T)                                \
   switch (a) {                                                    \
     case NONE: select_kernel<U, NONE, D, T>(); break;             \
