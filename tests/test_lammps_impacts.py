@@ -15,7 +15,6 @@ the issue's tolerance 2e-3 holds with a wide margin (measured errors ~1e-6).
 
 import math
 
-import numpy as np
 import pytest
 
 from conftest import REFERENCE_DENSITY, REFERENCE_MR, REFERENCE_RADIUS

@@ -36,6 +36,19 @@ def _plain(obj):
     return obj
 
 
+def guarded(func):
+    """Wrap a subcommand: a parameter error (ValueError) becomes a one-line
+    message on stderr and exit code 2, not a traceback."""
+    def wrapped(args):
+        try:
+            return func(args)
+        except ValueError as err:
+            print(f"mesocontact {args.command}: error: {err}", file=sys.stderr)
+            return 2
+    wrapped.__doc__ = func.__doc__
+    return wrapped
+
+
 def emit_json(obj) -> None:
     """Print one JSON object as the last line of output (the --json contract);
     values that are not finite numbers become null, so the line stays valid JSON."""
@@ -50,13 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "(pair_style gran/luding), checked against theory and a NumPy reference.")
     sub = parser.add_subparsers(dest="command", metavar="<subcommand>")
     for name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as err:
-            if err.name != name:
-                raise
-            continue  # a subcommand not written yet
-        module.register(sub)
+        importlib.import_module(name).register(sub)
     return parser
 
 

@@ -13,12 +13,11 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 import time
 
 import numpy as np
 
-from .cli import emit_json
+from .cli import emit_json, guarded
 
 ENGINES = ("lammps", "reference", "exact")
 ENGINE_HELP = ("lammps: pair_style gran/luding; reference: the NumPy engine replicating "
@@ -107,18 +106,6 @@ def _fmt(x, spec=".6f"):
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "-"
     return format(x, spec)
-
-
-def _run(func):
-    """Wrap a subcommand: parameter errors become a one-line message and exit code 2."""
-    def wrapped(args):
-        try:
-            return func(args)
-        except ValueError as err:
-            print(f"mesocontact {args.command}: error: {err}", file=sys.stderr)
-            return 2
-    wrapped.__doc__ = func.__doc__
-    return wrapped
 
 
 # ------------------------------------------------------------------ demo
@@ -413,7 +400,7 @@ def register(subparsers):
     p.add_argument("--output", default="restitution.png", help="figure file name")
     p.add_argument("--outdir", default=".", help="directory for the figure")
     _add_common(p)
-    p.set_defaults(func=_run(cmd_demo))
+    p.set_defaults(func=guarded(cmd_demo))
 
     p = subparsers.add_parser(
         "impact", formatter_class=fmt, help="one two-grain impact with your parameters",
@@ -433,7 +420,7 @@ def register(subparsers):
     p.add_argument("--output", default="impact.png", help="figure file name (with --plot)")
     p.add_argument("--outdir", default=".", help="directory for the figure")
     _add_common(p)
-    p.set_defaults(func=_run(cmd_impact))
+    p.set_defaults(func=guarded(cmd_impact))
 
     p = subparsers.add_parser(
         "sweep", formatter_class=fmt, help="restitution vs chi or velocity for your parameters",
@@ -456,7 +443,7 @@ def register(subparsers):
     p.add_argument("--output", default="sweep.png", help="figure file name")
     p.add_argument("--outdir", default=".", help="directory for the figure")
     _add_common(p)
-    p.set_defaults(func=_run(cmd_sweep))
+    p.set_defaults(func=guarded(cmd_sweep))
 
     p = subparsers.add_parser(
         "figures", formatter_class=fmt, help="the paper's figures 5-16 as PNG files",
@@ -474,7 +461,7 @@ def register(subparsers):
                    help="dt = t_c(kp)/N (default 100; 400 with adhesion)")
     p.add_argument("--outdir", default=".", help="directory for the figures")
     _add_common(p)
-    p.set_defaults(func=_run(cmd_figures))
+    p.set_defaults(func=guarded(cmd_figures))
 
     p = subparsers.add_parser(
         "substrate", formatter_class=fmt,
@@ -507,4 +494,4 @@ def register(subparsers):
     p.add_argument("--output", default="substrate.png", help="figure file name")
     p.add_argument("--outdir", default=".", help="directory for the figure")
     _add_common(p)
-    p.set_defaults(func=_run(cmd_substrate))
+    p.set_defaults(func=guarded(cmd_substrate))

@@ -11,9 +11,8 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 
-from .cli import emit_json
+from .cli import emit_json, guarded
 
 
 def _positive(text):
@@ -46,18 +45,6 @@ class _Help(argparse.HelpFormatter):
         if "default" in text or d is None or d is False or d is argparse.SUPPRESS:
             return text
         return f"{text} (default: {d})"
-
-
-def _run(func):
-    """Parameter errors become a one-line message and exit code 2."""
-    def wrapped(args):
-        try:
-            return func(args)
-        except ValueError as err:
-            print(f"mesocontact {args.command}: error: {err}", file=sys.stderr)
-            return 2
-    wrapped.__doc__ = func.__doc__
-    return wrapped
 
 
 def _outpath(args):
@@ -200,7 +187,7 @@ def register(subparsers):
                    help="time cap of the settling, s (default: the larger of 1 s and three "
                         "times the landing time of the column)")
     _common(p, "pack.png")
-    p.set_defaults(func=_run(cmd_pack))
+    p.set_defaults(func=guarded(cmd_pack))
 
     cc = CompactConfig()
     p = subparsers.add_parser(
@@ -226,4 +213,4 @@ def register(subparsers):
     p.add_argument("--relax-time", type=_positive, default=cc.relax_time,
                    help="relaxation at constant volume after each step, s")
     _common(p, "compaction.png")
-    p.set_defaults(func=_run(cmd_compact))
+    p.set_defaults(func=guarded(cmd_compact))

@@ -75,7 +75,6 @@ only "ref 3 / LAMMPS 2" is expected.
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import tempfile

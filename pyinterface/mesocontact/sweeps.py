@@ -159,6 +159,17 @@ def chi_for_velocity(params: Params, grains: Grains, velocity):
     return float(chi) if np.ndim(velocity) == 0 else chi
 
 
+
+def _chi_and_velocity(params, grains, chi, velocity):
+    """Exactly one of chi (eq. 13) or the impact velocity, as 1-d arrays of both."""
+    if (chi is None) == (velocity is None):
+        raise ValueError("give exactly one of chi or velocity")
+    if chi is not None:
+        chi = np.atleast_1d(np.asarray(chi, dtype=float))
+        return chi, np.atleast_1d(velocity_for_chi(params, grains, chi))
+    velocity = np.atleast_1d(np.asarray(velocity, dtype=float))
+    return np.atleast_1d(chi_for_velocity(params, grains, velocity)), velocity
+
 def demo_chis(params: Params, n: int = 22, lo: float = 0.05, hi: float = 10.0, inside: int = 3):
     """``n`` chi in [lo, hi], log-spaced on each side of the sticking window, with
     ``inside`` of them spread geometrically through the window's interior.
@@ -195,13 +206,7 @@ def restitution_sweep(params: Params, grains: Grains | None = None, *, chi=None,
     from .impacts import impact  # noqa: PLC0415
 
     grains = grains or Grains()
-    if (chi is None) == (velocity is None):
-        raise ValueError("give exactly one of chi or velocity")
-    if chi is not None:
-        chi = np.atleast_1d(np.asarray(chi, dtype=float))
-        velocity = np.atleast_1d(velocity_for_chi(params, grains, chi))
-    else:
-        velocity = np.atleast_1d(np.asarray(velocity, dtype=float))
+    _, velocity = _chi_and_velocity(params, grains, chi, velocity)
     step = None if engine == "exact" else time_step(params, grains, dt=dt, steps_per_tc=steps_per_tc)
     n = velocity.size
     out = {k: np.empty(n) for k in ("chi", "e", "e_n", "dmax")}
@@ -233,14 +238,7 @@ def exact_sweep(params: Params, grains: Grains | None = None, *, chi=None, veloc
     from .exact import collide  # noqa: PLC0415
 
     grains = grains or Grains()
-    if (chi is None) == (velocity is None):
-        raise ValueError("give exactly one of chi or velocity")
-    if chi is not None:
-        chi = np.atleast_1d(np.asarray(chi, dtype=float))
-        velocity = np.atleast_1d(velocity_for_chi(params, grains, chi))
-    else:
-        velocity = np.atleast_1d(np.asarray(velocity, dtype=float))
-        chi = np.atleast_1d(chi_for_velocity(params, grains, velocity))
+    chi, velocity = _chi_and_velocity(params, grains, chi, velocity)
     n = velocity.size
     out = {k: np.full(n, np.nan) for k in ("e", "e_n", "dmax", "delta_c")}
     out["stuck"] = np.zeros(n, dtype=bool)
@@ -260,14 +258,7 @@ def theory_sweep(params: Params, grains: Grains | None = None, *, chi=None, velo
     contact). NaN where they do not apply (damping with kp > k1).
     """
     grains = grains or Grains()
-    if (chi is None) == (velocity is None):
-        raise ValueError("give exactly one of chi or velocity")
-    if chi is not None:
-        chi = np.atleast_1d(np.asarray(chi, dtype=float))
-        velocity = np.atleast_1d(velocity_for_chi(params, grains, chi))
-    else:
-        velocity = np.atleast_1d(np.asarray(velocity, dtype=float))
-        chi = np.atleast_1d(chi_for_velocity(params, grains, velocity))
+    chi, velocity = _chi_and_velocity(params, grains, chi, velocity)
     if params.damping > 0.0 and not params.elastic:
         nan = np.full(velocity.shape, np.nan)
         return dict(chi=chi, velocity=velocity, e=nan, e_n=nan.copy())
