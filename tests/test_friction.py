@@ -405,6 +405,14 @@ def _atoms_from_reference(rows):
     return out
 
 
+def _scene_atoms(sc, engine, steps, tmp_path, **kw):
+    """Per-atom rows of a scene run for ``steps`` steps in LAMMPS or the reference."""
+    if engine == "lammps":
+        _, atoms, _, _ = sc.lammps(tmp_path, [steps], **kw)
+        return atoms[..., 1:]
+    return _atoms_from_reference(_run_reference(sc.reference(), [steps], **kw))
+
+
 SLIDING = Params(k1=100.0, kp=500.0, kc=0.0, phi_f=0.05, kt=100.0 / 3.5, mu=0.3, gamma_t=0.0)
 
 
@@ -426,11 +434,7 @@ def test_full_sliding_oblique_impact_tangential_impulse_is_mu_times_normal(engin
     vn = 3e-4
     sc = _oblique(SLIDING, vn, 5 * vn, SLIDING.recommended_dt(MR))
     steps = int(1.6 * math.pi * math.sqrt(MR / SLIDING.k1) / sc.dt) + 5
-    if engine == "lammps":
-        _, atoms, _, _ = sc.lammps(tmp_path, [steps])
-        atoms = atoms[..., 1:]
-    else:
-        atoms = _atoms_from_reference(_run_reference(sc.reference(), [steps]))
+    atoms = _scene_atoms(sc, engine, steps, tmp_path)
     s = _impact_summary(atoms)
     jn = (1.0 + s["e_n"]) * -s["before"]["vn"]          # (1 + e_n) v_n, e_n measured
     # the law as stated, Delta v_t = mu (1 + e_n) v_n, and for the contact point
@@ -498,11 +502,7 @@ def test_sticking_oblique_impact_follows_the_tangential_spring_dashpot(engine, t
     w = vt / (2 * A)                       # contact point: u0 = vt + 2 a w = 2 vt
     sc = _oblique(p, vn, vt, tc / 800, omega=((0, 0, w), (0, 0, w)))
     steps = 900
-    if engine == "lammps":
-        _, atoms, _, _ = sc.lammps(tmp_path, [steps])
-        atoms = atoms[..., 1:]
-    else:
-        atoms = _atoms_from_reference(_run_reference(sc.reference(), [steps]))
+    atoms = _scene_atoms(sc, engine, steps, tmp_path)
     s = _impact_summary(atoms)
     u0, u1 = s["before"]["vc"], s["after"]["vc"]
     assert np.linalg.norm(u0) == pytest.approx(2 * vt, rel=1e-3)
@@ -542,11 +542,7 @@ def _incline(p, theta, tmp_path, engine, t_end=0.03):
                frozen=[2], gravity=gravity, box=box, skin=0.1 * A)
     steps = int(t_end / dt)
     every = 10
-    if engine == "lammps":
-        _, atoms, _, _ = sc.lammps(tmp_path, [steps], every=every)
-        atoms = atoms[..., 1:]
-    else:
-        atoms = _atoms_from_reference(_run_reference(sc.reference(), [steps], every=every))
+    atoms = _scene_atoms(sc, engine, steps, tmp_path, every=every)
     assert np.all(atoms[:, 1, 3:6] == 0.0) and np.all(atoms[:, 1, 9:12] == 0.0)  # frozen: no spin
     t = dt * every * np.arange(len(atoms))
     half = t > 0.5 * t[-1]
