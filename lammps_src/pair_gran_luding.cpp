@@ -92,7 +92,7 @@ const char *const HISTORY_ID = "NEIGH_HISTORY_LUDING";
 
 PairGranLuding::PairGranLuding(LAMMPS *lmp) :
     Pair(lmp), stride(0), any_adhesion(0), any_jumpin(0), any_damping(0), any_tangential(0), uniform(0),
-    layout{1, -1, -1}, layout_restart{0, -1, -1}, fix_dummy(nullptr), fix_history(nullptr),
+    layout{1, -1, -1}, layout_restart{0, -1, -1}, fix_history(nullptr),
     overlap_warned(0)
 {
   // our declarations of LAMMPS internals are only valid for one version
@@ -119,7 +119,7 @@ PairGranLuding::PairGranLuding(LAMMPS *lmp) :
   for (int k = 1; modify->get_fix_by_id(history_id) || modify->get_fix_by_id(history_id + "_DUMMY");
        k++)
     history_id = HISTORY_ID + std::string("_") + std::to_string(k);
-  fix_dummy = modify->add_fix(history_id + "_DUMMY all DUMMY");
+  modify->add_fix(history_id + "_DUMMY all DUMMY");
 }
 
 /* ---------------------------------------------------------------------- */
@@ -776,7 +776,6 @@ void PairGranLuding::create_history_fix()
     error->all(FLERR, "pair gran/luding: could not find its history fix {}", id);
   fix_history = static_cast<FixNeighHistory *>(fix);
   fix_history->pair = this;
-  fix_dummy = nullptr;
 }
 
 /* ----------------------------------------------------------------------

@@ -63,7 +63,6 @@ class PairGranLuding : public Pair {
   HistoryLayout layout_restart;    // from a restart file (size 0 if none)
   HistoryLayout needed_layout() const;
 
-  class Fix *fix_dummy;
   class FixNeighHistory *fix_history;
   std::string history_id;    // ID of the fix NEIGH_HISTORY that keeps our history
 
