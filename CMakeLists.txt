@@ -85,11 +85,18 @@ target_include_directories(ludingplugin PRIVATE
 # LAMMPS and MPI symbols resolve from the process that loads the plugin
 # (lmp or liblammps.so opened by Python), so we link neither
 target_compile_options(ludingplugin PRIVATE -Wall -Wextra -Wno-unused-parameter)
-# -O2 after CMake's -O3: -O3's partial vectorisation of the contact code adds
-# shuffles; -O2 runs ~18% fewer instructions in the friction kernel (callgrind
-# on the chute benchmark, see BENCHMARKS.md)
-if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(ludingplugin PRIVATE $<$<CONFIG:Release>:-O2>)
+# Release flags, measured on the chute benchmark (BENCHMARKS.md):
+# -O2 after CMake's -O3, and no straight-line (SLP) vectorisation: packing the
+# contact code's 3-vectors into SIMD pairs adds shuffles and stack spills, and
+# -O3 ran ~18% more instructions in the friction kernel; -fno-math-errno
+# (nothing here reads errno) lets sqrt compile to one instruction without a
+# library-call fallback.  Together ~8% less Pair time with friction.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU")
+  target_compile_options(ludingplugin PRIVATE
+    "$<$<CONFIG:Release>:-O2;-fno-tree-slp-vectorize;-fno-math-errno>")
+elseif(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_options(ludingplugin PRIVATE
+    "$<$<CONFIG:Release>:-O2;-fno-slp-vectorize;-fno-math-errno>")
 endif()
 
 install(TARGETS ludingplugin LIBRARY DESTINATION mesocontact/plugins)

@@ -205,6 +205,28 @@ namespace Luding {
     return r;
   }
 
+  // a 3-vector by value: the compiler keeps its parts in registers, where
+  // arrays indexed in loops would live on the stack
+  struct Vec3 {
+    double x, y, z;
+  };
+  inline Vec3 operator+(const Vec3 &a, const Vec3 &b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+  inline Vec3 operator-(const Vec3 &a, const Vec3 &b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+  inline Vec3 operator*(double s, const Vec3 &a) { return {s * a.x, s * a.y, s * a.z}; }
+  inline double dot(const Vec3 &a, const Vec3 &b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+  inline Vec3 cross(const Vec3 &a, const Vec3 &b)
+  {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+  }
+
+  // velocity of i relative to j at the contact point, in the tangent plane:
+  // vr = v_i - v_j, vn = -vr.n, wr = a_i w_i + a_j w_j (contact point of i
+  // at -a_i n, of j at +a_j n)
+  inline Vec3 contact_slip_velocity(const Vec3 &vr, double vn, const Vec3 &n, const Vec3 &wr)
+  {
+    return vr + vn * n + cross(n, wr);
+  }
+
   /* ----------------------------------------------------------------------
      Tangential friction with the adhesion-shifted Coulomb limit (Luding,
      "Cohesive, frictional powders", 2008), for contacts (delta > 0):
@@ -219,40 +241,29 @@ namespace Luding {
   ------------------------------------------------------------------------- */
 
   struct Tangential {
-    double f[3];     // tangential force on i
-    double xi[3];    // spring after this evaluation
-    double energy;   // 0.5 kt |xi|^2
+    Vec3 f;           // tangential force on i
+    Vec3 xi;          // spring after this evaluation
+    double energy;    // 0.5 kt |xi|^2
   };
 
-  // always inlined: at -O2 the compiler would call it out of line
-  inline __attribute__((always_inline)) Tangential tangential_force(const Coeffs &c, const double *n, const double *vt,
-                                     const double *xi_old, double load, double dt, bool advance)
+  // DAMP: the tangential viscous term gamma_t v_t is compiled in
+  template <bool DAMP>
+  inline Tangential tangential_force(const Coeffs &c, const Vec3 &n, const Vec3 &vt, Vec3 xi,
+                                     double load, double dt, bool advance)
   {
+    if (advance) xi = xi + dt * vt;
+    xi = xi - dot(xi, n) * n;
     Tangential t;
-    double xi[3] = {xi_old[0], xi_old[1], xi_old[2]};
-    if (advance) {
-      xi[0] += vt[0] * dt;
-      xi[1] += vt[1] * dt;
-      xi[2] += vt[2] * dt;
-    }
-    const double xin = xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2];
-    for (int k = 0; k < 3; k++) {
-      xi[k] -= xin * n[k];
-      t.f[k] = -(c.kt * xi[k] + c.gamma_t * vt[k]);
-    }
-    const double fmag2 = t.f[0] * t.f[0] + t.f[1] * t.f[1] + t.f[2] * t.f[2];
+    t.f = -c.kt * xi;
+    if (DAMP) t.f = t.f - c.gamma_t * vt;
+    const double fmag2 = dot(t.f, t.f);
     const double flimit = c.mu * (load > 0.0 ? load : 0.0);
     if (fmag2 > flimit * flimit) {
-      const double scale = flimit / std::sqrt(fmag2);
-      for (int k = 0; k < 3; k++) {
-        t.f[k] *= scale;
-        xi[k] = -t.f[k] * c.inv_kt;
-      }
+      t.f = (flimit / std::sqrt(fmag2)) * t.f;
+      xi = -c.inv_kt * t.f;
     }
-    t.xi[0] = xi[0];
-    t.xi[1] = xi[1];
-    t.xi[2] = xi[2];
-    t.energy = 0.5 * c.kt * (xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]);
+    t.xi = xi;
+    t.energy = 0.5 * c.kt * dot(xi, xi);
     return t;
   }
 

@@ -45,6 +45,29 @@ const double MY_PI = 3.14159265358979323846;
 const double UNSAFE_DT_FRACTION = 1.0 / 20.0;
 const double RECOMMENDED_DT_FRACTION = 1.0 / 50.0;
 
+// a row of a LAMMPS per-atom array (x, v, f, omega, torque) as a Vec3
+inline Vec3 row(const double *a) { return {a[0], a[1], a[2]}; }
+// the contiguous storage behind a per-atom array (null before any atom exists)
+inline double *flat(double **a) { return a ? a[0] : nullptr; }
+inline void store(double *a, const Vec3 &b)
+{
+  a[0] = b.x;
+  a[1] = b.y;
+  a[2] = b.z;
+}
+inline void add(double *a, const Vec3 &b)
+{
+  a[0] += b.x;
+  a[1] += b.y;
+  a[2] += b.z;
+}
+inline void subtract(double *a, const Vec3 &b)
+{
+  a[0] -= b.x;
+  a[1] -= b.y;
+  a[2] -= b.z;
+}
+
 // the coefficients a user types, their mixing rule for unset I J pairs
 // (interfaces.md) and their place in Coeffs; restart files and extract()
 // go through this list, in this order
@@ -172,10 +195,10 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
   st.nlocal = atom->nlocal;
   st.newton_pair = force->newton_pair;
   st.deep_overlap = 0;
-  st.v = atom->v;
-  st.f = atom->f;
-  st.omega = atom->omega;
-  st.torque = atom->torque;
+  st.v = flat(atom->v);
+  st.f = flat(atom->f);
+  st.omega = flat(atom->omega);
+  st.torque = flat(atom->torque);
 
   double **x = atom->x;
   const double *radius = atom->radius;
@@ -258,17 +281,10 @@ LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, 
                                               double dely, double delz, double rsq,
                                               double *history)
 {
-  double **v = st.v;
-  double **f = st.f;
   const double radsum = radi + radj;
   // with friction, fetch the rotation early: its loads then overlap the rest
-  double wr[3] = {0.0, 0.0, 0.0};
-  if (TANG) {
-    double **omega = st.omega;
-    wr[0] = radi * omega[i][0] + radj * omega[j][0];
-    wr[1] = radi * omega[i][1] + radj * omega[j][1];
-    wr[2] = radi * omega[i][2] + radj * omega[j][2];
-  }
+  Vec3 wr = {0.0, 0.0, 0.0};
+  if (TANG) wr = radi * row(&st.omega[3 * i]) + radj * row(&st.omega[3 * j]);
 
   // one division gives 1/r, a12 and 1/a12
   const double r = sqrt(rsq);
@@ -278,14 +294,12 @@ LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, 
   const double a12 = 2.0 * rr * rr * r * w;
   const double inv_a12 = 0.5 * radsum * radsum * r * w;
   const double delta = radsum - r;
-  const double n[3] = {delx * rinv, dely * rinv, delz * rinv};
-  double vr[3] = {0.0, 0.0, 0.0};
+  const Vec3 n = {delx * rinv, dely * rinv, delz * rinv};
+  Vec3 vr = {0.0, 0.0, 0.0};
   double vn = 0.0;
   if (DAMP || TANG) {
-    vr[0] = v[i][0] - v[j][0];
-    vr[1] = v[i][1] - v[j][1];
-    vr[2] = v[i][2] - v[j][2];
-    vn = -(vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
+    vr = row(&st.v[3 * i]) - row(&st.v[3 * j]);
+    vn = -dot(vr, n);
   }
 
   History h;
@@ -299,57 +313,34 @@ LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, 
   }
   st.deep_overlap |= (2.0 * delta > (radi < radj ? radi : radj));
 
-  double fx = res.f * n[0];
-  double fy = res.f * n[1];
-  double fz = res.f * n[2];
+  Vec3 force = res.f * n;
   double energy = res.energy;
   const bool j_force = st.newton_pair || j < st.nlocal;
 
   if (TANG && delta > 0.0 && c.tangential) {
-    double **torque = st.torque;
-    // velocity of i relative to j at the contact point, in the tangent plane
-    // (contact point of i at -a_i n, of j at +a_j n: v_rel = v_r + n x wr)
-    const double vt[3] = {vr[0] + vn * n[0] + (n[1] * wr[2] - n[2] * wr[1]),
-                          vr[1] + vn * n[1] + (n[2] * wr[0] - n[0] * wr[2]),
-                          vr[2] + vn * n[2] + (n[0] * wr[1] - n[1] * wr[0])};
     double *xi = &history[st.xi_slot];
-    const Tangential t = tangential_force(c, n, vt, xi, res.load, st.dt, st.update_history);
-    if (st.update_history) {
-      xi[0] = t.xi[0];
-      xi[1] = t.xi[1];
-      xi[2] = t.xi[2];
-    }
-    fx += t.f[0];
-    fy += t.f[1];
-    fz += t.f[2];
+    const Vec3 vt = contact_slip_velocity(vr, vn, n, wr);
+    const Tangential t =
+        tangential_force<DAMP != 0>(c, n, vt, row(xi), res.load, st.dt, st.update_history);
+    if (st.update_history) store(xi, t.xi);
+    force = force + t.f;
     if (EVFLAG) energy += t.energy;
 
     // torque of the tangential force about each centre: -a (n x f_t)
-    const double tor[3] = {n[1] * t.f[2] - n[2] * t.f[1], n[2] * t.f[0] - n[0] * t.f[2],
-                           n[0] * t.f[1] - n[1] * t.f[0]};
-    torque[i][0] -= radi * tor[0];
-    torque[i][1] -= radi * tor[1];
-    torque[i][2] -= radi * tor[2];
-    if (j_force) {
-      torque[j][0] -= radj * tor[0];
-      torque[j][1] -= radj * tor[1];
-      torque[j][2] -= radj * tor[2];
-    }
+    const Vec3 tor = cross(n, t.f);
+    subtract(&st.torque[3 * i], radi * tor);
+    if (j_force) subtract(&st.torque[3 * j], radj * tor);
   } else if (TANG && st.update_history) {
     // held by adhesion beyond contact (or a pair set without friction):
     // no tangential spring
-    history[st.xi_slot] = history[st.xi_slot + 1] = history[st.xi_slot + 2] = 0.0;
+    store(&history[st.xi_slot], {0.0, 0.0, 0.0});
   }
 
-  f[i][0] += fx;
-  f[i][1] += fy;
-  f[i][2] += fz;
-  if (j_force) {
-    f[j][0] -= fx;
-    f[j][1] -= fy;
-    f[j][2] -= fz;
-  }
-  if (EVFLAG) ev_tally_xyz(i, j, st.nlocal, st.newton_pair, energy, 0.0, fx, fy, fz, delx, dely, delz);
+  add(&st.f[3 * i], force);
+  if (j_force) subtract(&st.f[3 * j], force);
+  if (EVFLAG)
+    ev_tally_xyz(i, j, st.nlocal, st.newton_pair, energy, 0.0, force.x, force.y, force.z, delx,
+                 dely, delz);
 }
 
 /* ----------------------------------------------------------------------
@@ -645,7 +636,8 @@ void PairGranLuding::mix_and_derive()
 
       if (c.adhesion != NONE) any_adhesion = 1;
       if (c.adhesion == JUMPIN) any_jumpin = 1;
-      if (c.gamma_n > 0.0) any_damping = 1;
+      // one flag for both viscous terms: the normal and the tangential
+      if (c.gamma_n > 0.0 || (c.tangential && c.gamma_t > 0.0)) any_damping = 1;
       if (c.tangential) any_tangential = 1;
     }
   }
@@ -880,14 +872,15 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
 
   double **x = atom->x;
   double **v = atom->v;
-  const double n[3] = {(x[i][0] - x[j][0]) / r, (x[i][1] - x[j][1]) / r, (x[i][2] - x[j][2]) / r};
-  const double vr[3] = {v[i][0] - v[j][0], v[i][1] - v[j][1], v[i][2] - v[j][2]};
-  const double vn = -(vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]);
+  const Vec3 d = row(x[i]) - row(x[j]);
+  const Vec3 n = {d.x / r, d.y / r, d.z / r};
+  const Vec3 vr = row(v[i]) - row(v[j]);
+  const double vn = -dot(vr, n);
 
   // the pair's history sits with i (j in i's list) or with j
   History h;
   h.dmax = h.touched = 0.0;
-  double xi[3] = {0.0, 0.0, 0.0};
+  Vec3 xi = {0.0, 0.0, 0.0};
   int owner = i, jj = history_index(i, j);
   if (jj < 0 && j < atom->nlocal) {
     owner = j;
@@ -899,7 +892,7 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
     if (layout.touched > 0) h.touched = history[layout.touched];
     if (layout.xi >= 0) {
       const double sign = (owner == i) ? 1.0 : -1.0;    // xi is stored as seen by its owner
-      for (int k = 0; k < 3; k++) xi[k] = sign * history[layout.xi + k];
+      xi = sign * row(&history[layout.xi]);
     }
   }
 
@@ -915,17 +908,11 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
 
   if (c.tangential && delta > 0.0) {
     double **omega = atom->omega;
-    const double wr[3] = {radi * omega[i][0] + radj * omega[j][0],
-                          radi * omega[i][1] + radj * omega[j][1],
-                          radi * omega[i][2] + radj * omega[j][2]};
-    const double vt[3] = {vr[0] + vn * n[0] + (n[1] * wr[2] - n[2] * wr[1]),
-                          vr[1] + vn * n[1] + (n[2] * wr[0] - n[0] * wr[2]),
-                          vr[2] + vn * n[2] + (n[0] * wr[1] - n[1] * wr[0])};
-    const Tangential t = tangential_force(c, n, vt, xi, res.load, update->dt, false);
-    for (int k = 0; k < 3; k++) {
-      svector[4 + k] = t.f[k];
-      svector[7 + k] = t.xi[k];
-    }
+    const Vec3 wr = radi * row(omega[i]) + radj * row(omega[j]);
+    const Vec3 vt = contact_slip_velocity(vr, vn, n, wr);
+    const Tangential t = tangential_force<true>(c, n, vt, xi, res.load, update->dt, false);
+    store(&svector[4], t.f);
+    store(&svector[7], t.xi);
     energy += t.energy;
   }
   return energy;

@@ -82,7 +82,10 @@ class PairGranLuding : public Pair {
     bool update_history;
     int hs, touched_slot, xi_slot, nlocal, newton_pair, deep_overlap;
     double dt;
-    double **v, **f, **omega, **torque;
+    // per-atom arrays as flat rows of 3 (LAMMPS allocates them contiguously):
+    // atom i at [3 i], one dependent load less than v[i][k]
+    const double *v, *omega;
+    double *f, *torque;
   };
   template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG>
   void interact(Step &, const Luding::Coeffs &, int i, int j, double radi, double radj,
