@@ -175,14 +175,18 @@ void PairGranLuding::compute(int eflag, int vflag)
 
    Most neighbours are not touching.  The loop only sorts them out; the
    interacting pairs go to interact(), kept out of line so the sorting loop
-   stays small enough to live in registers.
+   stays short (inlining it measured no faster).
 ------------------------------------------------------------------------- */
 
 #if defined(__GNUC__)
 #define LUDING_NOINLINE __attribute__((noinline))
+#define LUDING_PREFETCH(address) __builtin_prefetch(address)
 #else
 #define LUDING_NOINLINE
+#define LUDING_PREFETCH(address)
 #endif
+// grains ahead whose history is prefetched (1 to 8 measured the same, BENCHMARKS.md)
+static constexpr int HISTORY_PREFETCH_AHEAD = 2;
 
 template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLuding::eval()
 {
@@ -227,6 +231,14 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
     double *allhistory = firsthistory[i];
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
+    // the contact history is read only for touching pairs, at scattered
+    // places the hardware does not foresee: ask for the first two cache
+    // lines of a coming grain's block (its ~4 neighbours' slots) early
+    if (ii + HISTORY_PREFETCH_AHEAD < inum) {
+      const double *coming = firsthistory[ilist[ii + HISTORY_PREFETCH_AHEAD]];
+      LUDING_PREFETCH(coming);
+      LUDING_PREFETCH(coming + 8);
+    }
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
