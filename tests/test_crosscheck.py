@@ -6,7 +6,8 @@ force evaluation saw (x_{n+1}, v_{n+1/2} = v_n + dt/2 f_n/m, LAMMPS's history
 after step n) and must reproduce LAMMPS's forces and new history dmax to
 round-off.  Mode (b), free-running: both integrate alone from one initial state.
 
-Tolerances: forces 1e-10 of the step's largest pair force (round-off is
+With friction the torques are compared too (half-step omega rebuilt as fix
+nve/sphere forms it).  Tolerances: forces 1e-10 of the step's largest pair force (round-off is
 measured at 1e-16 to 1e-13, see the crosscheck module docstring); dmax 1e-10
 delta_p (measured <= 3e-13: the tensile reset dmax(delta) amplifies the 2e-18 m
 periodic-image round-off of delta by up to ~100 near delta = 0).
@@ -105,6 +106,52 @@ def test_crosscheck_detects_a_force_error(monkeypatch):
     assert any("force" in f for f in r.failures)
 
 
+@pytest.fixture(scope="module")
+def friction_packing():
+    # 80 spinning grains with friction, 200 steps: ~2 s
+    return crosscheck("packing", n=80, steps=200, seed=1, friction=True)
+
+
+def test_packing_with_friction_matches_lammps_forces_and_torques(friction_packing):
+    """With tangential friction (two species, mixed 1-2 pair, grains spinning):
+    per-atom forces and torques agree every step to 1e-10 of the step's largest
+    pair force (largest tangential force times the largest radius), measured
+    6e-14 for both; the springs are carried by the reference itself, so their
+    round-off could grow, and does not measurably.  Contacts both stick and
+    slide, many times, so both sides of the Coulomb limit are compared; the
+    free runs agree to round-off growth as without friction."""
+    r = friction_packing
+    assert r.passed, r.failures
+    assert r.max_rel_force <= 1e-10
+    assert r.max_rel_torque <= 1e-10
+    assert r.max_dmax_rel <= 1e-10
+    assert r.pair_mismatch == 0
+    assert r.stick > 500 and r.slip > 500
+    assert np.max(r.free_dx_rel[:10]) <= r.tol_free
+    assert np.max(r.free_dx_rel) < 1e-10
+
+
+def test_crosscheck_detects_a_tangential_force_error(monkeypatch):
+    """A relative error of 1e-8 in the reference's tangential force must fail
+    the torque comparison (the torque is the tangential force alone)."""
+    real = law.tangential_force
+
+    def wrong(*args, **kwargs):
+        res = real(*args, **kwargs)
+        return res._replace(force=res.force * (1.0 + 1e-8))
+
+    monkeypatch.setattr(law, "tangential_force", wrong)
+    r = crosscheck("packing", n=40, steps=60, seed=2, friction=True, require_branches=False)
+    assert not r.passed
+    assert 1e-9 < r.max_rel_torque < 1e-7
+    assert any("torque" in f for f in r.failures)
+
+
+def test_frictionless_report_has_no_torque_numbers(packing):
+    assert packing.max_rel_torque is None and packing.stick == packing.slip == 0
+    assert "friction:" not in format_report(packing)
+
+
 def test_missing_branch_fails_loudly():
     """Without adhesion the non-contact branch is never visited: with branch
     checking on, that is a failure that names the branch."""
@@ -127,6 +174,13 @@ def test_cli_prints_table_last_line_and_exit_code(capsys):
     d = json.loads(out[-1])
     assert d["passed"] is False and d["max_rel_force"] > 1e-30
     assert out[-2].startswith("max relative force difference: ")
+
+
+def test_cli_friction_is_for_the_packing(capsys):
+    """--friction with the head-on impact is a parameter error: exit 2, one line."""
+    assert cli.main(["crosscheck", "--scene", "impact", "--friction"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--friction" in err[0] and "packing" in err[0]
 
 
 def test_format_report_mentions_both_modes(packing):

@@ -22,8 +22,15 @@ and compares them in two ways:
       jump-in adhesion the ``touched`` flag, which is a function of the overlap
       sequence alone and is propagated by the reference from LAMMPS's overlaps;
 
-    then calls :meth:`ReferenceEngine.evaluate` and compares its forces with
-    LAMMPS's ``f_{n+1}`` and its new history with LAMMPS's ``dmax_{n+1}``.
+    * with friction (``friction=True``, packing only): ``omega_{n+1/2} = omega_n
+      + dtirotate T_n``, as ``fix nve/sphere`` forms it, and the tangential
+      springs ``xi`` as the reference's own previous synchronised evaluation
+      left them (LAMMPS's pair/local reports them re-evaluated at the end of
+      the step, not as stored);
+
+    then calls :meth:`ReferenceEngine.evaluate` and compares its forces (and
+    with friction its torques) with LAMMPS's ``f_{n+1}`` (``T_{n+1}``) and its
+    new history with LAMMPS's ``dmax_{n+1}``.
     Nothing accumulates, so the difference is the round-off of one evaluation
     (different but equivalent formulas, summation order, periodic images).
 
@@ -46,14 +53,17 @@ Scenes (SI units):
   branch: loading, un/reloading on k2, tensile, non-contact adhesion, and the
   kp limit branch beyond delta_p.  Branch visits (pair-steps) are counted from
   LAMMPS's pair/local and from the synchronised reference; a branch never
-  visited is a failure.
+  visited is a failure.  ``friction=True`` adds tangential springs to both
+  species and spins the grains: contacts then stick and slide (counted).
 * ``impact``: two grains (types 1 and 2, unequal radii by default; optionally a
   frozen partner) collide head-on with adhesion and damping at chi = 2, through
   every branch.
 
 The pass criterion of mode (a) is ``max relative force difference <= tol``
 (default 1e-10): per step, the largest difference of a per-atom force vector
-over the largest pair force of that step.  Round-off gives 1e-16 to 1e-13:
+over the largest pair force of that step; with friction also the largest
+torque difference over the largest tangential force times the largest radius
+(measured 6e-14 for 300 grains and 500 steps).  Round-off gives 1e-16 to 1e-13:
 the largest term is the periodic image (LAMMPS subtracts the ghost position
 ``x_j + L``, the reference ``(x_i - x_j) - L``), an overlap difference of
 ``eps L`` (2e-18 m) and a force difference ``kp eps L``, relative ``eps L /
@@ -120,10 +130,16 @@ class Scene:
     frozen: np.ndarray
     skin: float
     info: dict = field(default_factory=dict)
+    omega: np.ndarray | None = None     # initial angular velocities (None: at rest)
 
     @property
     def n(self):
         return len(self.ids)
+
+    @property
+    def friction(self):
+        """True when some type pair has tangential friction (then rotation is compared)."""
+        return any(p.tangential is not None for p in self.params.values())
 
     def pair_params(self, ti, tj):
         """Parameters of type pair (ti, tj), mixed if not set (interfaces.md rule)."""
@@ -151,23 +167,28 @@ def _lightest_pair_dt(params, types, radius, density):
     return dt
 
 
-def packing_params(unloading="linear"):
+def packing_params(unloading="linear", friction=False):
     """The two grain species of the packing scene (reversible adhesion, damping, kc > 0).
 
     Type 1 is the paper's reference set (k1 = 100, kp = 500, kc = 100 N/m,
     phi_f = 0.05) with gamma_n = 5e-3 kg/s; type 2 is stiffer and less plastic.
     The non-contact adhesion is made much wider than the paper's (fa = 1e-4 N,
     kca = 10 N/m: |delta_a| = 1e-5 m, 15% of delta_p) so that separating pairs
-    spend several steps on that branch.
+    spend several steps on that branch.  ``friction``: tangential springs too
+    (type 1: kt = 40 N/m, mu = 0.4, gamma_t = 2e-3 kg/s; type 2: 60, 0.25,
+    1e-3; the 1-2 pair mixed), soft enough that contacts both stick and slide.
     """
+    t1 = dict(kt=40.0, mu=0.4, gamma_t=2e-3) if friction else {}
+    t2 = dict(kt=60.0, mu=0.25, gamma_t=1e-3) if friction else {}
     p1 = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, damping=5e-3, unloading=unloading,
-                adhesion="reversible", fa=1e-4, kca=10.0)
+                adhesion="reversible", fa=1e-4, kca=10.0, **t1)
     p2 = Params(k1=150.0, kp=600.0, kc=80.0, phi_f=0.04, damping=4e-3, unloading=unloading,
-                adhesion="reversible", fa=2e-4, kca=12.0)
+                adhesion="reversible", fa=2e-4, kca=12.0, **t2)
     return {(1, 1): p1, (2, 2): p2}
 
 
-def packing_scene(n=300, seed=1, *, agitation=2.0, dt_factor=1.0, unloading="linear"):
+def packing_scene(n=300, seed=1, *, agitation=2.0, dt_factor=1.0, unloading="linear",
+                  friction=False):
     """A touching, agitated, periodic packing of two species (see module docstring).
 
     Parameters
@@ -183,12 +204,15 @@ def packing_scene(n=300, seed=1, *, agitation=2.0, dt_factor=1.0, unloading="lin
     dt_factor : float
         dt = dt_factor * the smallest Params.recommended_dt over the type pairs,
         with the reduced mass of the two lightest grains of the types.
+    friction : bool
+        Tangential friction (:func:`packing_params`); the grains then also spin,
+        rms angular speed ``agitation v_p / a0`` per axis.
     """
     n = int(n)
     if n < 8:
         raise ValueError(f"n ({n}) must be >= 8 for the packing scene")
     rng = np.random.default_rng(seed)
-    params = packing_params(unloading)
+    params = packing_params(unloading, friction)
     a0 = 1.0e-3
     m = max(3, int(math.ceil(n ** (1.0 / 3.0) - 1e-9)))
     spacing = 2.0 * a0
@@ -206,11 +230,14 @@ def packing_scene(n=300, seed=1, *, agitation=2.0, dt_factor=1.0, unloading="lin
     vp = params[1, 1].v_p(mr0, a0)
     v = rng.normal(0.0, agitation * vp / math.sqrt(3.0), (n, 3))
     v -= (mass[:, None] * v).sum(0) / mass.sum()          # no net momentum
+    # drawn last, so that the frictionless scene of a seed stays what it was
+    omega = rng.normal(0.0, agitation * vp / a0, (n, 3)) if friction else None
     dt = dt_factor * _lightest_pair_dt(params, types, radius, density)
     L = m * spacing
     return Scene("packing", np.arange(1, n + 1, dtype=np.int64), types, x, v, radius, density,
                  params, dt, np.array([[0.0, L]] * 3), (True, True, True), np.zeros(n, bool),
-                 0.2 * a0, info=dict(seed=seed, agitation=agitation, v_p=vp, lattice=m))
+                 0.2 * a0, info=dict(seed=seed, agitation=agitation, v_p=vp, lattice=m,
+                                     friction=bool(friction)), omega=omega)
 
 
 def impact_params(adhesion="reversible", damping=5e-3, unloading="linear"):
@@ -271,9 +298,11 @@ def _write_data(scene, path):
         lines.append(f"{scene.ids[k]} {scene.types[k]} {_r(2.0 * scene.radius[k])} "
                      f"{_r(scene.density[k])} {_r(x[0])} {_r(x[1])} {_r(x[2])}")
     lines += ["", "Velocities", ""]
+    omega = np.zeros((scene.n, 3)) if scene.omega is None else scene.omega
     for k in range(scene.n):
-        v = scene.v[k]
-        lines.append(f"{scene.ids[k]} {_r(v[0])} {_r(v[1])} {_r(v[2])} 0 0 0")
+        v, w = scene.v[k], omega[k]
+        lines.append(f"{scene.ids[k]} {_r(v[0])} {_r(v[1])} {_r(v[2])} "
+                     f"{_r(w[0])} {_r(w[1])} {_r(w[2])}")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
 
@@ -292,10 +321,12 @@ def _lammps_input(scene, steps, data, atoms, local):
     if scene.frozen.any():
         cmds += ["group mc_frozen id " + " ".join(str(i) for i in scene.ids[scene.frozen]),
                  "fix mc_hold mc_frozen freeze"]
+    # with friction also the rotation (omega, torque)
+    rot = " omegax omegay omegaz tqx tqy tqz" if scene.friction else ""
     cmds += [
         "compute mc_pl all pair/local p1 p2 p3 p4",
         "compute mc_pp all property/local patom1 patom2",
-        f"dump mc_atoms all custom 1 {atoms} id x y z vx vy vz fx fy fz",
+        f"dump mc_atoms all custom 1 {atoms} id x y z vx vy vz fx fy fz{rot}",
         "dump_modify mc_atoms format float %.17g sort id",
         f"dump mc_local all local 1 {local} c_mc_pp[1] c_mc_pp[2] "
         "c_mc_pl[1] c_mc_pl[2] c_mc_pl[3] c_mc_pl[4]",
@@ -340,6 +371,8 @@ class _LammpsRun:
     radius: np.ndarray     # as LAMMPS holds them (by id)
     rmass: np.ndarray
     seconds: float
+    omega: np.ndarray | None = None     # (S+1, N, 3), with friction only
+    torque: np.ndarray | None = None
 
 
 def _run_lammps(scene, steps, workdir):
@@ -360,14 +393,16 @@ def _run_lammps(scene, steps, workdir):
     finally:
         lmp.close()
     t_run = time.perf_counter() - t0
-    snaps = _read_dump(atoms, 10)
+    snaps = _read_dump(atoms, 16 if scene.friction else 10)
     if len(snaps) != steps + 1:
         raise RuntimeError(f"crosscheck: LAMMPS dumped {len(snaps)} snapshots, expected {steps + 1}")
     arr = np.stack([s[1] for s in snaps])
     if not np.array_equal(arr[0, :, 0].astype(np.int64), scene.ids):
         raise RuntimeError("crosscheck: LAMMPS atom IDs differ from the scene's")
     loc = [s[1] for s in _read_dump(local, 6)]
-    return _LammpsRun(arr[:, :, 1:4], arr[:, :, 4:7], arr[:, :, 7:10], loc, radius, rmass, t_run)
+    rot = (arr[:, :, 10:13], arr[:, :, 13:16]) if scene.friction else (None, None)
+    return _LammpsRun(arr[:, :, 1:4], arr[:, :, 4:7], arr[:, :, 7:10], loc, radius, rmass, t_run,
+                      *rot)
 
 
 # ------------------------------------------------------------------------- reference
@@ -378,7 +413,8 @@ def _reference(scene, run):
     return ReferenceEngine(run.x[0], run.v[0], run.radius, run.rmass, scene.params, scene.dt,
                            ids=scene.ids, types=scene.types,
                            box=periodic if any(scene.periodic) else None,
-                           frozen=scene.frozen, skin=scene.skin)
+                           frozen=scene.frozen, skin=scene.skin,
+                           omega=run.omega[0] if scene.friction else None)
 
 
 def _min_image(d, scene):
@@ -418,6 +454,12 @@ class _Sync:
     branch_mismatch: dict       # (ref, lmp) -> count
     near_discontinuity: int
     seconds: float
+    # with friction (None without): per step, the torque difference over the
+    # largest tangential force times the largest radius; pair-steps in contact
+    # sticking / sliding
+    rel_torque: np.ndarray | None = None
+    stick: int = 0
+    slip: int = 0
 
 
 def _synchronised(scene, run, steps):
@@ -438,8 +480,13 @@ def _synchronised(scene, run, steps):
     jumpin = any(p.adhesion == "jumpin" for p in scene.params.values())
     dtf = 0.5 * scene.dt                    # fix nve/sphere: dtf = 0.5 dt ftm2v (si: 1)
     dtfm = dtf / run.rmass                  # ... dtfm = dtf / rmass[i]
+    fric = scene.friction
+    # ... dtirotate = (dtf / INERTIA) / (radius^2 rmass), INERTIA = 0.4
+    dtirot = (dtf / 0.4) / (run.radius * run.radius * run.rmass)
     S = steps
-    out = {k: np.zeros(S) for k in ("rel", "abs", "fs", "dma", "dmr", "dla", "k2r", "rec")}
+    out = {k: np.zeros(S) for k in ("rel", "abs", "fs", "dma", "dmr", "dla", "k2r", "rec",
+                                    "trel")}
+    stick = slip = 0
     contacts = np.zeros(S, np.int64)
     blmp = dict.fromkeys(range(1, 6), 0)
     bref = dict.fromkeys(range(1, 6), 0)
@@ -449,16 +496,31 @@ def _synchronised(scene, run, steps):
     near = 0
     hist = {}                               # LAMMPS's stored history before step 1: empty
     touched = {}                            # jump-in flags, propagated from LAMMPS overlaps
+    # friction: the springs are carried by the reference from its own previous
+    # evaluation (pair/local's p8-p10 are re-evaluated at the end of the step,
+    # with the full-step velocity in the damped Coulomb limit: not the stored xi)
+    xi = {}
     for n in range(S):
         vh = run.v[n] + dtfm[:, None] * run.f[n]
         vh[scene.frozen] = 0.0
         x1 = run.x[n + 1]
         out["rec"][n] = np.max(np.abs(_min_image(x1 - (run.x[n] + scene.dt * vh), scene)))
-        ev = ref.evaluate(x1, vh, hist, update=True)
+        if fric:
+            wh = run.omega[n] + dtirot[:, None] * run.torque[n]
+            wh[scene.frozen] = 0.0
+            ev = ref.evaluate(x1, vh, hist, update=True, omega=wh, xi=xi)
+            dT = np.sqrt(np.max(np.sum((ev.torques - run.torque[n + 1]) ** 2, axis=1)))
+            ts = float(np.max(np.linalg.norm(ev.ft, axis=1), initial=0.0)) * float(run.radius.max())
+            out["trel"][n] = _relative(dT, ts)
+            contact = ev.delta > 0.0
+            slip += int(np.count_nonzero(ev.slip & contact))
+            stick += int(np.count_nonzero(~ev.slip & contact))
+        else:
+            ev = ref.evaluate(x1, vh, hist, update=True)
         dF = np.sqrt(np.max(np.sum((ev.forces - run.f[n + 1]) ** 2, axis=1)))
         fs = float(np.max(np.abs(ev.f), initial=0.0))
         out["abs"][n], out["fs"][n] = dF, fs
-        out["rel"][n] = dF / fs if fs > 0.0 else (0.0 if dF == 0.0 else math.inf)
+        out["rel"][n] = _relative(dF, fs)
         near += int(np.count_nonzero(np.abs(ev.delta) < 1e-12 * rad[ev.pairs[:, 0]]))
 
         # LAMMPS pairs after step n+1 (pair/local also lists pairs out of reach)
@@ -511,9 +573,19 @@ def _synchronised(scene, run, steps):
         for k, t in touched.items():
             if k not in hist:
                 hist[k] = (0.0, t)
+        if fric:
+            xi = ev.xi_new
     return _Sync(out["rel"], out["abs"], out["fs"], out["dma"], out["dmr"], out["dla"], out["k2r"],
                  out["rec"], contacts, mismatch, blmp, bref, {k: len(v) for k, v in bpairs.items()},
-                 bmis, near, time.perf_counter() - t0)
+                 bmis, near, time.perf_counter() - t0,
+                 out["trel"] if fric else None, stick, slip)
+
+
+def _relative(diff, scale):
+    """diff / scale, 0 when both vanish, inf for a difference where nothing acts."""
+    if scale > 0.0:
+        return diff / scale
+    return 0.0 if diff == 0.0 else math.inf
 
 
 @dataclass
@@ -570,7 +642,10 @@ class CrosscheckReport:
     Mode (a): ``max_rel_force`` (the pass criterion), ``max_dmax_diff`` (m),
     ``max_dmax_rel`` (over delta_p of the pair), ``max_delta_diff``,
     ``max_k2_rel``, ``branch_lammps`` / ``branch_reference`` (pair-steps per
-    branch name), ``branch_pairs`` (distinct pairs per branch). Mode (b):
+    branch name), ``branch_pairs`` (distinct pairs per branch); with friction
+    ``max_rel_torque`` (a pass criterion: torque difference over the largest
+    tangential force times the largest radius) and the contact pair-steps that
+    ``stick`` and ``slip`` (None, 0, 0 without friction). Mode (b):
     ``free_dx`` / ``free_dv`` per step and ``free_dx_rel`` (over the smallest
     radius) / ``free_dv_rel`` (over the initial largest speed).
     ``failures`` lists what failed; ``passed`` is ``not failures``.
@@ -600,6 +675,10 @@ class CrosscheckReport:
     contacts: np.ndarray = field(repr=False)
     free_dx: np.ndarray = field(repr=False)
     free_dv: np.ndarray = field(repr=False)
+    max_rel_torque: float | None = None
+    stick: int = 0
+    slip: int = 0
+    rel_torque: np.ndarray | None = field(default=None, repr=False)
     length_scale: float = 1.0
     speed_scale: float = 1.0
     seconds: dict = field(default_factory=dict)
@@ -636,6 +715,8 @@ class CrosscheckReport:
             branch_lammps=self.branch_lammps, branch_reference=self.branch_reference,
             branch_pairs=self.branch_pairs,
             branch_mismatch={f"ref{a}->lammps{b}": c for (a, b), c in self.branch_mismatch.items()},
+            max_rel_torque=self.max_rel_torque,
+            stick=self.stick, slip=self.slip,
             free_dx_rel={str(s): float(self.free_dx_rel[s - 1]) for s in marks},
             free_dv_rel={str(s): float(self.free_dv_rel[s - 1]) for s in marks},
             free_max_dx_rel_first=float(np.max(self.free_dx_rel[:FREE_STEPS], initial=0.0)),
@@ -719,11 +800,16 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
         branch_pairs={names[k]: v for k, v in sync.branch_pairs.items()},
         branch_mismatch=sync.branch_mismatch, rel_force=sync.rel_force,
         dmax_diff=sync.dmax_abs, contacts=sync.contacts, free_dx=free.dx, free_dv=free.dv,
+        max_rel_torque=None if sync.rel_torque is None else float(np.max(sync.rel_torque)),
+        stick=sync.stick, slip=sync.slip, rel_torque=sync.rel_torque,
         length_scale=float(run.radius.min()), speed_scale=speed if speed > 0 else 1.0,
         seconds=dict(lammps=run.seconds, synchronised=sync.seconds, free=free.seconds),
         info=dict(sc.info))
     if not rep.max_rel_force <= tol:
         rep.failures.append(f"mode (a): max relative force difference {rep.max_rel_force:.3g} "
+                            f"> tol {tol:g}")
+    if rep.max_rel_torque is not None and not rep.max_rel_torque <= tol:
+        rep.failures.append(f"mode (a): max relative torque difference {rep.max_rel_torque:.3g} "
                             f"> tol {tol:g}")
     if sync.pair_mismatch:
         rep.failures.append(f"mode (a): {sync.pair_mismatch} pair-steps in range in one engine only")
@@ -764,6 +850,11 @@ def format_report(rep: CrosscheckReport) -> str:
         f"  x_(n+1) = x_n + dt v_(n+1/2) reproduced to {rep.max_reconstruction:.3e} m; "
         f"pairs in range in one engine only: {rep.pair_mismatch}; "
         f"pairs within 1e-12 a of delta = 0: {rep.near_discontinuity}",
+    ]
+    if rep.max_rel_torque is not None:
+        lines.append(f"  friction: max |dT|/(ft_max a_max) = {rep.max_rel_torque:.3e}; "
+                     f"contact pair-steps sticking {rep.stick}, sliding {rep.slip}")
+    lines += [
         "",
         f"{'branch visits (pair-steps)':<28} {'LAMMPS':>9} {'reference':>10} {'pairs':>7}",
     ]
@@ -795,7 +886,9 @@ def format_report(rep: CrosscheckReport) -> str:
 def _main(args) -> int:
     kw = {}
     if args.scene == "packing":
-        kw.update(agitation=args.agitation, unloading=args.unloading)
+        kw.update(agitation=args.agitation, unloading=args.unloading, friction=args.friction)
+    elif args.friction:
+        raise ValueError("--friction applies to the packing scene (the impact is head-on)")
     else:
         kw.update(chi=args.chi, adhesion=args.adhesion, frozen=args.frozen,
                   unloading=args.unloading)
@@ -835,6 +928,9 @@ def register(subparsers) -> None:
                    help="k2 rule (default linear)")
     p.add_argument("--agitation", type=float, default=2.0,
                    help="packing: rms grain speed in units of v_p (default 2)")
+    p.add_argument("--friction", action="store_true",
+                   help="packing: tangential friction, spinning grains; torques and springs "
+                        "are compared too")
     p.add_argument("--chi", type=float, default=2.0, help="impact: approach speed / v_p (default 2)")
     p.add_argument("--adhesion", choices=("reversible", "jumpin", "none"), default="reversible",
                    help="impact: adhesion mode (default reversible)")
@@ -842,4 +938,6 @@ def register(subparsers) -> None:
     p.add_argument("--radius2", type=float, default=None, help="impact: radius of grain 2 in m (default 0.8e-3)")
     p.add_argument("--keep", metavar="DIR", default=None, help="keep data file and dumps here")
     p.add_argument("--json", action="store_true", help="print the numbers as one JSON line last")
-    p.set_defaults(func=_main)
+    from .cli import guarded  # noqa: PLC0415 - cli imports this module
+
+    p.set_defaults(func=guarded(_main))
