@@ -2,8 +2,10 @@
 
 Contact evaluations per second (pairs in contact or in adhesion range, one
 law evaluation each per step) for dense periodic packings of 1e3 to 1e5
-grains (jittered cubic lattice, +-5% radii, reversible adhesion and damping,
-the paper's reference contact), and where the time goes (cProfile).
+grains (jittered cubic lattice, +-5% radii, the paper's reference contact:
+plain, with reversible adhesion and damping, and with tangential friction on
+top, the grains then spinning), and where the time goes (cProfile, adhesion
+and damping).
 
     python benchmarks/reference_throughput.py [--steps 100] [--sizes 10 22 46] [--profile]
 
@@ -25,9 +27,16 @@ from mesocontact.reference import ReferenceEngine
 A, RHO = 1.1e-3, 2000.0
 
 
-def packing(side, plain=False, seed=0):
-    p = Params.reference() if plain else Params.reference(damping=5e-3, adhesion="reversible",
-                                                          fa=5e-7)
+STICKY = dict(damping=5e-3, adhesion="reversible", fa=5e-7)
+LAWS = {
+    "plain": {},
+    "adhesion+damping": STICKY,
+    "adh+damp+friction": dict(STICKY, kt=100.0 * 2 / 7, mu=0.5, gamma_t=1e-3),
+}
+
+
+def packing(side, law="adhesion+damping", seed=0):
+    p = Params.reference(**LAWS[law])
     rng = np.random.default_rng(seed)
     spacing = 2 * A * 0.995
     g = np.arange(side) * spacing
@@ -38,11 +47,12 @@ def packing(side, plain=False, seed=0):
     r = A * (1 + 0.05 * rng.uniform(-1, 1, len(x)))
     mass = RHO * 4 / 3 * np.pi * r**3
     dt = p.recommended_dt(RHO * 4 / 3 * np.pi * (0.95 * A) ** 3 / 2)
-    return ReferenceEngine(x, v, r, mass, p, dt, box=[L, L, L])
+    omega = rng.normal(0.0, 0.01 / A, x.shape) if p.tangential else None
+    return ReferenceEngine(x, v, r, mass, p, dt, box=[L, L, L], omega=omega)
 
 
-def measure(side, steps, plain):
-    eng = packing(side, plain)
+def measure(side, steps, law):
+    eng = packing(side, law)
     eng.setup()
     eng.nevaluations = 0
     t0 = time.perf_counter()
@@ -60,9 +70,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
     print(f"{'grains':>8} {'law':>22} {'evaluations/step':>17} {'ms/step':>9} {'evaluations/s':>14}")
     for side in args.sizes:
-        for plain in (True, False):
-            n, per_step, t, rate = measure(side, args.steps, plain)
-            law = "plain" if plain else "adhesion+damping"
+        for law in LAWS:
+            n, per_step, t, rate = measure(side, args.steps, law)
             print(f"{n:8d} {law:>22} {per_step:17.0f} {1e3 * t:9.2f} {rate:14.3g}")
     if args.profile:
         side = args.sizes[len(args.sizes) // 2]

@@ -629,17 +629,19 @@ class ReferenceEngine:
         n_atoms, m = x.shape[0], len(delta)
         c = np.flatnonzero(delta > 0.0)
         ic, jc = cand.i[c], cand.j[c]
-        nrm = np.stack([dx[k][c] / r[c] for k in range(3)], axis=1)     # from j to i
-        vr = v[ic] - v[jc]
-        ai, aj = self.radius[ic], self.radius[jc]
+        rc = r.take(c)
+        nrm = np.stack([dx[k].take(c) / rc for k in range(3)], axis=1)  # from j to i
+        # (take: rows gathered ~5x faster than by fancy indexing)
+        vr = v.take(ic, axis=0) - v.take(jc, axis=0)
+        ai, aj = self.radius.take(ic), self.radius.take(jc)
         w = omega if omega is not None else np.zeros((n_atoms, 3))
-        wr = ai[:, None] * w[ic] + aj[:, None] * w[jc]
+        wr = ai[:, None] * w.take(ic, axis=0) + aj[:, None] * w.take(jc, axis=0)
         # velocity of i relative to j at the contact point (i's at -a_i n, j's at +a_j n),
         # tangential part: v_r - (v_r.n) n + n x (a_i w_i + a_j w_j)
         vt = vr - np.einsum("ij,ij->i", vr, nrm)[:, None] * nrm + _cross(nrm, wr)
         tc = cand.tang
         tc_c = law.TangentialCoeffs(*(a if np.ndim(a) == 0 else a[c] for a in tc))
-        xi_old = hx[c] if hx is not None and len(hx) else np.zeros((len(c), 3))
+        xi_old = hx.take(c, axis=0) if hx is not None and len(hx) else np.zeros((len(c), 3))
         res = law.tangential_force(tc_c, nrm, vt, xi_old, load[c], self.dt, update)
         ft = np.zeros((m, 3))
         ft[c] = res.force
