@@ -47,7 +47,8 @@ const double RECOMMENDED_DT_FRACTION = 1.0 / 50.0;
 
 // a row of a LAMMPS per-atom array (x, v, f, omega, torque) as a Vec3
 inline Vec3 row(const double *a) { return {a[0], a[1], a[2]}; }
-// the contiguous storage behind a per-atom array (null before any atom exists)
+// the contiguous storage behind a per-atom array (null before any atom exists):
+// Memory::create/grow allocate an n x 3 array as one block, row i at a[0] + 3 i
 inline double *flat(double **a) { return a ? a[0] : nullptr; }
 inline void store(double *a, const Vec3 &b)
 {
@@ -183,7 +184,7 @@ void PairGranLuding::compute(int eflag, int vflag)
 #define LUDING_PREFETCH(address) __builtin_prefetch(address)
 #else
 #define LUDING_NOINLINE
-#define LUDING_PREFETCH(address)
+#define LUDING_PREFETCH(address) ((void) (address))
 #endif
 // grains ahead whose history is prefetched (1 to 8 measured the same, BENCHMARKS.md)
 static constexpr int HISTORY_PREFETCH_AHEAD = 2;
@@ -232,8 +233,9 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     // the contact history is read only for touching pairs, at scattered
-    // places the hardware does not foresee: ask for the first two cache
-    // lines of a coming grain's block (its ~4 neighbours' slots) early
+    // places the hardware does not foresee: ask early for the first 128 bytes
+    // of a coming grain's block (its ~4 neighbours' slots; reading beyond a
+    // short block is harmless, a prefetch never faults)
     if (ii + HISTORY_PREFETCH_AHEAD < inum) {
       const double *coming = firsthistory[ilist[ii + HISTORY_PREFETCH_AHEAD]];
       LUDING_PREFETCH(coming);

@@ -116,8 +116,9 @@ def test_packing_with_friction_matches_lammps_forces_and_torques(friction_packin
     """With tangential friction (two species, mixed 1-2 pair, grains spinning):
     per-atom forces and torques agree every step to 1e-10 of the step's largest
     pair force (largest tangential force times the largest radius), measured
-    6e-14 for both; the springs are carried by the reference itself, so their
-    round-off could grow, and does not measurably.  Contacts both stick and
+    6e-14 for both; the springs are carried by the reference itself (LAMMPS's
+    pair/local reports them re-evaluated), so the torques also check that the
+    two engines' springs stay together step after step.  Contacts both stick and
     slide, many times, so both sides of the Coulomb limit are compared; the
     free runs agree to round-off growth as without friction."""
     r = friction_packing
@@ -177,10 +178,13 @@ def test_cli_prints_table_last_line_and_exit_code(capsys):
 
 
 def test_cli_friction_is_for_the_packing(capsys):
-    """--friction with the head-on impact is a parameter error: exit 2, one line."""
+    """Friction with the head-on impact is a parameter error: exit 2 and one line
+    from the CLI, ValueError from the API."""
     assert cli.main(["crosscheck", "--scene", "impact", "--friction"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--friction" in err[0] and "packing" in err[0]
+    assert len(err) == 1 and "friction" in err[0] and "packing" in err[0]
+    with pytest.raises(ValueError, match="packing"):
+        crosscheck("impact", friction=True)
 
 
 def test_format_report_mentions_both_modes(packing):

@@ -299,8 +299,12 @@ def _write_data(scene, path):
                      f"{_r(scene.density[k])} {_r(x[0])} {_r(x[1])} {_r(x[2])}")
     lines += ["", "Velocities", ""]
     omega = np.zeros((scene.n, 3)) if scene.omega is None else scene.omega
+    # frozen grains stand still in both engines (fix freeze zeroes only f and
+    # torque; the reference holds v and omega at 0)
+    v_all = np.where(scene.frozen[:, None], 0.0, scene.v)
+    omega = np.where(scene.frozen[:, None], 0.0, omega)
     for k in range(scene.n):
-        v, w = scene.v[k], omega[k]
+        v, w = v_all[k], omega[k]
         lines.append(f"{scene.ids[k]} {_r(v[0])} {_r(v[1])} {_r(v[2])} "
                      f"{_r(w[0])} {_r(w[1])} {_r(w[2])}")
     with open(path, "w") as fh:
@@ -766,6 +770,9 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
     elif scene == "packing":
         sc = packing_scene(300 if n is None else n, seed, **scene_kw)
     elif scene == "impact":
+        if scene_kw.pop("friction", False):
+            raise ValueError("friction applies to the packing scene (the impact is head-on: "
+                             "no tangential motion)")
         sc = impact_scene(**scene_kw)
     else:
         raise ValueError(f"scene must be one of {SCENES} or a Scene, got {scene!r}")
@@ -884,11 +891,9 @@ def format_report(rep: CrosscheckReport) -> str:
 
 
 def _main(args) -> int:
-    kw = {}
+    kw = dict(friction=True) if args.friction else {}
     if args.scene == "packing":
-        kw.update(agitation=args.agitation, unloading=args.unloading, friction=args.friction)
-    elif args.friction:
-        raise ValueError("--friction applies to the packing scene (the impact is head-on)")
+        kw.update(agitation=args.agitation, unloading=args.unloading)
     else:
         kw.update(chi=args.chi, adhesion=args.adhesion, frozen=args.frozen,
                   unloading=args.unloading)
@@ -929,8 +934,8 @@ def register(subparsers) -> None:
     p.add_argument("--agitation", type=float, default=2.0,
                    help="packing: rms grain speed in units of v_p (default 2)")
     p.add_argument("--friction", action="store_true",
-                   help="packing: tangential friction, spinning grains; torques and springs "
-                        "are compared too")
+                   help="packing: tangential friction, spinning grains; torques are compared "
+                        "too")
     p.add_argument("--chi", type=float, default=2.0, help="impact: approach speed / v_p (default 2)")
     p.add_argument("--adhesion", choices=("reversible", "jumpin", "none"), default="reversible",
                    help="impact: adhesion mode (default reversible)")
