@@ -750,16 +750,25 @@ PairGranLuding::HistoryLayout PairGranLuding::needed_layout() const
   return need;
 }
 
+// a slot the coefficients need that the layout does not have: "jump-in",
+// "tangential", or nullptr if none is missing
+const char *PairGranLuding::missing_slot(const HistoryLayout &have, const HistoryLayout &need)
+{
+  if (need.touched >= 0 && have.touched < 0) return "jump-in";
+  if (need.xi >= 0 && have.xi < 0) return "tangential";
+  return nullptr;
+}
+
 void PairGranLuding::create_history_fix()
 {
   HistoryLayout need = needed_layout();
   if (layout_restart.size > 0) {
     // the stored layout decides what the restarted history means
-    if ((need.touched >= 0 && layout_restart.touched < 0) || (need.xi >= 0 && layout_restart.xi < 0))
+    if (const char *missing = missing_slot(layout_restart, need))
       error->all(FLERR,
                  "pair gran/luding: the restart file keeps no {} history, which these pair "
                  "coefficients need; start such runs from a data file instead",
-                 (need.touched >= 0 && layout_restart.touched < 0) ? "jump-in" : "tangential");
+                 missing);
     need = layout_restart;
   }
 
@@ -768,7 +777,7 @@ void PairGranLuding::create_history_fix()
   if (fix_history == nullptr) {
     modify->replace_fix(history_id + "_DUMMY", cmd, 1);
     layout = need;
-  } else if ((need.touched >= 0 && layout.touched < 0) || (need.xi >= 0 && layout.xi < 0)) {
+  } else if (missing_slot(layout, need)) {
     // pair_coeff switched jump-in or friction on between runs: the layout grows
     modify->replace_fix(id, cmd, 1);
     layout = need;
@@ -914,7 +923,6 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
       normal_force<PER_PAIR, PER_PAIR, true, true>(c, delta, vn, 2.0 * radi * radj / radsum,
                                                    0.5 * radsum / (radi * radj), h);
   fforce = res.f / r;
-  svector[0] = delta;
   svector[1] = res.hist.dmax;
   svector[2] = res.k2;
   svector[3] = res.branch;

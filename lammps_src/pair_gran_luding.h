@@ -62,6 +62,7 @@ class PairGranLuding : public Pair {
   HistoryLayout layout;
   HistoryLayout layout_restart;    // from a restart file (size 0 if none)
   HistoryLayout needed_layout() const;
+  static const char *missing_slot(const HistoryLayout &have, const HistoryLayout &need);
 
   class FixNeighHistory *fix_history;
   std::string history_id;    // ID of the fix NEIGH_HISTORY that keeps our history
