@@ -30,7 +30,6 @@ RHO = 2000.0                                 # kg/m^3
 VP = 0.2912                                  # plastic limit velocity of two reference grains
 WIDE = dict(fa=1e-4, kca=10.0)               # |delta_a| = 1e-5 m
 STICKY = Params.reference(damping=5e-3, adhesion="reversible", **WIDE)
-FRICTION = "kt" in getattr(Params, "__dataclass_fields__", {})
 BACKENDS = ("reference", "lammps")
 
 
@@ -126,13 +125,11 @@ def _rel(a, b):
 
 
 def _params_cases():
-    cases = [("sticky-damped", STICKY, None),
-             ("sqrt-jumpin", Params.reference(damping=2e-3, unloading="sqrt", adhesion="jumpin",
-                                              **WIDE), None)]
-    if FRICTION:
-        cases.append(("friction", Params.reference(damping=5e-3, adhesion="reversible",
-                                                   kt=40.0, mu=0.4, gamma_t=1e-3, **WIDE), 2e-6))
-    return cases
+    return [("sticky-damped", STICKY, None),
+            ("sqrt-jumpin", Params.reference(damping=2e-3, unloading="sqrt", adhesion="jumpin",
+                                             **WIDE), None),
+            ("friction", Params.reference(damping=5e-3, adhesion="reversible",
+                                          kt=40.0, mu=0.4, gamma_t=1e-3, **WIDE), 2e-6)]
 
 
 CASES = {name: (p, dt) for name, p, dt in _params_cases()}
@@ -373,6 +370,5 @@ def test_clear_errors_for_missing_radius_and_non_orthorhombic_cells():
         LudingCalculator(STICKY, backend="gromacs")
     with pytest.raises(ValueError, match="units"):
         LudingCalculator(STICKY, units="cgs")
-    if FRICTION:
-        with pytest.raises(ValueError, match="dt"):
-            LudingCalculator(Params.reference(kt=40.0, mu=0.4, gamma_t=0.0))
+    with pytest.raises(ValueError, match="dt"):
+        LudingCalculator(Params.reference(kt=40.0, mu=0.4, gamma_t=0.0))

@@ -167,6 +167,11 @@ def test_substrate_shows_both_sticking_regimes(tmp_path, monkeypatch, capsys):
     assert data["v_window"] == pytest.approx([CHI_C1 * v_p, CHI_C2 * v_p], rel=1e-12)
     assert data["both_regimes"] is True
     assert sorted(data["regime_kinds"]) == ["adhesion", "plastic window"]
+    # the checks below see samples in each regime (not only the CLI's own verdict)
+    speeds = [row["velocity"] for row in data["table"]]
+    assert any(v < 0.9 * v_fa for v in speeds)
+    assert any(CHI_C1 * v_p * 1.02 < v < CHI_C2 * v_p * 0.98 for v in speeds)
+    assert any(1.5 * v_fa < v < 0.98 * CHI_C1 * v_p or v > 1.02 * CHI_C2 * v_p for v in speeds)
     for row in data["table"]:
         v = row["velocity"]
         if v < 0.9 * v_fa or CHI_C1 * v_p * 1.02 < v < CHI_C2 * v_p * 0.98:

@@ -36,6 +36,7 @@ import numpy as np
 import pytest
 
 from mesocontact import law, theory
+from mesocontact.crosscheck import _r, _read_dump, packing_params
 from mesocontact.params import Params
 from mesocontact.reference import ReferenceEngine
 
@@ -47,10 +48,6 @@ M = RHO * 4.0 / 3.0 * np.pi * A ** 3        # 1.115e-5 kg
 MR = M / 2.0
 G = 9.81
 NCOL = 17   # id x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz c_pe
-
-
-def _r(x):
-    return repr(float(x))
 
 
 # =============================================================== Params
@@ -256,23 +253,6 @@ def _lammps_commands(data, params, dt, runs, dump, *, every=1, frozen=(), gravit
     cmds.append("thermo 0")
     cmds += [f"run {int(n)}" for n in runs]
     return cmds
-
-
-def _read_dump(path, ncols):
-    """Snapshots of a LAMMPS text dump: list of (step, rows)."""
-    with open(path) as fh:
-        lines = fh.read().split("\n")
-    out, i = [], 0
-    while i < len(lines):
-        if lines[i] != "ITEM: TIMESTEP":
-            i += 1
-            continue
-        step, cnt = int(lines[i + 1]), int(lines[i + 3])
-        body = " ".join(lines[i + 9:i + 9 + cnt])
-        out.append((step, np.fromstring(body, sep=" ").reshape(cnt, ncols) if cnt
-                    else np.zeros((0, ncols))))
-        i += 9 + cnt
-    return out
 
 
 class Scene:
@@ -651,17 +631,13 @@ def test_energy_with_the_tangential_spring_is_conserved_to_order_dt2(engine, tmp
 
 # ============================================ packing: LAMMPS vs reference
 def _packing_params(frictionless_12=False):
-    """Two species with adhesion, damping and friction; 1-2 is mixed (both engines),
-    or set explicitly without friction."""
-    p1 = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, damping=5e-3,
-                adhesion="reversible", fa=1e-4, kca=10.0, kt=40.0, mu=0.4, gamma_t=2e-3)
-    p2 = Params(k1=150.0, kp=600.0, kc=80.0, phi_f=0.04, damping=4e-3,
-                adhesion="reversible", fa=2e-4, kca=12.0, kt=60.0, mu=0.25, gamma_t=1e-3)
+    """crosscheck's two species with adhesion, damping and friction; 1-2 is mixed
+    (both engines), or set explicitly without friction."""
+    params = packing_params(friction=True)
     if frictionless_12:
-        p12 = Params(k1=120.0, kp=550.0, kc=90.0, phi_f=0.045, damping=4.5e-3,
-                     adhesion="reversible", fa=1.5e-4, kca=11.0)
-        return {(1, 1): p1, (2, 2): p2, (1, 2): p12}
-    return {(1, 1): p1, (2, 2): p2}
+        params[1, 2] = Params(k1=120.0, kp=550.0, kc=90.0, phi_f=0.045, damping=4.5e-3,
+                              adhesion="reversible", fa=1.5e-4, kca=11.0)
+    return params
 
 
 def _packing(n=40, seed=3, agitation=1.5, shift=0.0, frictionless_12=False):
