@@ -36,6 +36,27 @@ def _plain(obj):
     return obj
 
 
+def positive_number(text):
+    """argparse type: a finite number > 0."""
+    x = float(text)
+    if not (x > 0 and math.isfinite(x)):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return x
+
+
+class DefaultsHelp(argparse.HelpFormatter):
+    """Appends "(default: X)" to an option's help unless the help already says it or
+    the default is empty (None, False)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        d = action.default
+        if "default" not in text and d is not None and d is not False \
+                and d is not argparse.SUPPRESS and (action.option_strings or action.nargs == "?"):
+            text += " (default: %(default)s)"
+        return text
+
+
 def guarded(func):
     """Wrap a subcommand: a parameter error (ValueError) becomes a one-line
     message on stderr and exit code 2, not a traceback."""

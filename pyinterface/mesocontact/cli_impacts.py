@@ -10,28 +10,20 @@ object with the numbers.
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
 import time
 
 import numpy as np
 
-from .cli import emit_json, guarded
+from .cli import DefaultsHelp, emit_json, guarded, positive_number
+from .impacts import ENGINES
 
-ENGINES = ("lammps", "reference", "exact")
 ENGINE_HELP = ("lammps: pair_style gran/luding; reference: the NumPy engine replicating "
                "LAMMPS; exact: the event-driven exact solver (no time step)")
 
 
 # ------------------------------------------------------------- arguments
-def _positive(text):
-    x = float(text)
-    if not (x > 0 and math.isfinite(x)):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
-    return x
-
-
 def _add_params(p):
     """k1 kp kc phi_f (optional positionals, default the reference set) and the keywords."""
     g = p.add_argument_group("contact parameters (pair_coeff I J k1 kp kc phi_f ...)")
@@ -54,10 +46,10 @@ def _add_params(p):
 
 def _add_grains(p, frozen=True):
     g = p.add_argument_group("grains")
-    g.add_argument("--radius", type=_positive, default=1.1e-3, help="radius of grain 1, m")
-    g.add_argument("--density", type=_positive, default=2000.0, help="density of grain 1, kg/m^3")
-    g.add_argument("--radius2", type=_positive, default=None, help="radius of grain 2 (default: grain 1)")
-    g.add_argument("--density2", type=_positive, default=None, help="density of grain 2 (default: grain 1)")
+    g.add_argument("--radius", type=positive_number, default=1.1e-3, help="radius of grain 1, m")
+    g.add_argument("--density", type=positive_number, default=2000.0, help="density of grain 1, kg/m^3")
+    g.add_argument("--radius2", type=positive_number, default=None, help="radius of grain 2 (default: grain 1)")
+    g.add_argument("--density2", type=positive_number, default=None, help="density of grain 2 (default: grain 1)")
     if frozen:
         g.add_argument("--frozen", action="store_true",
                        help="hold grain 2 fixed (a substrate grain): mr = m1")
@@ -65,8 +57,8 @@ def _add_grains(p, frozen=True):
 
 def _add_step(p, default_note="t_c(kp)/100"):
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--dt", type=_positive, default=None, help="time step, s")
-    g.add_argument("--steps-per-tc", type=_positive, default=None, metavar="N",
+    g.add_argument("--dt", type=positive_number, default=None, help="time step, s")
+    g.add_argument("--steps-per-tc", type=positive_number, default=None, metavar="N",
                    help=f"time step dt = t_c(kp)/N (default {default_note})")
 
 
@@ -366,22 +358,9 @@ def _classify(interval, d):
 
 
 # -------------------------------------------------------------- register
-class _Help(argparse.HelpFormatter):
-    """Appends "(default: X)" to an option's help unless the help already says it or
-    the default is empty (None, False)."""
-
-    def _get_help_string(self, action):
-        text = action.help or ""
-        d = action.default
-        if "default" not in text and d is not None and d is not False \
-                and d is not argparse.SUPPRESS and (action.option_strings or action.nargs == "?"):
-            text += " (default: %(default)s)"
-        return text
-
-
 def register(subparsers):
     """Add demo, impact, sweep, figures and substrate to the ``mesocontact`` parser."""
-    fmt = _Help
+    fmt = DefaultsHelp
 
     p = subparsers.add_parser(
         "demo", formatter_class=fmt,
@@ -392,9 +371,9 @@ def register(subparsers):
                     "(pair_style gran/luding), compared with eqs. 27/28. Prints the table "
                     "and writes restitution.png.")
     p.add_argument("--points", type=int, default=22, help="number of impacts")
-    p.add_argument("--chi-min", type=_positive, default=0.05, help="smallest chi")
-    p.add_argument("--chi-max", type=_positive, default=10.0, help="largest chi")
-    p.add_argument("--steps-per-tc", type=_positive, default=None, metavar="N",
+    p.add_argument("--chi-min", type=positive_number, default=0.05, help="smallest chi")
+    p.add_argument("--chi-max", type=positive_number, default=10.0, help="largest chi")
+    p.add_argument("--steps-per-tc", type=positive_number, default=None, metavar="N",
                    help="dt = t_c(kp)/N (default 100)")
     p.add_argument("--engine", choices=ENGINES, default="lammps", help=ENGINE_HELP)
     p.add_argument("--output", default="restitution.png", help="figure file name")
@@ -410,12 +389,12 @@ def register(subparsers):
     _add_params(p)
     _add_grains(p)
     sp = p.add_mutually_exclusive_group(required=True)
-    sp.add_argument("--chi", type=_positive, help="impact speed as chi = v_i/v_p")
-    sp.add_argument("--velocity", type=_positive, help="approach speed at infinity, m/s")
+    sp.add_argument("--chi", type=positive_number, help="impact speed as chi = v_i/v_p")
+    sp.add_argument("--velocity", type=positive_number, help="approach speed at infinity, m/s")
     _add_step(p)
     p.add_argument("--engine", choices=ENGINES, default="lammps", help=ENGINE_HELP)
     p.add_argument("--plot", action="store_true", help="write the loop and energy figure")
-    p.add_argument("--duration", type=_positive, default=2.5,
+    p.add_argument("--duration", type=positive_number, default=2.5,
                    help="length of the plotted trajectory in t_c(k1)")
     p.add_argument("--output", default="impact.png", help="figure file name (with --plot)")
     p.add_argument("--outdir", default=".", help="directory for the figure")
@@ -430,9 +409,9 @@ def register(subparsers):
     _add_params(p)
     _add_grains(p)
     rg = p.add_mutually_exclusive_group()
-    rg.add_argument("--chi", nargs=2, type=_positive, metavar=("LO", "HI"),
+    rg.add_argument("--chi", nargs=2, type=positive_number, metavar=("LO", "HI"),
                     help="chi range (default 0.05 10)")
-    rg.add_argument("--velocity", nargs=2, type=_positive, metavar=("LO", "HI"),
+    rg.add_argument("--velocity", nargs=2, type=positive_number, metavar=("LO", "HI"),
                     help="approach speed range, m/s")
     p.add_argument("--points", type=int, default=16, help="number of impacts")
     p.add_argument("--linear", dest="log", action="store_false", help="linear spacing and axis")
@@ -457,7 +436,7 @@ def register(subparsers):
     p.add_argument("--only", default=None, metavar="LIST",
                    help="figure numbers, e.g. 5,7 or 9-12 (default all)")
     p.add_argument("--quick", action="store_true", help="fewer points (seconds per figure)")
-    p.add_argument("--steps-per-tc", type=_positive, default=None, metavar="N",
+    p.add_argument("--steps-per-tc", type=positive_number, default=None, metavar="N",
                    help="dt = t_c(kp)/N (default 100; 400 with adhesion)")
     p.add_argument("--outdir", default=".", help="directory for the figures")
     _add_common(p)
@@ -480,14 +459,14 @@ def register(subparsers):
                    help="k2 interpolation, eq. 10 or eq. 42")
     g.add_argument("--mode", choices=("jumpin", "reversible"), default="jumpin",
                    help="non-contact adhesion mode")
-    g.add_argument("--fa", type=_positive, default=5e-7, help="adhesion force at contact, N")
-    g.add_argument("--kca", type=_positive, default=None, help="adhesion stiffness (default kc)")
+    g.add_argument("--fa", type=positive_number, default=5e-7, help="adhesion force at contact, N")
+    g.add_argument("--kca", type=positive_number, default=None, help="adhesion stiffness (default kc)")
     g = p.add_argument_group("grains and speeds")
-    g.add_argument("--radius", type=_positive, default=1.1e-3, help="radius of the grain, m")
-    g.add_argument("--density", type=_positive, default=2000.0, help="kg/m^3 (both grains)")
-    g.add_argument("--ratio", type=_positive, default=50.0, help="substrate radius / grain radius")
-    g.add_argument("--vmin", type=_positive, default=1e-6, help="slowest impact, m/s")
-    g.add_argument("--vmax", type=_positive, default=2.0, help="fastest impact, m/s")
+    g.add_argument("--radius", type=positive_number, default=1.1e-3, help="radius of the grain, m")
+    g.add_argument("--density", type=positive_number, default=2000.0, help="kg/m^3 (both grains)")
+    g.add_argument("--ratio", type=positive_number, default=50.0, help="substrate radius / grain radius")
+    g.add_argument("--vmin", type=positive_number, default=1e-6, help="slowest impact, m/s")
+    g.add_argument("--vmax", type=positive_number, default=2.0, help="fastest impact, m/s")
     g.add_argument("--points", type=int, default=24, help="number of impacts")
     _add_step(p, "t_c(kp)/400 with adhesion")
     p.add_argument("--engine", choices=ENGINES, default="lammps", help=ENGINE_HELP)

@@ -12,14 +12,7 @@ import argparse
 import math
 import os
 
-from .cli import emit_json, guarded
-
-
-def _positive(text):
-    x = float(text)
-    if not (x > 0 and math.isfinite(x)):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
-    return x
+from .cli import DefaultsHelp, emit_json, guarded, positive_number
 
 
 def _nonneg(text):
@@ -36,17 +29,6 @@ def _count(text):
     return n
 
 
-class _Help(argparse.HelpFormatter):
-    """Appends "(default: X)" unless the help mentions the default or it is None/False."""
-
-    def _get_help_string(self, action):
-        text = action.help or ""
-        d = action.default
-        if "default" in text or d is None or d is False or d is argparse.SUPPRESS:
-            return text
-        return f"{text} (default: {d})"
-
-
 def _outpath(args):
     os.makedirs(args.outdir, exist_ok=True)
     return os.path.join(args.outdir, args.output)
@@ -57,7 +39,7 @@ def _common(p, output):
     p.add_argument("--seed", type=_count, default=1, help="random seed (positions, radii)")
     p.add_argument("--beta", type=_nonneg, default=p.get_default("beta"),
                    help="contact adhesion kc = beta k1")
-    p.add_argument("--steps-per-tc", type=_positive, default=50.0, metavar="N",
+    p.add_argument("--steps-per-tc", type=positive_number, default=50.0, metavar="N",
                    help="dt = t_c/N, t_c of the stiffest branch (kp), lightest pair")
     p.add_argument("--plot", action="store_true", help=f"write {output}")
     p.add_argument("--output", default=output, help="figure file name (with --plot)")
@@ -158,7 +140,7 @@ def register(subparsers):
     """Add pack and compact to the ``mesocontact`` parser."""
     from .scenes import CompactConfig, PackConfig  # noqa: PLC0415
 
-    fmt = _Help
+    fmt = DefaultsHelp
     pk = PackConfig()
     p = subparsers.add_parser(
         "pack", formatter_class=fmt,
@@ -181,9 +163,9 @@ def register(subparsers):
     p.add_argument("--drag-speed", type=_nonneg, default=pk.drag_speed, metavar="V_T",
                    help="terminal falling speed set by the drag (fix viscous), m/s; "
                         "0 = no drag (free fall)")
-    p.add_argument("--ke-tol", type=_positive, default=pk.ke_tol,
+    p.add_argument("--ke-tol", type=positive_number, default=pk.ke_tol,
                    help="settled when KE per grain < KE_TOL m0 g d0")
-    p.add_argument("--max-time", type=_positive, default=None,
+    p.add_argument("--max-time", type=positive_number, default=None,
                    help="time cap of the settling, s (default: the larger of 1 s and three "
                         "times the landing time of the column)")
     _common(p, "pack.png")
@@ -204,13 +186,13 @@ def register(subparsers):
     p.add_argument("--bond", type=_nonneg, default=cc.bond, metavar="BO",
                    help="adhesion fa = BO m0 g (no gravity acts: BO is fa in grain weights)")
     p.add_argument("--mu", type=_nonneg, default=cc.mu, help="Coulomb friction; 0 = none")
-    p.add_argument("--phi-start", type=_positive, default=cc.phi_start,
+    p.add_argument("--phi-start", type=positive_number, default=cc.phi_start,
                    help="first (and last) volume fraction")
-    p.add_argument("--phi-max", type=_positive, default=cc.phi_max, help="largest volume fraction")
-    p.add_argument("--dphi", type=_positive, default=cc.dphi, help="volume fraction step")
-    p.add_argument("--deform-time", type=_positive, default=cc.deform_time,
+    p.add_argument("--phi-max", type=positive_number, default=cc.phi_max, help="largest volume fraction")
+    p.add_argument("--dphi", type=positive_number, default=cc.dphi, help="volume fraction step")
+    p.add_argument("--deform-time", type=positive_number, default=cc.deform_time,
                    help="time of each compression step, s")
-    p.add_argument("--relax-time", type=_positive, default=cc.relax_time,
+    p.add_argument("--relax-time", type=positive_number, default=cc.relax_time,
                    help="relaxation at constant volume after each step, s")
     _common(p, "compaction.png")
     p.set_defaults(func=guarded(cmd_compact))

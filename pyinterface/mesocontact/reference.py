@@ -272,7 +272,6 @@ class ReferenceEngine:
         self.omega = np.zeros((n, 3)) if omega is None else _check_array("omega", omega, (n, 3))
         self.omega[self.frozen] = 0.0
         self.torque = np.zeros((n, 3))
-        self._pair_T = np.zeros((n, 3))
 
         self.v[self.frozen] = 0.0
         self.f = np.zeros((n, dim))
@@ -308,7 +307,6 @@ class ReferenceEngine:
             raise ValueError(f"dt ({value!r}) must be > 0")
         self._dt = dt
         self._dtfm = 0.5 * dt * self._inv_m       # LAMMPS dtf / rmass
-        self._dtv = dt
         # fix nve/sphere: dtirotate = (dtf / inertia) / (radius^2 rmass), inertia 0.4
         self._dtirot = np.zeros(len(self.radius))
         mob = ~self.frozen
@@ -338,7 +336,6 @@ class ReferenceEngine:
 
     def _setup_types(self, params):
         utypes = np.unique(self.types)
-        self._utypes = utypes
         nt = len(utypes)
         self._tidx = np.searchsorted(utypes, self.types)
         if isinstance(params, Params):
@@ -687,7 +684,6 @@ class ReferenceEngine:
             if tang is not None:
                 self._hx = tang.xi
         if tang is not None:
-            self._pair_T = tang.torque
             self.torque = self._post_torque(tang.torque)
         self._pair_f = F
         self.f = self._post_force(F)
@@ -713,7 +709,7 @@ class ReferenceEngine:
             self.setup()
         dtfm = self._dtfm[:, None]
         self.v += dtfm * self.f
-        self.x += self._dtv * self.v
+        self.x += self._dt * self.v
         if self._friction:
             self.omega += self._dtirot[:, None] * self.torque
         self.ntimestep += 1
