@@ -206,7 +206,7 @@ def tensile_dmax(delta, k1, kp, kc, delta_p, unloading="linear"):
 
 
 def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True, *,
-                  want_load=False) -> LawResult:
+                  want_load=False, want_branch=True) -> LawResult:
     """Normal force, new history, energy and branch of each contact (model.md 4-7).
 
     Parameters
@@ -232,6 +232,10 @@ def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True, *,
         Also return ``load = f_hys + kc delta`` (the Coulomb-limit bracket of
         :func:`tangential_force`); off by default so that frictionless callers
         pay nothing for it.
+    want_branch : bool
+        Return the branch codes (default); a caller that integrates and never
+        reads them (the reference engine's steps) skips them: ``branch`` is
+        then None.
 
     Returns
     -------
@@ -273,7 +277,8 @@ def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True, *,
             f[t] = -kct * dt_
         # as in the C++ law: a contact re-evaluated right after a tensile reset
         # sits on the tensile line to round-off; report it there (same force)
-        tens = tens | (contact & (f + kc * delta <= 1e-12 * k2 * delta))
+        if want_branch:
+            tens = tens | (contact & (f + kc * delta <= 1e-12 * k2 * delta))
         f = np.where(contact, f, 0.0)
         energy = 0.5 * f * f / k2                   # = k2 (delta - delta0)^2 / 2
 
@@ -302,12 +307,14 @@ def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True, *,
     if np.any(c.damping != 0.0):
         f = f + np.where(contact, c.damping * np.asarray(vn, dtype=float), 0.0)
 
-    branch = np.where(loading, LOADING, np.where(contact, UNLOADING, NONE))
-    if tens is not None:
-        branch = np.where(tens, TENSILE, branch)
-    if inrange is not None:
-        branch = np.where(inrange, ADHESION, branch)
-    branch = branch.astype(np.int8)
+    branch = None
+    if want_branch:
+        branch = np.where(loading, LOADING, np.where(contact, UNLOADING, NONE))
+        if tens is not None:
+            branch = np.where(tens, TENSILE, branch)
+        if inrange is not None:
+            branch = np.where(inrange, ADHESION, branch)
+        branch = branch.astype(np.int8)
 
     if update:
         return LawResult(f, dml, touched_new, energy, branch, k2, load)

@@ -563,11 +563,12 @@ class ReferenceEngine:
         return np.max(np.einsum("ij,ij->i", d, d), initial=0.0) > 0.25 * self.skin ** 2
 
     # ------------------------------------------------------------- the forces
-    def _compute(self, x, v, cand, hd, ht, update, omega=None, hx=None):
+    def _compute(self, x, v, cand, hd, ht, update, omega=None, hx=None, want_branch=True):
         """Law on every candidate pair; pair forces on atoms; per-pair results.
 
         With friction (``cand.tang``) the 9th result is a :class:`_Tangential`
-        (torques, springs, tangential forces, slip), else None.
+        (torques, springs, tangential forces, slip), else None. The branch
+        codes (7th) are None unless ``want_branch``.
         """
         fric = cand.tang is not None
         i, j = cand.i, cand.j
@@ -583,7 +584,7 @@ class ReferenceEngine:
             vn = -sum((vt[k].take(i) - vt[k].take(j)) * dx[k] for k in range(dim)) / r
         else:
             vn = 0.0
-        kw = dict(want_load=True) if fric else {}
+        kw = dict(want_load=fric, want_branch=want_branch)
         load = None
         if len(cand.groups) == 1:
             c = cand.groups[0].coeffs
@@ -596,15 +597,17 @@ class ReferenceEngine:
         else:
             m = len(delta)
             fpair, dm, en, k2 = np.zeros(m), hd.copy(), np.zeros(m), np.zeros(m)
-            br, tn = np.zeros(m, np.int8), ht.copy()
+            br = np.zeros(m, np.int8) if want_branch else None
+            tn = ht.copy()
             load = np.zeros(m) if fric else None
             for g in cand.groups:
                 s, c = g.sel, g.coeffs
                 jump = c.adhesion == "jumpin"
                 res = law.contact_force(c, delta[s], vn if np.ndim(vn) == 0 else vn[s], hd[s],
                                         ht[s] if jump else None, cand.a12[s], update, **kw)
-                fpair[s], dm[s], en[s], br[s], k2[s] = (res.force, res.dmax, res.energy,
-                                                        res.branch, res.k2)
+                fpair[s], dm[s], en[s], k2[s] = res.force, res.dmax, res.energy, res.k2
+                if want_branch:
+                    br[s] = res.branch
                 if jump:
                     tn[s] = res.touched
                 if fric:
@@ -677,8 +680,10 @@ class ReferenceEngine:
         return T
 
     def _force(self, update):
-        F, delta, fpair, dm, tn, en, br, k2, tang = self._compute(
-            self.x, self.v, self._cand, self._hd, self._ht, update, self.omega, self._hx)
+        # a step reads no branch codes: the law skips them
+        F, delta, fpair, dm, tn, en, _, k2, tang = self._compute(
+            self.x, self.v, self._cand, self._hd, self._ht, update, self.omega, self._hx,
+            want_branch=False)
         if update:
             self._hd, self._ht = dm, tn
             if tang is not None:
