@@ -21,7 +21,8 @@ from ase.md.verlet import VelocityVerlet
 
 from mesocontact import Params, impact
 from mesocontact.ase import LudingCalculator
-from mesocontact.lammps_driver import TwoGrainSetup, open_lammps, sphere_mass
+from mesocontact.lammps_driver import TwoGrainSetup, open_lammps
+from mesocontact.params import sphere_mass
 from mesocontact.params import reduced_mass
 from mesocontact.reference import ReferenceEngine
 

@@ -17,7 +17,8 @@ import pytest
 
 from mesocontact import Params, impact
 from mesocontact.impacts import _ReferenceTwoGrain
-from mesocontact.lammps_driver import LammpsTwoGrain, TwoGrainSetup, sphere_mass
+from mesocontact.lammps_driver import LammpsTwoGrain, TwoGrainSetup
+from mesocontact.params import sphere_mass
 
 A = 1.1e-3                     # paper's radius, m (model.md sec. 9)
 RHO = 2000.0                   # kg/m^3

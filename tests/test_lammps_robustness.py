@@ -42,7 +42,8 @@ from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
 from conftest import REFERENCE_DENSITY, REFERENCE_RADIUS, venv_command
 from mesocontact import Params, impact, law
-from mesocontact.lammps_driver import open_lammps, sphere_mass
+from mesocontact.lammps_driver import open_lammps
+from mesocontact.params import sphere_mass
 from mesocontact.reference import ReferenceEngine
 
 EPS = np.finfo(float).eps

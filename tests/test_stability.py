@@ -48,7 +48,8 @@ import pytest
 from mesocontact import Params, impact
 from mesocontact.exact import collide
 from mesocontact.impacts import _ReferenceTwoGrain
-from mesocontact.lammps_driver import LammpsTwoGrain, TwoGrainSetup, sphere_mass
+from mesocontact.lammps_driver import LammpsTwoGrain, TwoGrainSetup
+from mesocontact.params import sphere_mass
 from mesocontact.params import reduced_mass, reduced_radius
 
 R = 1.1e-3          # m, the paper's grains (model.md sec. 9)

@@ -93,7 +93,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius
+from .params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
+                     sphere_mass)
 
 __all__ = ["Case", "CASES", "ENGINES", "EXPECTED_ORDER", "sweep_ns", "tc_stiff", "run_case",
            "fit_order", "convergence", "table", "plot", "register"]
@@ -120,7 +121,7 @@ class Case:
 
     @property
     def mr(self) -> float:
-        m = 4.0 / 3.0 * math.pi * self.radius**3 * self.density
+        m = sphere_mass(self.radius, self.density)
         return reduced_mass(m, m)
 
     @property

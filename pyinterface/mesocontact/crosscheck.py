@@ -93,7 +93,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .params import Params, reduced_mass, reduced_radius
+from .params import Params, reduced_mass, reduced_radius, sphere_mass
 
 __all__ = ["Scene", "CrosscheckReport", "packing_scene", "impact_scene", "crosscheck",
            "register"]
@@ -149,15 +149,11 @@ class Scene:
         return self.params[ti, ti].mixed(self.params[tj, tj])
 
 
-def _mass(radius, density):
-    return 4.0 / 3.0 * math.pi * radius ** 3 * density
-
-
 def _lightest_pair_dt(params, types, radius, density):
     """min over type pairs of Params.recommended_dt(mr of the two lightest grains)."""
     dt = math.inf
     ut = np.unique(types)
-    mmin = {int(t): float(_mass(radius[types == t], density[types == t]).min()) for t in ut}
+    mmin = {int(t): float(sphere_mass(radius[types == t], density[types == t]).min()) for t in ut}
     for a in ut:
         for b in ut:
             if b < a:
@@ -225,8 +221,8 @@ def packing_scene(n=300, seed=1, *, agitation=2.0, dt_factor=1.0, unloading="lin
     radius = np.where(types == 1, a0 * rng.uniform(0.975, 1.025, n), a0 * rng.uniform(0.85, 0.95, n))
     x = (sites + 0.5) * spacing + rng.uniform(-0.01, 0.01, (n, 3)) * a0
     density = np.full(n, 2000.0)
-    mass = _mass(radius, density)
-    mr0 = 0.5 * _mass(a0, 2000.0)
+    mass = sphere_mass(radius, density)
+    mr0 = 0.5 * sphere_mass(a0, 2000.0)
     vp = params[1, 1].v_p(mr0, a0)
     v = rng.normal(0.0, agitation * vp / math.sqrt(3.0), (n, 3))
     v -= (mass[:, None] * v).sum(0) / mass.sum()          # no net momentum
@@ -261,7 +257,7 @@ def impact_scene(chi=2.0, *, adhesion="reversible", damping=5e-3, unloading="lin
     p = impact_params(adhesion, damping, unloading) if params is None else params
     a1, a2 = 1.1e-3, float(radius2)
     rho = 2000.0
-    m1, m2 = _mass(a1, rho), _mass(a2, rho)
+    m1, m2 = sphere_mass(a1, rho), sphere_mass(a2, rho)
     mr = reduced_mass(m1, math.inf if frozen else m2)
     a12 = reduced_radius(a1, a2)
     dt = dt_factor * p.recommended_dt(mr)

@@ -72,7 +72,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .params import Params, reduced_mass, reduced_radius
+from .params import Params, reduced_mass, reduced_radius, sphere_mass
 
 __all__ = ["Collision", "collide", "collide_spheres", "pair_geometry", "dmax_from_tensile"]
 
@@ -835,7 +835,7 @@ def pair_geometry(radius1, radius2=None, *, density1=None, density2=None, mass1=
     if mass1 is None:
         if density1 is None:
             raise ValueError("give density1 (and optionally density2) or mass1 (and mass2)")
-        mass1 = 4.0 / 3.0 * math.pi * a1 ** 3 * float(density1)
+        mass1 = sphere_mass(a1, float(density1))
     if frozen or math.isinf(a2):
         return a12, float(mass1)
     if mass2 is None:
@@ -845,7 +845,7 @@ def pair_geometry(radius1, radius2=None, *, density1=None, density2=None, mass1=
             if mass2 is None:
                 raise ValueError("give mass2 or density2 for the second sphere")
         else:
-            mass2 = 4.0 / 3.0 * math.pi * a2 ** 3 * float(rho2)
+            mass2 = sphere_mass(a2, float(rho2))
     return a12, reduced_mass(float(mass1), float(mass2))
 
 

@@ -23,8 +23,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .lammps_driver import LammpsTwoGrain, TwoGrainSetup, sphere_mass
-from .params import Params, reduced_mass, reduced_radius
+from .lammps_driver import LammpsTwoGrain, TwoGrainSetup
+from .params import Params, reduced_mass, reduced_radius, sphere_mass
 
 ENGINES = ("lammps", "reference", "exact")
 

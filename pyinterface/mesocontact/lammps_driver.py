@@ -11,14 +11,13 @@ outcome is known.
 
 from __future__ import annotations
 
-import math
 import os
 import tempfile
 from dataclasses import dataclass
 
 import numpy as np
 
-from .params import Params
+from .params import Params, sphere_mass  # noqa: F401 - sphere_mass was defined here first
 
 LAMMPS_VERSION = 20250722
 
@@ -183,8 +182,3 @@ class LammpsTwoGrain:
 
     def __exit__(self, *exc):
         self.close()
-
-
-def sphere_mass(radius: float, density: float) -> float:
-    """Mass of a sphere, as LAMMPS ``set ... density`` computes it for atom_style sphere."""
-    return 4.0 / 3.0 * math.pi * radius**3 * density

@@ -475,6 +475,12 @@ def reduced_radius(a1, a2):
     return 2.0 * a1 * a2 / (a1 + a2)
 
 
+def sphere_mass(radius, density):
+    """Mass of a sphere (scalars or arrays), as LAMMPS ``set ... density``
+    computes it for atom_style sphere."""
+    return 4.0 / 3.0 * math.pi * radius**3 * density
+
+
 def reduced_mass(m1, m2):
     """Reduced mass mr = m1 m2 / (m1 + m2) (model.md sec. 1), mass.
 

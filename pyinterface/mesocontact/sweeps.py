@@ -29,7 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import theory
-from .params import REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius
+from .params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
+                     sphere_mass)
 
 __all__ = [
     "Grains", "DEFAULT_STEPS_PER_TC", "time_step", "velocity_for_chi", "chi_for_velocity",
@@ -81,11 +82,11 @@ class Grains:
 
     @property
     def m1(self) -> float:
-        return 4.0 / 3.0 * math.pi * self.radius**3 * self.density
+        return sphere_mass(self.radius, self.density)
 
     @property
     def m2(self) -> float:
-        return 4.0 / 3.0 * math.pi * self.r2**3 * self.rho2
+        return sphere_mass(self.r2, self.rho2)
 
     @property
     def mr(self) -> float:
