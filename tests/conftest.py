@@ -13,6 +13,17 @@ REFERENCE_MASS = 4.0 / 3.0 * math.pi * REFERENCE_RADIUS**3 * REFERENCE_DENSITY
 REFERENCE_MR = REFERENCE_MASS / 2.0             # two equal grains: 5.575e-6 kg
 
 
+def closed_form_en(eta, beta, chi, unloading="linear"):
+    """The paper's e_n: eq. 27 below the plastic limit (chi < 1), eqs. 28-29 beyond;
+    with sqrt unloading eta chi becomes eta sqrt(chi); 0 where e_n^2 <= 0 (stuck)."""
+    def en2_below(c):
+        x = eta * (c if unloading == "linear" else math.sqrt(c))
+        return 1.0 / (1.0 + x) - beta * x**2 / ((1.0 + x) * (1.0 + beta + x))
+
+    en2 = en2_below(chi) if chi < 1.0 else 1.0 + (en2_below(1.0) - 1.0) / chi**2
+    return math.sqrt(en2) if en2 > 0.0 else 0.0
+
+
 def venv_command(name):
     """A console script of the environment running the tests (lmp, mpirun, mesocontact)."""
     path = os.path.join(os.path.dirname(sys.executable), name)

@@ -18,7 +18,7 @@ import pytest
 
 from mesocontact import cli
 
-from conftest import REFERENCE_MR, REFERENCE_RADIUS
+from conftest import REFERENCE_MR, REFERENCE_RADIUS, closed_form_en
 
 SUBCOMMANDS = ("demo", "impact", "sweep", "figures", "substrate")
 K1, KP, KC, PHI_F = 100.0, 500.0, 100.0, 0.05
@@ -27,15 +27,6 @@ DELTA_P = KP / (KP - K1) * PHI_F * REFERENCE_RADIUS          # eq. 11, a12 = a
 V_P = math.sqrt(K1 / REFERENCE_MR) * DELTA_P                  # eq. 13
 CHI_C1 = (1 + math.sqrt(1 + 4 * BETA * (1 + BETA))) / (2 * BETA * ETA)          # eq. 31
 CHI_C2 = math.sqrt(1 - 1 / (1 + ETA) + BETA * ETA**2 / ((1 + ETA) * (1 + BETA + ETA)))  # eq. 35
-
-
-def e_n_closed_form(chi, eta=ETA, beta=BETA):
-    """Eqs. 27-29 exactly as printed (model.md sec. 9), 0 where e_n^2 < 0."""
-    def below(c):
-        x = eta * c
-        return 1 / (1 + x) - beta * eta**2 * c**2 / ((1 + x) * (1 + beta + x))
-    e2 = below(chi) if chi < 1 else 1 + (below(1.0) - 1) / chi**2
-    return math.sqrt(max(e2, 0.0))
 
 
 def run(argv, capsys):
@@ -63,8 +54,8 @@ def test_demo_table_matches_eq27_28_and_writes_restitution_png(tmp_path, monkeyp
     for row in inside:
         assert row["e_lammps"] == 0.0
     for row in table:
-        assert row["e_lammps"] == pytest.approx(e_n_closed_form(row["chi"]), abs=2e-3)
-        assert row["e_theory"] == pytest.approx(e_n_closed_form(row["chi"]), abs=1e-12)
+        assert row["e_lammps"] == pytest.approx(closed_form_en(ETA, BETA, row["chi"]), abs=2e-3)
+        assert row["e_theory"] == pytest.approx(closed_form_en(ETA, BETA, row["chi"]), abs=1e-12)
         assert row["diff"] == pytest.approx(row["e_lammps"] - row["e_theory"], abs=1e-15)
     assert data["max_abs_diff"] <= 2e-3
     assert data["seconds"] < 30.0  # the whole demo, impacts and figure, on 2 shared cores
@@ -96,11 +87,11 @@ def test_impact_json_agrees_with_eq27_and_eq21a(capsys):
     assert code == 0
     assert r["chi"] == pytest.approx(0.34, rel=1e-12)
     assert r["v_inf"] == pytest.approx(0.34 * V_P, rel=1e-12)
-    assert r["e_n"] == pytest.approx(e_n_closed_form(0.34), abs=2e-4)
+    assert r["e_n"] == pytest.approx(closed_form_en(ETA, BETA, 0.34), abs=2e-4)
     assert r["e"] == r["e_n"]  # no adhesion: eps_i = eps_o = 1 (eq. 16b)
     assert r["stuck"] is False
     assert r["dmax"] == pytest.approx(0.34 * DELTA_P, rel=1e-3)
-    assert r["e_n_theory"] == pytest.approx(e_n_closed_form(0.34), abs=1e-12)
+    assert r["e_n_theory"] == pytest.approx(closed_form_en(ETA, BETA, 0.34), abs=1e-12)
 
 
 def test_impact_by_velocity_with_the_exact_engine_is_eq28(capsys):
@@ -109,7 +100,7 @@ def test_impact_by_velocity_with_the_exact_engine_is_eq28(capsys):
     code, out, r = run(["impact", "--velocity", repr(v), "--engine", "exact", "--json"], capsys)
     assert code == 0
     assert r["chi"] == pytest.approx(2.0, rel=1e-12)
-    assert r["e"] == pytest.approx(e_n_closed_form(2.0), abs=1e-9)
+    assert r["e"] == pytest.approx(closed_form_en(ETA, BETA, 2.0), abs=1e-9)
 
 
 def test_impact_inside_the_window_sticks_and_plot_is_written(tmp_path, monkeypatch, capsys):
@@ -133,7 +124,7 @@ def test_sweep_points_follow_eq27_28(tmp_path, monkeypatch, capsys):
     assert code == 0
     assert (tmp_path / "sweep.png").exists()
     for row in data["table"]:
-        assert row["e_n"] == pytest.approx(e_n_closed_form(row["chi"]), abs=2e-3)
+        assert row["e_n"] == pytest.approx(closed_form_en(ETA, BETA, row["chi"]), abs=2e-3)
 
 
 def test_figures_quick_fig10_sticking_overlap_matches_eq33(tmp_path, monkeypatch, capsys):

@@ -17,19 +17,10 @@ import math
 
 import pytest
 
-from conftest import REFERENCE_DENSITY, REFERENCE_MR, REFERENCE_RADIUS
+from conftest import REFERENCE_DENSITY, REFERENCE_MR, REFERENCE_RADIUS, closed_form_en
 from mesocontact import Params, impact
 
 TOLERANCE = 2e-3
-
-
-def closed_form_en(eta, beta, chi, unloading="linear"):
-    def en2_below(c):
-        x = eta * (c if unloading == "linear" else math.sqrt(c))
-        return 1.0 / (1.0 + x) - beta * x**2 / ((1.0 + x) * (1.0 + beta + x))
-
-    en2 = en2_below(chi) if chi < 1.0 else 1.0 + (en2_below(1.0) - 1.0) / chi**2
-    return math.sqrt(en2) if en2 > 0.0 else 0.0
 
 
 def lammps_e(params, chi, steps_per_tc=1000, **kw):

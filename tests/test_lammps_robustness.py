@@ -40,7 +40,7 @@ import numpy as np
 import pytest
 from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
-from conftest import REFERENCE_DENSITY, REFERENCE_RADIUS, venv_command
+from conftest import REFERENCE_DENSITY, REFERENCE_RADIUS, closed_form_en, venv_command
 from mesocontact import Params, impact, law
 from mesocontact.lammps_driver import open_lammps
 from mesocontact.params import sphere_mass
@@ -899,15 +899,6 @@ def test_unset_type_pairs_follow_the_mixing_rule_of_interfaces_md():
     assert got["kc"][1][3] == 0.0 and got["gamma_n"][1][2] == 0.0
 
 
-def closed_form_e(eta, beta, chi):
-    """e_n of eq. 27 (chi < 1) and eqs. 28-29 (chi >= 1), linear unloading; 0 if stuck."""
-    def below(c):
-        x = eta * c
-        return 1.0 / (1.0 + x) - beta * x**2 / ((1.0 + x) * (1.0 + beta + x))
-    en2 = below(chi) if chi < 1.0 else 1.0 + (below(1.0) - 1.0) / chi**2
-    return math.sqrt(en2) if en2 > 0.0 else 0.0
-
-
 @pytest.mark.parametrize("chi", [0.3, 0.8, 2.0])
 def test_unequal_grains_rebound_by_eqs_27_28_with_their_own_a12_and_mr(chi):
     """Grain 1: a1 = 1.1 mm, 2000 kg/m^3; grain 2: a2 = 0.6 mm, 3500 kg/m^3.  The law
@@ -924,7 +915,7 @@ def test_unequal_grains_rebound_by_eqs_27_28_with_their_own_a12_and_mr(chi):
     v_p = math.sqrt(p.k1 / mr) * p.kp / (p.kp - p.k1) * p.phi_f * a12
     dt = math.pi * math.sqrt(mr / p.kp) / 1000
     r = impact(p, a1, rho1, chi * v_p, engine="lammps", dt=dt, radius2=a2, density2=rho2)
-    expected = closed_form_e(4.0, 1.0, chi)
+    expected = closed_form_en(4.0, 1.0, chi)
     print(f"\nchi {chi}: e = {r.e:.7f}, eq. 27/28: {expected:.7f}, a12 {a12:.4g}, mr {mr:.4g}")
     assert r.chi == pytest.approx(chi, rel=1e-12)
     assert abs(r.e - expected) <= 1e-5
@@ -943,7 +934,7 @@ def test_grain_on_a_large_frozen_substrate_grain_follows_eq27_with_mr_m1(chi):
     v_p = math.sqrt(p.k1 / m1) * p.kp / (p.kp - p.k1) * p.phi_f * a12
     dt = math.pi * math.sqrt(m1 / p.kp) / 1000
     r = impact(p, a1, RHO_REF, chi * v_p, engine="lammps", dt=dt, radius2=50 * a1, frozen=True)
-    expected = closed_form_e(4.0, 1.0, chi)
+    expected = closed_form_en(4.0, 1.0, chi)
     print(f"\nchi {chi}: e = {r.e:.7f}, eq. 27/28: {expected:.7f}")
     assert r.chi == pytest.approx(chi, rel=1e-12)
     assert abs(r.e - expected) <= 1e-5

@@ -14,6 +14,8 @@ from mesocontact import law
 from mesocontact.params import Params
 from mesocontact.reference import ReferenceEngine
 
+from conftest import closed_form_en
+
 A = 1.1e-3                                  # reference radius, m (model.md sec. 9)
 RHO = 2000.0                                # kg/m^3
 M = RHO * 4.0 / 3.0 * np.pi * A ** 3        # 1.115e-5 kg
@@ -83,13 +85,6 @@ def test_spring_dashpot_restitution_matches_eq5():
     assert abs(2 * e2 - e1 - en) < 0.02 * eta0 * dts[1]
 
 
-def eq27(eta, beta, chi):
-    """e_n(chi < 1)^2 = 1/(1+eta chi) - beta eta^2 chi^2/((1+eta chi)(1+beta+eta chi))."""
-    e2 = 1 / (1 + eta * chi) - beta * eta ** 2 * chi ** 2 / (
-        (1 + eta * chi) * (1 + beta + eta * chi))
-    return np.sqrt(e2)
-
-
 def test_reference_set_restitution_at_chi_034_matches_eq27():
     """Reference set (model.md sec. 9: k1 = 100, kp = 500, kc = 100 N/m,
     phi_f = 0.05, a = 1.1 mm, rho = 2000 kg/m^3, fa -> 0, gamma = 0) at
@@ -104,7 +99,7 @@ def test_reference_set_restitution_at_chi_034_matches_eq27():
     chi = 0.34
     dt = np.pi * np.sqrt(MR / k1) / 1000
     e, _, eng = collide(p, chi * vp, dt)
-    assert abs(e - eq27(eta, beta, chi)) < 2e-3
+    assert abs(e - closed_form_en(eta, beta, chi)) < 2e-3
     assert eng.history == {}                          # history dropped after separation
 
 
