@@ -1,4 +1,4 @@
-"""Throughput of the NumPy reference engine (mesocontact.reference).
+"""Throughput of the NumPy reference engine (mesocontact.engines.reference).
 
 Contact evaluations per second (pairs in contact or in adhesion range, one
 law evaluation each per step) for dense periodic packings of 1e3 to 1e5
@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from mesocontact.params import Params
-from mesocontact.reference import ReferenceEngine
+from mesocontact.engines.reference import ReferenceEngine
 
 A, RHO = 1.1e-3, 2000.0
 

@@ -21,10 +21,10 @@ from ase.md.verlet import VelocityVerlet
 
 from mesocontact import Params, impact
 from mesocontact.ase import LudingCalculator
-from mesocontact.lammps_driver import TwoGrainSetup, open_lammps
+from mesocontact.engines.lammps import TwoGrainSetup, open_lammps
 from mesocontact.params import sphere_mass
 from mesocontact.params import reduced_mass
-from mesocontact.reference import ReferenceEngine
+from mesocontact.engines.reference import ReferenceEngine
 
 A = 1.1e-3                                   # paper's radius, m (model.md sec. 9)
 RHO = 2000.0                                 # kg/m^3

@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from mesocontact import Params, impact
-from mesocontact.impacts import _ReferenceTwoGrain
-from mesocontact.lammps_driver import LammpsTwoGrain, TwoGrainSetup
+from mesocontact.engines.reference import _ReferenceTwoGrain
+from mesocontact.engines.lammps import LammpsTwoGrain, TwoGrainSetup
 from mesocontact.params import sphere_mass
 
 A = 1.1e-3                     # paper's radius, m (model.md sec. 9)

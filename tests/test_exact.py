@@ -1,4 +1,4 @@
-"""Tests for mesocontact.exact: the event-driven exact pair-collision solver against
+"""Tests for mesocontact.engines.exact: the event-driven exact pair-collision solver against
 the paper's closed forms (eqs. 4, 5, 17b, 19b, 20, 27-38) and conservation laws."""
 
 import math
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from mesocontact import theory as th
-from mesocontact.exact import collide, collide_spheres, dmax_from_tensile, pair_geometry
+from mesocontact.engines.exact import collide, collide_spheres, dmax_from_tensile, pair_geometry
 from mesocontact.params import REFERENCE_DENSITY, REFERENCE_RADIUS, Params
 
 A12, MR = REFERENCE_RADIUS, 4.0 / 3.0 * math.pi * REFERENCE_RADIUS**3 * REFERENCE_DENSITY / 2.0

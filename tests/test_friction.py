@@ -38,7 +38,7 @@ import pytest
 from mesocontact import law, theory
 from mesocontact.crosscheck import _r, _read_dump, packing_params
 from mesocontact.params import Params
-from mesocontact.reference import ReferenceEngine
+from mesocontact.engines.reference import ReferenceEngine
 
 from conftest import venv_command
 
@@ -283,7 +283,7 @@ class Scene:
 
     def lammps(self, tmp_path, runs, *, every=1, newton="on", sort=None, local=False, tag="run"):
         """Run in-process; returns (steps, atoms (S, N, NCOL) by id, rmass, local)."""
-        from mesocontact.lammps_driver import open_lammps
+        from mesocontact.engines.lammps import open_lammps
 
         data = str(tmp_path / f"{tag}.data")
         dump = str(tmp_path / f"{tag}.dump")

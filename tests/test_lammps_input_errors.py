@@ -4,7 +4,7 @@ crash, a NaN or a silent clamp."""
 
 import pytest
 
-from mesocontact.lammps_driver import open_lammps
+from mesocontact.engines.lammps import open_lammps
 
 BOX = """units si
 atom_style sphere

@@ -3,7 +3,7 @@
 Each test runs LAMMPS (in process through the ``lammps`` module, or ``lmp`` and
 ``mpirun -np 2`` as subprocesses) and checks its numbers against a source that
 does not share code with the C++ style: closed forms written out here, the
-NumPy reference engine (``mesocontact.reference``), brute-force pair searches,
+NumPy reference engine (``mesocontact.engines.reference``), brute-force pair searches,
 or conservation laws.  Equations are those of shared/design/model.md (cited as
 "model.md sec. N") and of the paper (Singh, Magnanimo & Luding 2014, "eq. N").
 
@@ -42,9 +42,9 @@ from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
 from conftest import REFERENCE_DENSITY, REFERENCE_RADIUS, closed_form_en, venv_command
 from mesocontact import Params, impact, law
-from mesocontact.lammps_driver import open_lammps
+from mesocontact.engines.lammps import open_lammps
 from mesocontact.params import sphere_mass
-from mesocontact.reference import ReferenceEngine
+from mesocontact.engines.reference import ReferenceEngine
 
 EPS = np.finfo(float).eps
 
@@ -1299,7 +1299,7 @@ def test_mixed_packing_forces_virial_energy_match_the_reference_engine(tmp_path,
     spacing 2.12 mm, so 2-2 pairs start overlapping, 1-2 pairs straddle contact
     and the adhesion range, 1-1 pairs are apart; reversible adhesion, damping,
     plasticity, type pair 1-2 mixed; random velocities.  LAMMPS (newton on or
-    off) against mesocontact.reference.ReferenceEngine (independent NumPy code
+    off) against mesocontact.engines.reference.ReferenceEngine (independent NumPy code
     with its own neighbour search, mixing via Params.mixed and integrator):
 
     * setup at step 0 (run 0; no history): per-atom forces, pair virial

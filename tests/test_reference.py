@@ -1,4 +1,4 @@
-"""Tests of the NumPy reference engine (mesocontact.reference) against theory and
+"""Tests of the NumPy reference engine (mesocontact.engines.reference) against theory and
 against the LAMMPS semantics it must replicate (shared/design/model.md secs. 1, 3, 8).
 
 Expected values come from the paper's closed forms (eq. 5 for the linear
@@ -12,7 +12,7 @@ import pytest
 
 from mesocontact import law
 from mesocontact.params import Params
-from mesocontact.reference import ReferenceEngine
+from mesocontact.engines.reference import ReferenceEngine
 
 from conftest import closed_form_en
 

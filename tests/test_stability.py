@@ -25,7 +25,7 @@ micrometre grains in SI and in LAMMPS ``micro`` units, and a radius ratio of
    the same way. E_scale = max(E_start, largest kinetic energy, |U(0)|).
    Measured: at most 0.25 of the bound (the elastic cases: exactly the
    harmonic (omega dt)^2/4);
-4. agrees with :func:`mesocontact.exact.collide` in e, stuck/separated and
+4. agrees with :func:`mesocontact.engines.exact.collide` in e, stuck/separated and
    dmax when the time step resolves the stiffest branch,
    dt = min(t_c(kp), pi mr/gamma_n)/200 (= Params.recommended_dt / 4), within
    :func:`tolerance`, built from the measured error bands
@@ -46,9 +46,9 @@ import numpy as np
 import pytest
 
 from mesocontact import Params, impact
-from mesocontact.exact import collide
-from mesocontact.impacts import _ReferenceTwoGrain
-from mesocontact.lammps_driver import LammpsTwoGrain, TwoGrainSetup
+from mesocontact.engines.exact import collide
+from mesocontact.engines.reference import _ReferenceTwoGrain
+from mesocontact.engines.lammps import LammpsTwoGrain, TwoGrainSetup
 from mesocontact.params import sphere_mass
 from mesocontact.params import reduced_mass, reduced_radius
 

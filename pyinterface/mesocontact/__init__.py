@@ -6,9 +6,9 @@ sticky particles" (Granular Matter, 2014), as the LAMMPS pair style
 
 - :class:`Params`            parameters, validation, derived quantities
 - :mod:`mesocontact.theory`  the paper's closed forms (eqs. 17-43, B.3)
-- :mod:`mesocontact.exact`   exact event-driven solver for pair collisions
 - :mod:`mesocontact.law`     the contact law in NumPy (the one Python copy)
-- :mod:`mesocontact.reference` NumPy engine replicating LAMMPS step by step
+- :mod:`mesocontact.engines` what advances grains: LAMMPS, the NumPy reference
+  engine (``mesocontact.reference``) and the exact solver (``mesocontact.exact``)
 - :func:`impact`             a two-grain impact with any of the engines
 
 Importing this package never imports ``lammps`` (LAMMPS imports our
@@ -21,23 +21,24 @@ import importlib
 __version__ = "0.1.0"
 
 _SUBMODULES = {
-    "params", "theory", "exact", "law", "reference", "lammps_driver", "impacts",
-    "crosscheck", "scenes", "cli", "ase",
+    "params", "theory", "law", "engines", "impacts", "crosscheck", "scenes", "cli", "ase",
 }
+#: short names for the engines users name most
+_ALIASES = {"exact": "engines.exact", "reference": "engines.reference"}
 _NAMES = {
     "Params": "params",
     "impact": "impacts",
     "ImpactResult": "impacts",
 }
 
-__all__ = sorted(_SUBMODULES | set(_NAMES))
+__all__ = sorted(_SUBMODULES | set(_ALIASES) | set(_NAMES))
 
 
 def __getattr__(name):
     if name in _NAMES:
         return getattr(importlib.import_module("." + _NAMES[name], __name__), name)
-    if name in _SUBMODULES:
-        return importlib.import_module("." + name, __name__)
+    if name in _SUBMODULES or name in _ALIASES:
+        return importlib.import_module("." + _ALIASES.get(name, name), __name__)
     raise AttributeError(f"module 'mesocontact' has no attribute {name!r}")
 
 

@@ -2,7 +2,7 @@
 
 :class:`LudingCalculator` gives ASE (``ase.Atoms``, ``ase.md``, ``ase.optimize``)
 the forces of ``pair_style gran/luding``, computed either by the NumPy
-reference (:meth:`mesocontact.reference.ReferenceEngine.evaluate`) or by a
+reference (:meth:`mesocontact.engines.reference.ReferenceEngine.evaluate`) or by a
 persistent in-process LAMMPS instance running the pair style itself.
 """
 
@@ -100,7 +100,7 @@ class LudingCalculator(Calculator):
         ``"ase"``: ASE units (Angstrom, amu, ASE time, eV); converted to SI for
         the law and back (eV, eV/Angstrom, eV).
     backend : {"reference", "lammps"}
-        ``"reference"``: :meth:`mesocontact.reference.ReferenceEngine.evaluate`
+        ``"reference"``: :meth:`mesocontact.engines.reference.ReferenceEngine.evaluate`
         (NumPy). ``"lammps"``: a persistent LAMMPS instance with
         ``pair_style gran/luding`` and no time-integration fix.
     dt : float, optional
@@ -374,7 +374,7 @@ class _ReferenceBackend:
     def update_static(self, st):
         if not _static_changed(self._static, st):
             return
-        from .reference import ReferenceEngine  # noqa: PLC0415
+        from .engines.reference import ReferenceEngine  # noqa: PLC0415
 
         box = [(0.0, st.length[k]) if st.pbc[k] else None for k in range(3)]
         self.engine = ReferenceEngine(st.x, st.v, st.radius, st.mass, self.params,
@@ -403,7 +403,7 @@ class _LammpsBackend:
     """A persistent LAMMPS instance: atoms by ID (index + 1), no integrator fix."""
 
     def __init__(self, params, st, dt, *, skin=None, log=None):
-        from .lammps_driver import open_lammps  # noqa: PLC0415 - lammps imported on use
+        from .engines.lammps import open_lammps  # noqa: PLC0415 - lammps imported on use
 
         self.params, self.n, self.pbc = params, len(st.x), st.pbc
         n = self.n

@@ -3,7 +3,7 @@
 For one two-grain collision (a *case*), the restitution coefficient ``e``
 (eq. 16a) is measured with the LAMMPS pair style and with the NumPy reference
 engine at a sweep of time steps ``dt = t_c / N`` and compared with the exact
-event-driven solution :func:`mesocontact.exact.collide` (no time step, exact
+event-driven solution :func:`mesocontact.engines.exact.collide` (no time step, exact
 to round-off). Here
 
     t_c = t_c(kp) = pi sqrt(mr / kp)

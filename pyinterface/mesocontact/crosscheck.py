@@ -1,7 +1,7 @@
 """LAMMPS (``pair_style gran/luding``) against the NumPy reference engine, step by step.
 
 ``crosscheck(scene="impact" | "packing", ...)`` runs one scene in LAMMPS and in
-:class:`mesocontact.reference.ReferenceEngine` from bit-identical initial states
+:class:`mesocontact.engines.reference.ReferenceEngine` from bit-identical initial states
 and compares them in two ways:
 
 (a) **synchronised**: LAMMPS runs once (a single ``run S``, so nothing perturbs
@@ -376,7 +376,7 @@ class _LammpsRun:
 
 
 def _run_lammps(scene, steps, workdir):
-    from .lammps_driver import open_lammps  # noqa: PLC0415 - lammps imported on use
+    from .engines.lammps import open_lammps  # noqa: PLC0415 - lammps imported on use
 
     data = os.path.join(workdir, "scene.data")
     atoms = os.path.join(workdir, "atoms.dump")
@@ -407,7 +407,7 @@ def _run_lammps(scene, steps, workdir):
 
 # ------------------------------------------------------------------------- reference
 def _reference(scene, run):
-    from .reference import ReferenceEngine  # noqa: PLC0415
+    from .engines.reference import ReferenceEngine  # noqa: PLC0415
 
     periodic = [tuple(b) if p else None for b, p in zip(scene.box, scene.periodic)]
     return ReferenceEngine(run.x[0], run.v[0], run.radius, run.rmass, scene.params, scene.dt,

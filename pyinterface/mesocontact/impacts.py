@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .lammps_driver import LammpsTwoGrain, TwoGrainSetup
+from .engines.lammps import LammpsTwoGrain, TwoGrainSetup
 from .params import Params, reduced_mass, reduced_radius, sphere_mass
 
 ENGINES = ("lammps", "reference", "exact")
@@ -110,41 +110,14 @@ def _outcome(params: Params, mr: float, v_inf: float, delta: np.ndarray, vn: np.
     return _Outcome(False)
 
 
-class _ReferenceTwoGrain:
-    """The same collision in the NumPy reference engine, chunked like LAMMPS."""
-
-    def __init__(self, setup: TwoGrainSetup):
-        from .reference import ReferenceEngine  # noqa: PLC0415
-
-        (x1, x2), (v1, v2) = setup.initial_state()
-        self.engine = ReferenceEngine(
-            x=np.array([[x1, 0.0, 0.0], [x2, 0.0, 0.0]]),
-            v=np.array([[v1, 0.0, 0.0], [v2, 0.0, 0.0]]),
-            radius=np.array([setup.radius1, setup.radius2]),
-            mass=np.array([setup.mass1, setup.mass2]),
-            params=setup.params, dt=setup.dt, ids=np.array([1, 2]), types=np.array([1, 2]),
-            frozen=np.array([False, setup.frozen2]))
-        self.asum = setup.radius1 + setup.radius2
-
-    def advance(self, nsteps: int) -> np.ndarray:
-        eng = self.engine
-        rows = np.empty((nsteps, 4))
-        # no eng.setup(): "run N pre no" skips LAMMPS's setup (run.cpp); step() sets up once
-        for k in range(nsteps):
-            eng.step()
-            dx = eng.x[0] - eng.x[1]
-            r = math.sqrt(dx @ dx)
-            n = dx / r
-            rows[k] = (self.asum - r, -(eng.v[0] - eng.v[1]) @ n, eng.f[0] @ n, eng.pe)
-        return rows
-
-    def close(self):
-        pass
-
-
 def _time_series(engine: str, setup: TwoGrainSetup, mr: float, chunk: int, max_steps: int,
                  log: str | None):
-    runner = LammpsTwoGrain(setup, log=log) if engine == "lammps" else _ReferenceTwoGrain(setup)
+    if engine == "lammps":
+        runner = LammpsTwoGrain(setup, log=log)
+    else:
+        from .engines.reference import _ReferenceTwoGrain  # noqa: PLC0415
+
+        runner = _ReferenceTwoGrain(setup)
     try:
         parts, steps = [], 0
         while True:
@@ -205,7 +178,7 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
     chi = v_i / params.v_p(mr, a12) if not params.elastic else 0.0
 
     if engine == "exact":
-        from .exact import collide  # noqa: PLC0415
+        from .engines.exact import collide  # noqa: PLC0415
 
         c = collide(params, a12, mr, velocity, t_max=t_max, record=record)
         series = {}

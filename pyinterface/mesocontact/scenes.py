@@ -489,7 +489,7 @@ def pack(cfg: PackConfig | None = None, *, progress=False, log=None, **overrides
     - ``coordination``: contacts (delta > 0) per grain among slab grains
       (centres in the slab), rattlers culled; ``coordination_all`` with them.
     """
-    from .lammps_driver import open_lammps  # noqa: PLC0415
+    from .engines.lammps import open_lammps  # noqa: PLC0415
 
     if cfg is None:
         cfg = PackConfig(**overrides)
@@ -741,7 +741,7 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
     compacted packing stops carrying load at ``phi_residual > phi_onset``; below
     ``phi_zero`` (pressure through 0) it is held in tension by adhesion.
     """
-    from .lammps_driver import open_lammps  # noqa: PLC0415
+    from .engines.lammps import open_lammps  # noqa: PLC0415
 
     if cfg is None:
         cfg = CompactConfig(**overrides)

@@ -16,7 +16,7 @@ Conventions
   (eq. 4, :meth:`Params.contact_time`).
 - "Theory" means the closed forms of :mod:`mesocontact.theory` (valid for
   gamma_n = 0 and fa -> 0); "exact" means the event-driven solver
-  :func:`mesocontact.exact.collide` (any damping and adhesion, no time step),
+  :func:`mesocontact.engines.exact.collide` (any damping and adhesion, no time step),
   used as the reference line where the closed forms' assumptions fail.
 """
 
@@ -236,7 +236,7 @@ def exact_sweep(params: Params, grains: Grains | None = None, *, chi=None, veloc
     Returns ``chi``, ``velocity``, ``e``, ``e_n``, ``stuck``, ``dmax``, ``delta_c``
     (NaN where the pair separates).
     """
-    from .exact import collide  # noqa: PLC0415
+    from .engines.exact import collide  # noqa: PLC0415
 
     grains = grains or Grains()
     chi, velocity = _chi_and_velocity(params, grains, chi, velocity)
@@ -332,7 +332,7 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
         tc1 = math.pi * math.sqrt(mr / params.k1)
     duration = 2.5 * tc1 if duration is None else float(duration)
     if engine == "exact":
-        from .exact import collide  # noqa: PLC0415
+        from .engines.exact import collide  # noqa: PLC0415
 
         c = collide(params, a12, mr, velocity, record=True)
         t_hi = min(duration, c.t_end)
@@ -342,7 +342,7 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
         step = None
         t_sep = next((ev[0] for ev in c.events if ev[1] == "separation"), math.inf)
     else:
-        from .lammps_driver import LammpsTwoGrain, TwoGrainSetup  # noqa: PLC0415
+        from .engines.lammps import LammpsTwoGrain, TwoGrainSetup  # noqa: PLC0415
 
         step = time_step(params, grains, dt=dt, steps_per_tc=steps_per_tc)
         setup = TwoGrainSetup(params, grains.radius, grains.r2, grains.m1, grains.m2, velocity,
@@ -350,7 +350,7 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
         if engine == "lammps":
             runner = LammpsTwoGrain(setup)
         elif engine == "reference":
-            from .impacts import _ReferenceTwoGrain  # noqa: PLC0415
+            from .engines.reference import _ReferenceTwoGrain  # noqa: PLC0415
 
             runner = _ReferenceTwoGrain(setup)
         else:

@@ -428,7 +428,7 @@ def restitution_total(params, a12, mr, v_inf):
     eps_i from eq. 17b (1 for jump-in), e_n from eqs. 27-29 at
     chi = eps_i v_inf / v_p, eps_o from eq. 19b at v_f = e_n v_i. Like the
     paper's Fig. 5 curve this neglects the non-contact force -fa inside the
-    contact (good for small fa; :func:`mesocontact.exact.collide` is exact).
+    contact (good for small fa; :func:`mesocontact.engines.exact.collide` is exact).
     Damping is only supported for kp == k1 (then e_n is eq. 5).
 
     Parameters

@@ -72,7 +72,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .params import Params, reduced_mass, reduced_radius, sphere_mass
+from ..params import Params, reduced_mass, reduced_radius, sphere_mass
 
 __all__ = ["Collision", "collide", "collide_spheres", "pair_geometry", "dmax_from_tensile"]
 

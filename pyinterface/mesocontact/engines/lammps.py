@@ -3,7 +3,7 @@
 Everything here talks to a real LAMMPS instance; nothing re-implements the
 law.  :func:`open_lammps` starts an instance with the plugin available (the
 ``lammps.plugins`` entry point of this package has already made that so);
-:func:`two_grain_series` runs a head-on collision of two grains and returns
+:class:`LammpsTwoGrain` runs a head-on collision of two grains and returns
 the per-step overlap, normal speed, normal force and potential energy,
 stepping with ``run N pre no post no`` so the caller can stop as soon as the
 outcome is known.
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import Params, sphere_mass  # noqa: F401 - sphere_mass was defined here first
+from ..params import Params
 
 LAMMPS_VERSION = 20250722
 

@@ -54,13 +54,14 @@ list with :func:`numpy.searchsorted`; the ``dict`` form is only a view.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-from . import law
-from .params import Params
+from .. import law
+from ..params import Params
 
 __all__ = ["Evaluation", "ReferenceEngine"]
 
@@ -887,3 +888,35 @@ class ReferenceEngine:
     def _history_view(self, keys, hd, ht):
         return {(int(k // self._key_base), int(k % self._key_base)): (float(d), int(t))
                 for k, d, t in zip(keys, hd, ht) if d != 0.0 or t != 0}
+
+
+class _ReferenceTwoGrain:
+    """The collision of a :class:`mesocontact.engines.lammps.TwoGrainSetup` in the
+    reference engine, advanced in chunks like :class:`~mesocontact.engines.lammps.LammpsTwoGrain`:
+    ``advance(n)`` returns n rows of (delta, vn, fn, pe)."""
+
+    def __init__(self, setup):
+        (x1, x2), (v1, v2) = setup.initial_state()
+        self.engine = ReferenceEngine(
+            x=np.array([[x1, 0.0, 0.0], [x2, 0.0, 0.0]]),
+            v=np.array([[v1, 0.0, 0.0], [v2, 0.0, 0.0]]),
+            radius=np.array([setup.radius1, setup.radius2]),
+            mass=np.array([setup.mass1, setup.mass2]),
+            params=setup.params, dt=setup.dt, ids=np.array([1, 2]), types=np.array([1, 2]),
+            frozen=np.array([False, setup.frozen2]))
+        self.asum = setup.radius1 + setup.radius2
+
+    def advance(self, nsteps: int) -> np.ndarray:
+        eng = self.engine
+        rows = np.empty((nsteps, 4))
+        # no eng.setup(): "run N pre no" skips LAMMPS's setup (run.cpp); step() sets up once
+        for k in range(nsteps):
+            eng.step()
+            dx = eng.x[0] - eng.x[1]
+            r = math.sqrt(dx @ dx)
+            n = dx / r
+            rows[k] = (self.asum - r, -(eng.v[0] - eng.v[1]) @ n, eng.f[0] @ n, eng.pe)
+        return rows
+
+    def close(self):
+        pass
