@@ -49,7 +49,8 @@ displacement criterion triggers), as LAMMPS does on re-neighbouring; compare
 trajectories through :attr:`ReferenceEngine.unwrapped_x` or minimum-image
 differences. The history lives in arrays aligned with the candidate list
 (sorted by the pair key ``id_i (maxid + 1) + id_j``) and is carried to a new
-list with :func:`numpy.searchsorted`; the ``dict`` form is only a view.
+list with :func:`numpy.searchsorted`; the ``dict`` form is only a view
+(:mod:`mesocontact.engines.neighbours`).
 """
 
 from __future__ import annotations
@@ -58,10 +59,11 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .. import law
 from ..params import Params
+from .neighbours import (find_pairs, history_arrays, history_to, history_view, xi_arrays,
+                         xi_to, xi_view)
 
 __all__ = ["Evaluation", "ReferenceEngine"]
 
@@ -410,56 +412,8 @@ class ReferenceEngine:
                     f"twice the largest neighbour cutoff {cut:g} (minimum image)")
 
     # -------------------------------------------------------- neighbour lists
-    def _find_pairs(self, x, margin):
-        """Atom index pairs (i, j) with |r_i - r_j| < a_i + a_j + margin."""
-        r = self.radius
-        xt = x.copy()
-        boxsize = None
-        if self._pax.size:
-            p = self._pax
-            xt[:, p] = np.mod(xt[:, p] - self._lo[p], self._len[p])
-            xt[:, p] = np.where(xt[:, p] >= self._len[p], 0.0, xt[:, p])
-            # non-periodic axes of a mixed box: a period longer than the extent
-            # plus twice the largest search radius, so no pair is found through it
-            # (documented cKDTree behaviour only; no reliance on boxsize = 0)
-            boxsize = self._len.copy()
-            reach = 2.0 * (2.0 * r.max() + margin)
-            for k in np.flatnonzero(~self._periodic):
-                lo = xt[:, k].min()
-                xt[:, k] -= lo
-                boxsize[k] = xt[:, k].max() * (1 + 1e-12) + reach
-        cls = np.floor(np.log2(r / r.min())).astype(np.int64)
-        classes = np.unique(cls)
-        members = [np.flatnonzero(cls == c) for c in classes]
-        rmax = [r[m].max() for m in members]
-        trees = [cKDTree(xt[m], boxsize=boxsize) for m in members]
-        ii, jj = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)]
-        for a in range(len(classes)):
-            for b in range(a, len(classes)):
-                cut = rmax[a] + rmax[b] + margin
-                if a == b:
-                    pr = trees[a].query_pairs(cut, output_type="ndarray")
-                    ii.append(members[a][pr[:, 0]])
-                    jj.append(members[a][pr[:, 1]])
-                else:
-                    sd = trees[a].sparse_distance_matrix(trees[b], cut, output_type="ndarray")
-                    ii.append(members[a][sd["i"]])
-                    jj.append(members[b][sd["j"]])
-        i = np.concatenate(ii)
-        j = np.concatenate(jj)
-        dx = self._min_image(x[i] - x[j])
-        rr = np.sqrt(np.einsum("ij,ij->i", dx, dx))
-        keep = rr < r[i] + r[j] + margin
-        return i[keep], j[keep]
-
-    def _min_image(self, dx):
-        if self._pax.size:
-            p = self._pax
-            dx[:, p] -= self._len[p] * np.rint(dx[:, p] / self._len[p])
-        return dx
-
     def _candidates(self, x, margin):
-        i, j = self._find_pairs(x, margin)
+        i, j = find_pairs(x, self.radius, margin, self._lo, self._len)
         swap = self.ids[i] > self.ids[j]
         i, j = np.where(swap, j, i), np.where(swap, i, j)
         key = self.ids[i] * self._key_base + self.ids[j]
@@ -480,47 +434,6 @@ class ReferenceEngine:
                 law.tangential_coeffs(self._tang_table, tp)
         return _Candidates(i, j, key, ri + rj, 2.0 * ri * rj / (ri + rj),
                            self._tp_da[tp], tuple(groups), tang)
-
-    def _history_to(self, cand, keys, dmax, touched):
-        """History arrays aligned with ``cand`` from sorted (keys, dmax, touched)."""
-        hd = np.zeros(len(cand.key))
-        ht = np.zeros(len(cand.key), np.int8)
-        if len(keys) and len(cand.key):
-            pos = np.searchsorted(cand.key, keys)
-            pos_c = np.minimum(pos, len(cand.key) - 1)
-            ok = cand.key[pos_c] == keys
-            hd[pos_c[ok]] = dmax[ok]
-            ht[pos_c[ok]] = touched[ok]
-        return hd, ht
-
-    def _xi_to(self, cand, keys, xi):
-        """Spring array (M, 3) aligned with ``cand`` from sorted (keys, xi)."""
-        hx = np.zeros((len(cand.key), 3))
-        if len(keys) and len(cand.key):
-            pos = np.minimum(np.searchsorted(cand.key, keys), len(cand.key) - 1)
-            ok = cand.key[pos] == keys
-            hx[pos[ok]] = xi[ok]
-        return hx
-
-    def _xi_arrays(self, xi):
-        """Sorted (keys, xi) from ``{(a, b): xi seen from a}`` (negated if a > b)."""
-        items = list((xi or {}).items())
-        keys = np.zeros(len(items), np.int64)
-        vals = np.zeros((len(items), 3))
-        for n, ((a, b), val) in enumerate(items):
-            a, b = int(a), int(b)
-            lo, hi = min(a, b), max(a, b)
-            if not (0 < lo and hi < self._key_base) or a == b:
-                raise ValueError(f"tangential history: pair ({a}, {b}) has an unknown atom ID")
-            w = np.array(val, dtype=float).reshape(3)
-            keys[n], vals[n] = lo * self._key_base + hi, (w if a < b else -w)
-        order = np.argsort(keys, kind="stable")
-        return keys[order], vals[order]
-
-    def _xi_view(self, keys, xi):
-        nz = np.any(xi != 0.0, axis=1)
-        return {(int(k // self._key_base), int(k % self._key_base)): xi[m].copy()
-                for m, k in zip(np.flatnonzero(nz), keys[nz])}
 
     def _reneighbor(self):
         """Wrap positions into the box and rebuild the list, carrying the history."""
@@ -551,9 +464,9 @@ class ReferenceEngine:
             else:
                 xkeys, xv = np.zeros(0, np.int64), np.zeros((0, 3))
         self._cand = self._candidates(self.x, self._margin)
-        self._hd, self._ht = self._history_to(self._cand, keys, hd, ht)
+        self._hd, self._ht = history_to(self._cand.key, keys, hd, ht)
         if self._friction:
-            self._hx = self._xi_to(self._cand, xkeys, xv)
+            self._hx = xi_to(self._cand.key, xkeys, xv)
         self._x_build = self.x.copy()
         self.nreneighbor += 1
 
@@ -760,10 +673,10 @@ class ReferenceEngine:
         if not self._friction:
             return {}
         if self._pending_xi is not None:
-            return self._xi_view(*self._pending_xi)
+            return xi_view(*self._pending_xi, self._key_base)
         if self._cand is None:
             return {}
-        return self._xi_view(self._cand.key, self._hx)
+        return xi_view(self._cand.key, self._hx, self._key_base)
 
     @tangential_history.setter
     def tangential_history(self, xi):
@@ -771,11 +684,11 @@ class ReferenceEngine:
             if xi:
                 raise ValueError("tangential history given, but no type pair has friction")
             return
-        keys, vals = self._xi_arrays(xi)
+        keys, vals = xi_arrays(xi, self._key_base)
         if self._cand is None:
             self._pending_xi = (keys, vals)
         else:
-            self._hx = self._xi_to(self._cand, keys, vals)
+            self._hx = xi_to(self._cand.key, keys, vals)
 
     @property
     def unwrapped_x(self):
@@ -802,26 +715,11 @@ class ReferenceEngine:
 
     @history.setter
     def history(self, hist):
-        keys, hd, ht = self._history_arrays(hist)
+        keys, hd, ht = history_arrays(hist, self._key_base)
         if self._cand is None:
             self._pending = (keys, hd, ht)
         else:
-            self._hd, self._ht = self._history_to(self._cand, keys, hd, ht)
-
-    def _history_arrays(self, hist):
-        """Sorted (keys, dmax, touched) arrays from a history dict."""
-        items = list((hist or {}).items())
-        keys = np.zeros(len(items), np.int64)
-        hd = np.zeros(len(items))
-        ht = np.zeros(len(items), np.int8)
-        for n, ((a, b), val) in enumerate(items):
-            a, b = int(min(a, b)), int(max(a, b))
-            d, t = (val, 0) if np.ndim(val) == 0 else (val[0], val[1] if len(val) > 1 else 0)
-            if not (0 < a and b < self._key_base):
-                raise ValueError(f"history: pair ({a}, {b}) has an unknown atom ID")
-            keys[n], hd[n], ht[n] = a * self._key_base + b, float(d), int(t)
-        order = np.argsort(keys, kind="stable")
-        return keys[order], hd[order], ht[order]
+            self._hd, self._ht = history_to(self._cand.key, keys, hd, ht)
 
     # ------------------------------------------------------ pure evaluation
     def evaluate(self, x, v, history, update=True, *, omega=None, xi=None) -> Evaluation:
@@ -850,15 +748,15 @@ class ReferenceEngine:
         v = _check_array("v", v, self.x.shape)
         v[self.frozen] = 0.0
         cand = self._candidates(x, self._da_max)
-        keys, hd0, ht0 = self._history_arrays(history)
-        hd, ht = self._history_to(cand, keys, hd0, ht0)
+        keys, hd0, ht0 = history_arrays(history, self._key_base)
+        hd, ht = history_to(cand.key, keys, hd0, ht0)
         hx = None
         if self._friction:
             w = np.zeros((len(x), 3)) if omega is None else _check_array("omega", omega,
                                                                          (len(x), 3))
             w[self.frozen] = 0.0
-            xkeys, xv = self._xi_arrays(xi)
-            hx = self._xi_to(cand, xkeys, xv)
+            xkeys, xv = xi_arrays(xi, self._key_base)
+            hx = xi_to(cand.key, xkeys, xv)
         elif omega is not None or xi:
             raise ValueError("omega / xi given, but no type pair has friction")
         else:
@@ -870,25 +768,20 @@ class ReferenceEngine:
             hist_new = {(int(k // self._key_base), int(k % self._key_base)): (float(d), int(t))
                         for k, d, t in zip(cand.key[nz], dm[nz], tn[nz])}
         else:
-            hist_new = self._history_view(keys, hd0, ht0)
+            hist_new = history_view(keys, hd0, ht0, self._key_base)
         sel = delta > cand.da
         extra = {}
         if tang is not None:
             extra = dict(torques=self._post_torque(tang.torque), pair_torques=tang.torque,
                          ft=tang.ft[sel], xi=tang.xi[sel], slip=tang.slip[sel],
-                         xi_new=self._xi_view(cand.key, tang.xi) if update
-                         else self._xi_view(xkeys, xv))
+                         xi_new=xi_view(cand.key, tang.xi, self._key_base) if update
+                         else xi_view(xkeys, xv, self._key_base))
         return Evaluation(
             forces=self._post_force(F), history_new=hist_new, pe=float(np.sum(en)),
             pairs=np.stack([self.ids[cand.i[sel]], self.ids[cand.j[sel]]], axis=1),
             delta=delta[sel], f=fpair[sel], dmax=dm[sel], branch=br[sel], pair_forces=F,
             index=np.stack([cand.i[sel], cand.j[sel]], axis=1), touched=tn[sel],
             energy=en[sel], k2=np.asarray(k2)[sel], **extra)
-
-    def _history_view(self, keys, hd, ht):
-        return {(int(k // self._key_base), int(k % self._key_base)): (float(d), int(t))
-                for k, d, t in zip(keys, hd, ht) if d != 0.0 or t != 0}
-
 
 class _ReferenceTwoGrain:
     """The collision of a :class:`mesocontact.engines.lammps.TwoGrainSetup` in the
