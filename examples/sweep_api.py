@@ -1,14 +1,16 @@
 """Restitution against chi through the Python API: LAMMPS impacts vs eqs. 27/28.
 
-Uses mesocontact.sweeps (impacts returning arrays) and mesocontact.figures
-(plots from data) and writes sweep_api.png in the working directory.
+Uses mesocontact.scenes.sweeps (impacts returning arrays) and
+mesocontact.plots.impacts (plots from data) and writes sweep_api.png in the working directory.
 
     python examples/sweep_api.py
 """
 
 import numpy as np
 
-from mesocontact import Params, figures, sweeps, theory
+from mesocontact import Params, theory
+from mesocontact.plots.impacts import plot_sweep
+from mesocontact.scenes import sweeps
 
 p = Params.reference()
 grains = sweeps.Grains(radius=1.1e-3, density=2000.0)
@@ -22,7 +24,7 @@ for c, e, t in zip(chi, s["e_n"], e_theory):
 print(f"max |e_n - theory| = {np.max(np.abs(s['e_n'] - e_theory)):.2e}")
 
 line = np.geomspace(0.04, 12.0, 400)
-path = figures.plot_sweep(
+path = plot_sweep(
     dict(x=chi, e=s["e_n"], xlabel="chi = v_i / v_p", ylabel="e_n", label="LAMMPS",
          window=theory.sticking_window(p.eta, p.beta),
          lines=[(line, theory.restitution(p.eta, p.beta, line), "eqs. 27-29", "k-")]),

@@ -1,4 +1,4 @@
-"""Time-step convergence of e against the exact solver (mesocontact.convergence).
+"""Time-step convergence of e against the exact solver (mesocontact.scenes.convergence).
 
 Velocity Verlet (model.md sec. 8) is second order for smooth forces. The law
 has kinks (contact on/off, k1 -> kp, k2 -> -kc: force continuous, slope
@@ -21,7 +21,8 @@ import sys
 import numpy as np
 import pytest
 
-from mesocontact import convergence as cv
+import mesocontact
+from mesocontact.scenes import convergence as cv
 
 N_FINEST = 1e4
 
@@ -98,7 +99,7 @@ def test_jumpin_adhesion_makes_the_convergence_first_order():
 
 def test_cli_prints_table_and_json_last(tmp_path):
     # run from tmp_path (the plot lands there) with this checkout's package first
-    pkg_root = os.path.dirname(os.path.dirname(os.path.abspath(cv.__file__)))
+    pkg_root = os.path.dirname(os.path.dirname(os.path.abspath(mesocontact.__file__)))
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [pkg_root] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
     out = subprocess.run(

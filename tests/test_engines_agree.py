@@ -1,7 +1,7 @@
 """``impact(engine="reference")`` equals ``impact(engine="lammps")`` at equal dt.
 
 Both time-stepping engines replicate LAMMPS's velocity Verlet (model.md sec. 8)
-and are advanced in the same chunks (impacts.py: ``run N pre no post no`` in
+and are advanced in the same chunks (scenes/impacts.py: ``run N pre no post no`` in
 LAMMPS, ``step()`` calls in the reference), so the coefficients of restitution
 of eq. 16 (e = v_f^inf / v_i^inf, e_n = v_f / v_i) must agree to round-off,
 with and without adhesion (reversible and jump-in, sec. 5) and damping (sec. 6),

@@ -1,4 +1,4 @@
-"""Many-grain scenes (mesocontact.scenes): a bed poured under gravity and a compaction.
+"""Many-grain scenes (mesocontact.scenes.packing): a bed poured under gravity and a compaction.
 
 Small beds keep the file under a minute: 200 grains on a 5 x 5 rough floor make a
 bed about 7 d high, so the bulk slab (2 d above the floor, 2 d below the free
@@ -15,7 +15,8 @@ import math
 import numpy as np
 import pytest
 
-from mesocontact import cli, scenes
+from mesocontact import cli
+from mesocontact.scenes import packing
 
 SMALL = dict(n=200, floor_cells=5)
 DRY_SEEDS = (1, 2, 3)
@@ -42,19 +43,19 @@ def dry_cli():
 def dry(dry_cli):
     """Packing fractions of dry frictional beds, seeds 1-3 (seed 1 from the CLI), and
     the full results of seeds 2 and 3."""
-    results = [scenes.pack(seed=s, **SMALL) for s in DRY_SEEDS[1:]]
+    results = [packing.pack(seed=s, **SMALL) for s in DRY_SEEDS[1:]]
     phis = [dry_cli[1]["packing_fraction"]] + [r.packing_fraction for r in results]
     return np.array(phis), results
 
 
 @pytest.fixture(scope="module")
 def sticky():
-    return [scenes.pack(seed=s, bond=BOND, **SMALL) for s in STICKY_SEEDS]
+    return [packing.pack(seed=s, bond=BOND, **SMALL) for s in STICKY_SEEDS]
 
 
 @pytest.fixture(scope="module")
 def compaction():
-    return scenes.compact(n=150, dphi=0.03)
+    return packing.compact(n=150, dphi=0.03)
 
 
 # ------------------------------------------------------------ geometry helpers
@@ -63,7 +64,7 @@ def test_slab_volume_fraction_is_exact_for_cut_spheres():
     (the segment volume pi [r^2 h - ((z2-z)^3 - (z1-z)^3)/3])."""
     r = np.array([1.0, 1.0, 1.0])
     z = np.array([5.0, 2.0, 20.0])          # inside, centred on zlo, outside
-    phi = scenes.slab_volume_fraction(z, r, 2.0, 8.0, area=10.0)
+    phi = packing.slab_volume_fraction(z, r, 2.0, 8.0, area=10.0)
     assert phi == pytest.approx((4 / 3 * math.pi * 1.5) / 60.0, rel=1e-12)
 
 
@@ -73,7 +74,7 @@ def test_coordination_culls_rattlers_iteratively():
     grains = [1, 2, 3, 4, 5]
     floor = [100]
     pairs = [(1, 2), (2, 3), (3, 1), (1, 100), (3, 4), (4, 5)]
-    contacts, rattler, backbone = scenes.coordination(pairs, grains, floor)
+    contacts, rattler, backbone = packing.coordination(pairs, grains, floor)
     assert contacts.tolist() == [3, 2, 3, 2, 1]
     assert rattler.tolist() == [False, False, False, True, True]
     assert backbone.tolist() == [3, 2, 2, 0, 0]

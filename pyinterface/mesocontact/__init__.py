@@ -20,15 +20,13 @@ import importlib
 
 __version__ = "0.1.0"
 
-_SUBMODULES = {
-    "params", "theory", "law", "engines", "impacts", "crosscheck", "scenes", "cli", "ase",
-}
+_SUBMODULES = {"params", "law", "theory", "engines", "scenes", "plots", "cli", "ase"}
 #: short names for the engines users name most
 _ALIASES = {"exact": "engines.exact", "reference": "engines.reference"}
 _NAMES = {
     "Params": "params",
-    "impact": "impacts",
-    "ImpactResult": "impacts",
+    "impact": "scenes.impacts",
+    "ImpactResult": "scenes.impacts",
 }
 
 __all__ = sorted(_SUBMODULES | set(_ALIASES) | set(_NAMES))

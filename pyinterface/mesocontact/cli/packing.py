@@ -1,7 +1,7 @@
 """``mesocontact pack | compact``: many-grain scenes.
 
-Thin command-line layer over :mod:`mesocontact.scenes` (which builds and runs
-the LAMMPS scenes) and :mod:`mesocontact.packing_figures` (the plots). Each
+Thin command-line layer over :mod:`mesocontact.scenes.packing` (which builds and runs
+the LAMMPS scenes) and :mod:`mesocontact.plots.packing` (the plots). Each
 subcommand prints a readable report; ``--plot`` writes a PNG; ``--json``
 prints one JSON object as the last line.
 """
@@ -12,7 +12,7 @@ import argparse
 import math
 import os
 
-from .cli import DefaultsHelp, emit_json, guarded, positive_number
+from .common import DefaultsHelp, emit_json, guarded, positive_number
 
 
 def _nonneg(text):
@@ -53,7 +53,8 @@ def _common(p, output):
 # ------------------------------------------------------------------ pack
 def cmd_pack(args):
     """Pour, settle and measure a bed; --plot writes pack.png."""
-    from . import packing_figures, scenes  # noqa: PLC0415
+    from ..plots import packing as packing_figures  # noqa: PLC0415
+    from ..scenes import packing as scenes  # noqa: PLC0415
 
     cfg = scenes.PackConfig(
         n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
@@ -92,7 +93,8 @@ def cmd_pack(args):
 # ---------------------------------------------------------------- compact
 def cmd_compact(args):
     """Compress and unload a sticky packing; --plot writes compaction.png."""
-    from . import packing_figures, scenes  # noqa: PLC0415
+    from ..plots import packing as packing_figures  # noqa: PLC0415
+    from ..scenes import packing as scenes  # noqa: PLC0415
 
     cfg = scenes.CompactConfig(
         n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
@@ -138,7 +140,7 @@ def cmd_compact(args):
 # -------------------------------------------------------------- register
 def register(subparsers):
     """Add pack and compact to the ``mesocontact`` parser."""
-    from .scenes import CompactConfig, PackConfig  # noqa: PLC0415
+    from ..scenes.packing import CompactConfig, PackConfig  # noqa: PLC0415
 
     fmt = DefaultsHelp
     pk = PackConfig()

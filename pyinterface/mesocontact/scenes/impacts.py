@@ -23,8 +23,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .engines.lammps import LammpsTwoGrain, TwoGrainSetup
-from .params import Params, reduced_mass, reduced_radius, sphere_mass
+from ..engines.lammps import LammpsTwoGrain, TwoGrainSetup
+from ..params import Params, reduced_mass, reduced_radius, sphere_mass
 
 ENGINES = ("lammps", "reference", "exact")
 
@@ -115,7 +115,7 @@ def _time_series(engine: str, setup: TwoGrainSetup, mr: float, chunk: int, max_s
     if engine == "lammps":
         runner = LammpsTwoGrain(setup, log=log)
     else:
-        from .engines.reference import _ReferenceTwoGrain  # noqa: PLC0415
+        from ..engines.reference import _ReferenceTwoGrain  # noqa: PLC0415
 
         runner = _ReferenceTwoGrain(setup)
     try:
@@ -178,7 +178,7 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
     chi = v_i / params.v_p(mr, a12) if not params.elastic else 0.0
 
     if engine == "exact":
-        from .engines.exact import collide  # noqa: PLC0415
+        from ..engines.exact import collide  # noqa: PLC0415
 
         c = collide(params, a12, mr, velocity, t_max=t_max, record=record)
         series = {}

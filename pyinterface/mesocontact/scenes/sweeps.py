@@ -5,7 +5,7 @@ sticky particles").
 Every function here runs collisions (through :func:`mesocontact.impact`, or
 for fixed-length trajectories directly through the two-grain drivers) and
 returns plain numpy arrays in dicts; plotting lives in
-:mod:`mesocontact.figures`, the command line in :mod:`mesocontact.cli_impacts`.
+:mod:`mesocontact.plots.impacts`, the command line in :mod:`mesocontact.cli.impacts`.
 
 Conventions
 -----------
@@ -28,8 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import theory
-from .params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
+from .. import theory
+from ..params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
                      sphere_mass)
 
 __all__ = [
@@ -236,7 +236,7 @@ def exact_sweep(params: Params, grains: Grains | None = None, *, chi=None, veloc
     Returns ``chi``, ``velocity``, ``e``, ``e_n``, ``stuck``, ``dmax``, ``delta_c``
     (NaN where the pair separates).
     """
-    from .engines.exact import collide  # noqa: PLC0415
+    from ..engines.exact import collide  # noqa: PLC0415
 
     grains = grains or Grains()
     chi, velocity = _chi_and_velocity(params, grains, chi, velocity)
@@ -332,7 +332,7 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
         tc1 = math.pi * math.sqrt(mr / params.k1)
     duration = 2.5 * tc1 if duration is None else float(duration)
     if engine == "exact":
-        from .engines.exact import collide  # noqa: PLC0415
+        from ..engines.exact import collide  # noqa: PLC0415
 
         c = collide(params, a12, mr, velocity, record=True)
         t_hi = min(duration, c.t_end)
@@ -342,7 +342,7 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
         step = None
         t_sep = next((ev[0] for ev in c.events if ev[1] == "separation"), math.inf)
     else:
-        from .engines.lammps import LammpsTwoGrain, TwoGrainSetup  # noqa: PLC0415
+        from ..engines.lammps import LammpsTwoGrain, TwoGrainSetup  # noqa: PLC0415
 
         step = time_step(params, grains, dt=dt, steps_per_tc=steps_per_tc)
         setup = TwoGrainSetup(params, grains.radius, grains.r2, grains.m1, grains.m2, velocity,
@@ -350,7 +350,7 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
         if engine == "lammps":
             runner = LammpsTwoGrain(setup)
         elif engine == "reference":
-            from .engines.reference import _ReferenceTwoGrain  # noqa: PLC0415
+            from ..engines.reference import _ReferenceTwoGrain  # noqa: PLC0415
 
             runner = _ReferenceTwoGrain(setup)
         else:

@@ -93,7 +93,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
+from ..params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
                      sphere_mass)
 
 __all__ = ["Case", "CASES", "ENGINES", "EXPECTED_ORDER", "sweep_ns", "tc_stiff", "run_case",
@@ -399,7 +399,7 @@ def _main(args) -> int:
                             else f"convergence_{args.case}.png")
         print(f"wrote {plot(results, path)}")
     if args.json:
-        from .cli import emit_json  # noqa: PLC0415
+        from ..cli.common import emit_json  # noqa: PLC0415
 
         rows = [{k: r[k] for k in ("engine", "case", "dt_over_tc", "error", "wall_s")}
                 for res in results for r in res["rows"]]

@@ -93,7 +93,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .params import Params, reduced_mass, reduced_radius, sphere_mass
+from ..params import Params, reduced_mass, reduced_radius, sphere_mass
 
 __all__ = ["Scene", "CrosscheckReport", "packing_scene", "impact_scene", "crosscheck",
            "register"]
@@ -376,7 +376,7 @@ class _LammpsRun:
 
 
 def _run_lammps(scene, steps, workdir):
-    from .engines.lammps import open_lammps  # noqa: PLC0415 - lammps imported on use
+    from ..engines.lammps import open_lammps  # noqa: PLC0415 - lammps imported on use
 
     data = os.path.join(workdir, "scene.data")
     atoms = os.path.join(workdir, "atoms.dump")
@@ -407,7 +407,7 @@ def _run_lammps(scene, steps, workdir):
 
 # ------------------------------------------------------------------------- reference
 def _reference(scene, run):
-    from .engines.reference import ReferenceEngine  # noqa: PLC0415
+    from ..engines.reference import ReferenceEngine  # noqa: PLC0415
 
     periodic = [tuple(b) if p else None for b, p in zip(scene.box, scene.periodic)]
     return ReferenceEngine(run.x[0], run.v[0], run.radius, run.rmass, scene.params, scene.dt,
@@ -900,7 +900,7 @@ def _main(args) -> int:
                      tol_free=args.tol_free, keep=args.keep, **kw)
     print(format_report(rep))
     if args.json:
-        from .cli import emit_json  # noqa: PLC0415
+        from ..cli.common import emit_json  # noqa: PLC0415
 
         emit_json(rep.to_dict())
     return 0 if rep.passed else 1
@@ -939,6 +939,6 @@ def register(subparsers) -> None:
     p.add_argument("--radius2", type=float, default=None, help="impact: radius of grain 2 in m (default 0.8e-3)")
     p.add_argument("--keep", metavar="DIR", default=None, help="keep data file and dumps here")
     p.add_argument("--json", action="store_true", help="print the numbers as one JSON line last")
-    from .cli import guarded  # noqa: PLC0415 - cli imports this module
+    from ..cli.common import guarded  # noqa: PLC0415 - cli imports this module
 
     p.set_defaults(func=guarded(_main))

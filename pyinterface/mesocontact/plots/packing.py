@@ -1,6 +1,6 @@
-"""Plots of the many-grain scenes (:mod:`mesocontact.scenes`) as PNG files.
+"""Plots of the many-grain scenes (:mod:`mesocontact.scenes.packing`) as PNG files.
 
-Like :mod:`mesocontact.figures`: matplotlib's object API on the Agg canvas,
+Like :mod:`mesocontact.plots.impacts`: matplotlib's object API on the Agg canvas,
 data in, path out, no simulation here.
 """
 

@@ -1,8 +1,8 @@
 """``mesocontact demo | impact | sweep | figures | substrate``: two-grain impacts.
 
 Thin command-line layer: argument parsing, printing and file names. The work
-is done by :mod:`mesocontact.sweeps` (impacts, returning arrays) and the
-drawing by :mod:`mesocontact.figures`. Every subcommand prints a readable
+is done by :mod:`mesocontact.scenes.sweeps` (impacts, returning arrays) and the
+drawing by :mod:`mesocontact.plots.impacts`. Every subcommand prints a readable
 report, writes its PNG figures into the working directory (or ``--outdir``)
 and prints their paths; with ``--json`` the last line of output is one JSON
 object with the numbers.
@@ -16,8 +16,8 @@ import time
 
 import numpy as np
 
-from .cli import DefaultsHelp, emit_json, guarded, positive_number
-from .impacts import ENGINES
+from .common import DefaultsHelp, emit_json, guarded, positive_number
+from ..scenes.impacts import ENGINES
 
 ENGINE_HELP = ("lammps: pair_style gran/luding; reference: the NumPy engine replicating "
                "LAMMPS; exact: the event-driven exact solver (no time step)")
@@ -69,7 +69,7 @@ def _add_common(p):
 
 
 def _params(args):
-    from .params import Params  # noqa: PLC0415
+    from ..params import Params  # noqa: PLC0415
 
     kw = dict(k1=args.k1, kp=args.kp, kc=args.kc, phi_f=args.phi_f, damping=args.damping,
               unloading=args.unloading)
@@ -82,7 +82,7 @@ def _params(args):
 
 
 def _grains(args):
-    from .sweeps import Grains  # noqa: PLC0415
+    from ..scenes.sweeps import Grains  # noqa: PLC0415
 
     return Grains(args.radius, args.density, args.radius2, args.density2,
                   getattr(args, "frozen", False))
@@ -103,7 +103,8 @@ def _fmt(x, spec=".6f"):
 # ------------------------------------------------------------------ demo
 def cmd_demo(args):
     """Reference-set impacts across chi in LAMMPS vs eqs. 27/28 -> restitution.png."""
-    from . import figures, sweeps  # noqa: PLC0415
+    from ..plots import impacts as figures  # noqa: PLC0415
+    from ..scenes import sweeps  # noqa: PLC0415
 
     t0 = time.perf_counter()
     d = sweeps.demo(args.points, steps_per_tc=args.steps_per_tc, engine=args.engine,
@@ -138,8 +139,9 @@ def cmd_demo(args):
 # ---------------------------------------------------------------- impact
 def cmd_impact(args):
     """One impact with user parameters; --plot writes the loop and the energies."""
-    from . import figures, sweeps  # noqa: PLC0415
-    from .impacts import impact  # noqa: PLC0415
+    from ..plots import impacts as figures  # noqa: PLC0415
+    from ..scenes import sweeps  # noqa: PLC0415
+    from ..scenes.impacts import impact  # noqa: PLC0415
 
     p = _params(args)
     g = _grains(args)
@@ -187,7 +189,8 @@ def cmd_impact(args):
 # ----------------------------------------------------------------- sweep
 def cmd_sweep(args):
     """Restitution vs chi or velocity for user parameters: lines + engine points."""
-    from . import figures, sweeps  # noqa: PLC0415
+    from ..plots import impacts as figures  # noqa: PLC0415
+    from ..scenes import sweeps  # noqa: PLC0415
 
     p = _params(args)
     g = _grains(args)
@@ -219,7 +222,7 @@ def cmd_sweep(args):
         ex = sweeps.exact_sweep(p, g, **kw)[key]
     window = None
     if use_chi and not p.elastic:
-        from . import theory  # noqa: PLC0415
+        from .. import theory  # noqa: PLC0415
 
         c1, c2 = theory.sticking_window(p.eta, p.beta, p.unloading)
         window = (c1, c2) if np.isfinite(c1) else None
@@ -258,7 +261,7 @@ def cmd_sweep(args):
 
 # --------------------------------------------------------------- figures
 def _parse_only(text):
-    from .sweeps import FIGURES  # noqa: PLC0415
+    from ..scenes.sweeps import FIGURES  # noqa: PLC0415
 
     if text is None:
         return sorted(FIGURES)
@@ -278,7 +281,8 @@ def _parse_only(text):
 
 def cmd_figures(args):
     """The paper's figures 5-16, one PNG each (figN.png)."""
-    from . import figures, sweeps  # noqa: PLC0415
+    from ..plots import impacts as figures  # noqa: PLC0415
+    from ..scenes import sweeps  # noqa: PLC0415
 
     nums = _parse_only(args.only)
     done = {}
@@ -306,8 +310,9 @@ def cmd_figures(args):
 # ------------------------------------------------------------- substrate
 def cmd_substrate(args):
     """A grain hitting a large frozen grain: deposition vs impact velocity."""
-    from . import figures, sweeps  # noqa: PLC0415
-    from .params import Params  # noqa: PLC0415
+    from ..plots import impacts as figures  # noqa: PLC0415
+    from ..scenes import sweeps  # noqa: PLC0415
+    from ..params import Params  # noqa: PLC0415
 
     p = Params(k1=args.k1, kp=args.kp, kc=args.kc, phi_f=args.phi_f, damping=args.damping,
                unloading=args.unloading, adhesion=args.mode, fa=args.fa,

@@ -3,8 +3,8 @@
 Each scene is a function that writes the LAMMPS input text for exactly what the
 scene needs (:func:`pour_input`, :func:`compact_input`) and a function that
 runs it in-process and measures it (:func:`pack`, :func:`compact`), returning
-plain numbers and numpy arrays. Plots live in :mod:`mesocontact.packing_figures`,
-the command line in :mod:`mesocontact.cli_packing`; the plain-LAMMPS versions of
+plain numbers and numpy arrays. Plots live in :mod:`mesocontact.plots.packing`,
+the command line in :mod:`mesocontact.cli.packing`; the plain-LAMMPS versions of
 the same scenes are ``examples/in.pour`` and ``examples/in.compact``.
 
 Units and grains
@@ -45,7 +45,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .params import REFERENCE_DENSITY, REFERENCE_RADIUS, Params
+from ..params import REFERENCE_DENSITY, REFERENCE_RADIUS, Params
 
 __all__ = [
     "GRAVITY", "PackConfig", "PackResult", "CompactConfig", "CompactResult",
@@ -489,7 +489,7 @@ def pack(cfg: PackConfig | None = None, *, progress=False, log=None, **overrides
     - ``coordination``: contacts (delta > 0) per grain among slab grains
       (centres in the slab), rattlers culled; ``coordination_all`` with them.
     """
-    from .engines.lammps import open_lammps  # noqa: PLC0415
+    from ..engines.lammps import open_lammps  # noqa: PLC0415
 
     if cfg is None:
         cfg = PackConfig(**overrides)
@@ -741,7 +741,7 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
     compacted packing stops carrying load at ``phi_residual > phi_onset``; below
     ``phi_zero`` (pressure through 0) it is held in tension by adhesion.
     """
-    from .engines.lammps import open_lammps  # noqa: PLC0415
+    from ..engines.lammps import open_lammps  # noqa: PLC0415
 
     if cfg is None:
         cfg = CompactConfig(**overrides)
