@@ -1,4 +1,5 @@
-"""Many-grain scenes (mesocontact.scenes.packing): a bed poured under gravity and a compaction.
+"""Many-grain scenes (mesocontact.scenes.packing, .compaction): a bed poured under gravity
+and a compaction.
 
 Small beds keep the file under a minute: 200 grains on a 5 x 5 rough floor make a
 bed about 7 d high, so the bulk slab (2 d above the floor, 2 d below the free
@@ -17,6 +18,7 @@ import pytest
 
 from mesocontact import cli
 from mesocontact.scenes import packing
+from mesocontact.scenes.compaction import compact
 
 SMALL = dict(n=200, floor_cells=5)
 DRY_SEEDS = (1, 2, 3)
@@ -55,7 +57,7 @@ def sticky():
 
 @pytest.fixture(scope="module")
 def compaction():
-    return packing.compact(n=150, dphi=0.03)
+    return compact(n=150, dphi=0.03)
 
 
 # ------------------------------------------------------------ geometry helpers

@@ -2,18 +2,43 @@
 
 The contact model of Singh, Magnanimo & Luding, "Mesoscale contact models for
 sticky particles" (Granular Matter, 2014), as the LAMMPS pair style
-``gran/luding`` and as independent Python witnesses that check it:
+``gran/luding`` and as independent Python witnesses that check it.
 
-- :class:`Params`            parameters, validation, derived quantities
-- :mod:`mesocontact.theory`  the paper's closed forms (eqs. 17-43, B.3)
-- :mod:`mesocontact.law`     the contact law in NumPy (the one Python copy)
-- :mod:`mesocontact.engines` what advances grains: LAMMPS, the NumPy reference
-  engine (``mesocontact.reference``) and the exact solver (``mesocontact.exact``)
-- :func:`impact`             a two-grain impact with any of the engines
+The package in four layers; each imports only the layers below it:
+
+=============================  ==================================================
+``cli/``                       the ``mesocontact`` command: argument parsing, printing
+``scenes/``, ``plots/``        what users run (:func:`impact`, sweeps, the paper's
+                               figures, packings, the crosschecks), and its pictures
+``engines/``                   what advances grains: ``lammps`` (the pair style
+                               itself), ``reference`` (the NumPy engine replicating
+                               LAMMPS step by step), ``exact`` (the event-driven
+                               solver of one collision, no time step)
+``params.py``, ``law.py``,     the core: :class:`Params` (validation, derived
+``theory.py``                  quantities), the contact law in NumPy, the paper's
+                               closed forms (eqs. 17-43, B.3)
+=============================  ==================================================
+
+:mod:`mesocontact.ase` (an ASE calculator) stands beside the scenes.
+
+Where the law is: once per language, each a pure function. In C++,
+``lammps_src/luding_contact.h`` (``normal_force``, ``tangential_force``); in
+Python, :mod:`mesocontact.law` (``contact_force``, ``tangential_force``).
+From a LAMMPS input line to a force: ``pair_coeff I J k1 kp kc phi_f ...`` is
+parsed and checked by ``PairGranLuding::coeff`` in
+``lammps_src/pair_gran_luding.cpp``, mixed and derived when a run starts
+(``init_style``), and at each step ``compute()`` runs ``eval<>()`` over the
+neighbour pairs, which calls ``Luding::normal_force`` with the overlap, the
+normal speed and the stored history. In Python, :class:`Params` holds the same
+coefficients (:meth:`Params.pair_coeff` writes the line);
+:class:`~mesocontact.engines.reference.ReferenceEngine` turns it into law
+coefficients (:func:`mesocontact.law.coeffs`) and calls
+:func:`mesocontact.law.contact_force` on all its pairs at once.
 
 Importing this package never imports ``lammps`` (LAMMPS imports our
 entry-point hook, :mod:`mesocontact._lammps_hook`, while it starts up), so
-submodules are loaded on first use.
+submodules are loaded on first use; ``mesocontact.exact`` and
+``mesocontact.reference`` name the engines of those names.
 """
 
 import importlib

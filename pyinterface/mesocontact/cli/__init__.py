@@ -1,23 +1,18 @@
 """The ``mesocontact`` command line: ``mesocontact <subcommand> [--help]``.
 
-Each subcommand lives in the module that does its work; the module exposes
-``register(subparsers)``, which adds its parser and sets ``func`` (called
-with the parsed arguments, returns the exit code).  This file only collects
-them, so adding a subcommand never touches another one.
+Each subcommand module exposes ``register(subparsers)``, which adds its parsers
+and sets ``func`` (called with the parsed arguments, returns the exit code):
+:mod:`~mesocontact.cli.impacts` (demo, impact, sweep, figures, substrate),
+:mod:`~mesocontact.cli.packing` (pack, compact), :mod:`~mesocontact.cli.checks`
+(crosscheck, convergence); :mod:`~mesocontact.cli.common` holds what they share.
+This file only collects them, so adding a subcommand never touches another one.
+The command line is the outermost layer: it calls scenes and plots, and no
+module outside it parses arguments.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
-
-# modules providing subcommands, in the order --help lists them
-COMMAND_MODULES = (
-    "mesocontact.cli.impacts",       # demo, impact, sweep, figures, substrate
-    "mesocontact.cli.packing",       # pack, compact
-    "mesocontact.scenes.crosscheck",   # crosscheck
-    "mesocontact.scenes.convergence",  # convergence
-)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -26,8 +21,11 @@ def build_parser() -> argparse.ArgumentParser:
         description="Adhesive elasto-plastic contacts (Singh, Magnanimo & Luding) in LAMMPS "
                     "(pair_style gran/luding), checked against theory and a NumPy reference.")
     sub = parser.add_subparsers(dest="command", metavar="<subcommand>")
-    for name in COMMAND_MODULES:
-        importlib.import_module(name).register(sub)
+    # subcommand modules load here, on use, in the order --help lists them
+    from . import checks, impacts, packing  # noqa: PLC0415
+
+    for module in (impacts, packing, checks):
+        module.register(sub)
     return parser
 
 

@@ -1,7 +1,8 @@
 """``mesocontact demo | impact | sweep | figures | substrate``: two-grain impacts.
 
 Thin command-line layer: argument parsing, printing and file names. The work
-is done by :mod:`mesocontact.scenes.sweeps` (impacts, returning arrays) and the
+is done by :mod:`mesocontact.scenes.sweeps` (impacts, returning arrays),
+:mod:`~mesocontact.scenes.paper` and :mod:`~mesocontact.scenes.substrate`, the
 drawing by :mod:`mesocontact.plots.impacts`. Every subcommand prints a readable
 report, writes its PNG figures into the working directory (or ``--outdir``)
 and prints their paths; with ``--json`` the last line of output is one JSON
@@ -103,7 +104,7 @@ def _fmt(x, spec=".6f"):
 # ------------------------------------------------------------------ demo
 def cmd_demo(args):
     """Reference-set impacts across chi in LAMMPS vs eqs. 27/28 -> restitution.png."""
-    from ..plots import impacts as figures  # noqa: PLC0415
+    from ..plots.impacts import plot_restitution  # noqa: PLC0415
     from ..scenes import sweeps  # noqa: PLC0415
 
     t0 = time.perf_counter()
@@ -123,7 +124,7 @@ def cmd_demo(args):
         mark = "  (sticks)" if c1 <= chi <= c2 else ""
         print(f"{chi:10.4f} {e:14.6f} {th:12.6f} {df:12.2e}{mark}")
         rows.append(dict(chi=float(chi), e_lammps=float(e), e_theory=float(th), diff=float(df)))
-    path = figures.plot_restitution(d, _outpath(args, args.output))
+    path = plot_restitution(d, _outpath(args, args.output))
     total = time.perf_counter() - t0
     print()
     print(f"max |e - theory| = {d['max_abs_diff']:.2e} over {len(rows)} impacts "
@@ -139,7 +140,7 @@ def cmd_demo(args):
 # ---------------------------------------------------------------- impact
 def cmd_impact(args):
     """One impact with user parameters; --plot writes the loop and the energies."""
-    from ..plots import impacts as figures  # noqa: PLC0415
+    from ..plots.impacts import plot_impact  # noqa: PLC0415
     from ..scenes import sweeps  # noqa: PLC0415
     from ..scenes.impacts import impact  # noqa: PLC0415
 
@@ -177,8 +178,8 @@ def cmd_impact(args):
                                 duration=args.duration * tc1)
         ex = None if args.engine == "exact" else sweeps.trajectory(
             p, g, v, engine="exact", duration=lam["t"][-1])
-        path = figures.plot_impact(lam, _outpath(args, args.output), exact=ex, params=p,
-                                   a12=g.a12, title=f"chi = {_fmt(r.chi, '.4g')}, e = {r.e:.4f}")
+        path = plot_impact(lam, _outpath(args, args.output), exact=ex, params=p,
+                           a12=g.a12, title=f"chi = {_fmt(r.chi, '.4g')}, e = {r.e:.4f}")
         print(f"wrote {path}")
         out["figure"] = path
     if args.json:
@@ -189,7 +190,7 @@ def cmd_impact(args):
 # ----------------------------------------------------------------- sweep
 def cmd_sweep(args):
     """Restitution vs chi or velocity for user parameters: lines + engine points."""
-    from ..plots import impacts as figures  # noqa: PLC0415
+    from ..plots.impacts import plot_sweep  # noqa: PLC0415
     from ..scenes import sweeps  # noqa: PLC0415
 
     p = _params(args)
@@ -231,10 +232,10 @@ def cmd_sweep(args):
     use_exact = ex is not None and (not closed or p.adhesion != "none")
     ref = ex if use_exact else th[key]
     xlabel = r"$\chi = v_i/v_p$" if use_chi else r"$v_i^\infty$ (m/s)"
-    path = figures.plot_sweep(dict(x=xs, e=s[key], xlabel=xlabel, ylabel=key, lines=lines,
-                                   window=window, log=args.log, label=args.engine),
-                              _outpath(args, args.output),
-                              title=f"pair_coeff {p.pair_coeff()}")
+    path = plot_sweep(dict(x=xs, e=s[key], xlabel=xlabel, ylabel=key, lines=lines,
+                           window=window, log=args.log, label=args.engine),
+                      _outpath(args, args.output),
+                      title=f"pair_coeff {p.pair_coeff()}")
     name = "chi" if use_chi else "v_inf"
     refname = "exact" if use_exact else "theory"
     print(f"pair_coeff * * {p.pair_coeff()}; engine {args.engine}"
@@ -261,7 +262,7 @@ def cmd_sweep(args):
 
 # --------------------------------------------------------------- figures
 def _parse_only(text):
-    from ..scenes.sweeps import FIGURES  # noqa: PLC0415
+    from ..scenes.paper import FIGURES  # noqa: PLC0415
 
     if text is None:
         return sorted(FIGURES)
@@ -281,17 +282,17 @@ def _parse_only(text):
 
 def cmd_figures(args):
     """The paper's figures 5-16, one PNG each (figN.png)."""
-    from ..plots import impacts as figures  # noqa: PLC0415
-    from ..scenes import sweeps  # noqa: PLC0415
+    from ..plots.impacts import PLOTS  # noqa: PLC0415
+    from ..scenes import paper  # noqa: PLC0415
 
     nums = _parse_only(args.only)
     done = {}
     t_all = time.perf_counter()
     for n in nums:
         t0 = time.perf_counter()
-        d = sweeps.figure_data(n, quick=args.quick, steps_per_tc=args.steps_per_tc,
-                               progress=not args.quiet)
-        path = figures.PLOTS[n](d, _outpath(args, f"fig{n}.png"))
+        d = paper.figure_data(n, quick=args.quick, steps_per_tc=args.steps_per_tc,
+                              progress=not args.quiet)
+        path = PLOTS[n](d, _outpath(args, f"fig{n}.png"))
         sec = time.perf_counter() - t0
         print(f"fig. {n:2d}: wrote {path} ({sec:.1f} s)")
         for name, val in d["checks"].items():
@@ -310,16 +311,16 @@ def cmd_figures(args):
 # ------------------------------------------------------------- substrate
 def cmd_substrate(args):
     """A grain hitting a large frozen grain: deposition vs impact velocity."""
-    from ..plots import impacts as figures  # noqa: PLC0415
-    from ..scenes import sweeps  # noqa: PLC0415
     from ..params import Params  # noqa: PLC0415
+    from ..plots.impacts import plot_substrate  # noqa: PLC0415
+    from ..scenes.substrate import substrate  # noqa: PLC0415
 
     p = Params(k1=args.k1, kp=args.kp, kc=args.kc, phi_f=args.phi_f, damping=args.damping,
                unloading=args.unloading, adhesion=args.mode, fa=args.fa,
                kca=None if args.kca is None else args.kca)
-    d = sweeps.substrate(p, radius=args.radius, density=args.density, ratio=args.ratio,
-                         n=args.points, vmin=args.vmin, vmax=args.vmax, engine=args.engine,
-                         dt=args.dt, steps_per_tc=args.steps_per_tc, progress=not args.quiet)
+    d = substrate(p, radius=args.radius, density=args.density, ratio=args.ratio,
+                  n=args.points, vmin=args.vmin, vmax=args.vmax, engine=args.engine,
+                  dt=args.dt, steps_per_tc=args.steps_per_tc, progress=not args.quiet)
     g = d["grains"]
     lo, hi = d["v_window"]
     print(f"grain a = {g.radius:g} m on a frozen grain a2 = {g.r2:g} m (mr = m1 = {g.mr:.4g} kg, "
@@ -340,7 +341,7 @@ def cmd_substrate(args):
         print(f"deposition for {a:.4g} <= v <= {b:.4g} m/s: {kind}")
     both = "adhesion" in regimes and "plastic window" in regimes
     print("both sticking regimes seen" if both else "NOT both sticking regimes")
-    path = figures.plot_substrate(d, _outpath(args, args.output))
+    path = plot_substrate(d, _outpath(args, args.output))
     print(f"wrote {path}")
     if args.json:
         emit_json(dict(command="substrate", engine=d["engine"], dt=d["dt"], v_fa=d["v_fa"],

@@ -1,7 +1,8 @@
 """``mesocontact pack | compact``: many-grain scenes.
 
-Thin command-line layer over :mod:`mesocontact.scenes.packing` (which builds and runs
-the LAMMPS scenes) and :mod:`mesocontact.plots.packing` (the plots). Each
+Thin command-line layer over :mod:`mesocontact.scenes.packing` and
+:mod:`mesocontact.scenes.compaction` (which build and run the LAMMPS scenes) and
+:mod:`mesocontact.plots.packing` (the plots). Each
 subcommand prints a readable report; ``--plot`` writes a PNG; ``--json``
 prints one JSON object as the last line.
 """
@@ -53,10 +54,10 @@ def _common(p, output):
 # ------------------------------------------------------------------ pack
 def cmd_pack(args):
     """Pour, settle and measure a bed; --plot writes pack.png."""
-    from ..plots import packing as packing_figures  # noqa: PLC0415
-    from ..scenes import packing as scenes  # noqa: PLC0415
+    from ..plots.packing import plot_pack  # noqa: PLC0415
+    from ..scenes import packing  # noqa: PLC0415
 
-    cfg = scenes.PackConfig(
+    cfg = packing.PackConfig(
         n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
         floor_cells=args.floor, drag_speed=args.drag_speed or None, ke_tol=args.ke_tol,
         max_time=args.max_time, steps_per_tc=args.steps_per_tc)
@@ -69,7 +70,7 @@ def cmd_pack(args):
         if c.bond > 0 else "no adhesion"
     drag = f"drag: terminal speed {c.drag_speed:g} m/s" if c.drag_speed else "no drag (free fall)"
     print(f"Bo = {c.bond:g} ({adh}); mu = {c.mu:g}; {drag}; dt = {c.dt:.4g} s")
-    r = scenes.pack(cfg, progress=not args.quiet, log=args.log)
+    r = packing.pack(cfg, progress=not args.quiet, log=args.log)
     s = r.summary()
     d0 = 2 * c.radius
     print(f"{'settled' if r.settled else 'NOT settled (time cap)'} after {r.sim_time:.3f} s "
@@ -82,7 +83,7 @@ def cmd_pack(args):
     print(f"floor grains moved at most {r.floor_displacement / d0:.2e} d")
     print(f"wall time {r.wall_time:.1f} s")
     if args.plot:
-        path = packing_figures.plot_pack(r, _outpath(args))
+        path = plot_pack(r, _outpath(args))
         print(f"wrote {path}")
         s["figure"] = path
     if args.json:
@@ -93,10 +94,10 @@ def cmd_pack(args):
 # ---------------------------------------------------------------- compact
 def cmd_compact(args):
     """Compress and unload a sticky packing; --plot writes compaction.png."""
-    from ..plots import packing as packing_figures  # noqa: PLC0415
-    from ..scenes import packing as scenes  # noqa: PLC0415
+    from ..plots.packing import plot_compaction  # noqa: PLC0415
+    from ..scenes import compaction  # noqa: PLC0415
 
-    cfg = scenes.CompactConfig(
+    cfg = compaction.CompactConfig(
         n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
         phi_start=args.phi_start, phi_max=args.phi_max, dphi=args.dphi,
         relax_time=args.relax_time, deform_time=args.deform_time,
@@ -107,7 +108,7 @@ def cmd_compact(args):
           f"{c.phi_max:g} -> {c.phi_start:g} in steps of {c.dphi:g}")
     print(f"pair_coeff * * {c.params.pair_coeff()}")
     print(f"Bo = {c.bond:g} (fa = {c.fa:.4g} N), beta = {c.beta:g}; dt = {c.dt:.4g} s")
-    r = scenes.compact(cfg, progress=not args.quiet, log=args.log)
+    r = compaction.compact(cfg, progress=not args.quiet, log=args.log)
     print()
     print(f"{'':9} {'phi':>7} {'P (Pa)':>11} {'Z':>6} {'limit':>6} {'k_eff (N/m)':>12}")
     for k in range(r.phi.size):
@@ -129,7 +130,7 @@ def cmd_compact(args):
     print(f"wall time {r.wall_time:.1f} s ({r.steps} steps)")
     s = r.summary()
     if args.plot:
-        path = packing_figures.plot_compaction(r, _outpath(args))
+        path = plot_compaction(r, _outpath(args))
         print(f"wrote {path}")
         s["figure"] = path
     if args.json:
@@ -140,7 +141,8 @@ def cmd_compact(args):
 # -------------------------------------------------------------- register
 def register(subparsers):
     """Add pack and compact to the ``mesocontact`` parser."""
-    from ..scenes.packing import CompactConfig, PackConfig  # noqa: PLC0415
+    from ..scenes.compaction import CompactConfig  # noqa: PLC0415
+    from ..scenes.packing import PackConfig  # noqa: PLC0415
 
     fmt = DefaultsHelp
     pk = PackConfig()

@@ -1,7 +1,9 @@
 """Pictures of what the scenes measured: data in, PNG path out, no simulation.
 
-- :mod:`~mesocontact.plots.impacts`  two-grain impacts and the paper's figures 5-16
-- :mod:`~mesocontact.plots.packing`  the poured bed and the compaction cycle
+- :mod:`~mesocontact.plots.impacts`      two-grain impacts, sweeps, the substrate and the
+  paper's figures 5-16
+- :mod:`~mesocontact.plots.packing`      the poured bed and the compaction cycle
+- :mod:`~mesocontact.plots.convergence`  error against run time and time step
 
 Plots take the dicts and results of :mod:`mesocontact.scenes` and import only
 the core (and matplotlib's object API on the Agg canvas).

@@ -1,4 +1,7 @@
-"""Plots of the many-grain scenes (:mod:`mesocontact.scenes.packing`) as PNG files.
+"""Plots of the many-grain scenes (the poured bed, the compaction cycle) as PNG files.
+
+They take the results of :func:`mesocontact.scenes.packing.pack` and
+:func:`mesocontact.scenes.compaction.compact`.
 
 Like :mod:`mesocontact.plots.impacts`: matplotlib's object API on the Agg canvas,
 data in, path out, no simulation here.

@@ -80,14 +80,13 @@ step with the per-step output of the driver), the reference engine ~5x
 that (benchmarks/convergence.md).
 
 Command line: ``mesocontact convergence [--case NAME|all] [--plot] [--json]
-[--max-n N] [--quick]``.
+[--max-n N] [--quick]`` (:mod:`mesocontact.cli.checks`); the plot:
+:func:`mesocontact.plots.convergence.plot`.
 """
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
 import time
 from dataclasses import dataclass
 
@@ -97,7 +96,7 @@ from ..params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass,
                      sphere_mass)
 
 __all__ = ["Case", "CASES", "ENGINES", "EXPECTED_ORDER", "sweep_ns", "tc_stiff", "run_case",
-           "fit_order", "convergence", "table", "plot", "register"]
+           "fit_order", "convergence", "table"]
 
 #: time-stepping engines compared against ``impact(engine="exact")``
 ENGINES = ("lammps", "reference")
@@ -315,125 +314,3 @@ def table(result: dict) -> str:
                      f"({f['npoints']} points, {rng}); envelope p_bound = {f['p_bound']:.3f} "
                      f"({f['bound_points']} half decades)")
     return "\n".join(lines)
-
-
-def plot(results, path: str) -> str:
-    """Error against wall time (left) and against dt/t_c (right), log-log.
-
-    One line per engine and case; the exact solver's cost is the dashed
-    vertical line (its error is round-off). Writes ``path`` (PNG) and
-    returns it.
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
-    from matplotlib.figure import Figure  # noqa: PLC0415
-
-    results = [results] if isinstance(results, dict) else list(results)
-    fig = Figure(figsize=(11, 4.6), constrained_layout=True)
-    FigureCanvasAgg(fig)
-    ax, bx = fig.subplots(1, 2)
-    markers = {"lammps": "o", "reference": "s"}
-    styles = {"lammps": "-", "reference": "--"}
-    colors = ["C0", "C1", "C2", "C3", "C4", "C5"]
-    floor = 1e-16
-    for k, res in enumerate(results):
-        col = colors[k % len(colors)]
-        multi = len(results) > 1
-        for eng, fit in res["order"].items():
-            rows = sorted((r for r in res["rows"] if r["engine"] == eng), key=lambda r: r["n"])
-            err = np.maximum([r["error"] for r in rows], floor)
-            wall = [r["wall_s"] for r in rows]
-            dtn = [r["dt_over_tc"] for r in rows]
-            lab = f"{res['case'] + ' ' if multi else ''}{eng} (p = {fit['p']:.2f})"
-            c = col if multi else ("C0" if eng == "lammps" else "C1")
-            ax.loglog(wall, err, styles[eng], marker=markers[eng], color=c, label=lab, ms=4)
-            bx.loglog(dtn, err, styles[eng], marker=markers[eng], color=c, label=lab, ms=4)
-            if not multi and eng == "lammps":
-                for r, er in zip(rows, err):
-                    if r["n"] in (rows[0]["n"], rows[-1]["n"]) or abs(math.log10(r["n"]) % 1) < 1e-9:
-                        ax.annotate(f"N={r['n']:.0f}", (r["wall_s"], er), fontsize=7,
-                                    textcoords="offset points", xytext=(4, 4))
-        ax.axvline(res["exact"]["wall_s"], color=col if multi else "k", ls=":", lw=1.2,
-                   label=f"{res['case'] + ' ' if multi else ''}exact solver "
-                         f"({1e3 * res['exact']['wall_s']:.1f} ms, round-off)")
-    # guide slopes on the right panel
-    x = np.array([1e-4, 1e-1])
-    ref = results[0]
-    r0 = [r for r in ref["rows"] if r["engine"] == next(iter(ref["order"]))]
-    if r0:
-        rmid = r0[len(r0) // 2]
-        for p, ls in ((1, (0, (1, 3))), (2, (0, (5, 3)))):
-            y = rmid["error"] * (x / rmid["dt_over_tc"]) ** p
-            bx.loglog(x, y, color="0.6", ls=ls, lw=1, label=f"slope {p}")
-    ax.set_xlabel("wall time of one impact (s)")
-    ax.set_ylabel("|e - e_exact|")
-    ax.set_title("accuracy against run time")
-    bx.set_xlabel("dt / t_c(kp)")
-    bx.set_ylabel("|e - e_exact|")
-    bx.set_title("convergence in the time step")
-    for a in (ax, bx):
-        a.grid(True, which="major", alpha=0.3)
-        a.legend(fontsize=7)
-    fig.savefig(path, dpi=120)
-    return path
-
-
-# ------------------------------------------------------------------ CLI
-def _main(args) -> int:
-    names = list(CASES) if args.case == "all" else [args.case]
-    if args.quick:
-        ns = sweep_ns(10, min(args.max_n, 1e3), 4)
-    else:
-        ns = sweep_ns(10, args.max_n, args.per_decade)
-    engines = tuple(args.engines.split(","))
-    results = []
-    t0 = time.perf_counter()
-    for name in names:
-        res = run_case(name, ns, engines, progress=not args.no_progress)
-        results.append(res)
-        print(table(res))
-        print()
-        sys.stdout.flush()
-    print(f"total wall time {time.perf_counter() - t0:.1f} s")
-    if args.plot:
-        path = args.out or ("convergence.png" if len(names) == 1 and names[0] == "default"
-                            else f"convergence_{args.case}.png")
-        print(f"wrote {plot(results, path)}")
-    if args.json:
-        from ..cli.common import emit_json  # noqa: PLC0415
-
-        rows = [{k: r[k] for k in ("engine", "case", "dt_over_tc", "error", "wall_s")}
-                for res in results for r in res["rows"]]
-        order = {res["case"]: {e: f["p"] for e, f in res["order"].items()} for res in results}
-        fits = {res["case"]: dict(res["order"], expected=CASES[res["case"]].order)
-                for res in results}
-        if len(results) == 1:
-            order, fits = order[results[0]["case"]], fits[results[0]["case"]]
-        emit_json({"rows": rows, "order": order, "fit": fits,
-                   "exact": {res["case"]: res["exact"] for res in results},
-                   "tc": "t_c(kp) = pi sqrt(mr/kp)"})
-    return 0
-
-
-def register(subparsers) -> None:
-    """Add the ``convergence`` subcommand to the ``mesocontact`` CLI."""
-    p = subparsers.add_parser(
-        "convergence", help="error of e against time step and run time, LAMMPS and reference",
-        description="Sweep dt = t_c(kp)/N (N log-spaced from 10 to --max-n) for one collision, "
-                    "measure |e - e_exact| against the exact event-driven solver and the wall "
-                    "time for the LAMMPS and reference engines, and fit the order of "
-                    "convergence. Cases: " + "; ".join(
-                        f"{c.name}: order {c.order}, {c.why}" for c in CASES.values()),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    p.add_argument("--case", choices=list(CASES) + ["all"], default="default")
-    p.add_argument("--max-n", type=float, default=1e4, help="finest step dt = t_c(kp)/max_n")
-    p.add_argument("--per-decade", type=int, default=8, help="time steps per decade of N")
-    p.add_argument("--quick", action="store_true",
-                   help="N from 10 to min(max_n, 1000), 4 per decade (seconds, not minutes)")
-    p.add_argument("--engines", default=",".join(ENGINES), help="comma-separated engines")
-    p.add_argument("--plot", action="store_true",
-                   help="write convergence.png (convergence_<case>.png for other cases)")
-    p.add_argument("--out", default=None, help="plot file name")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--json", action="store_true",
-                   help='print {"rows": [...], "order": {...}} as the last line')
-    p.set_defaults(func=_main)
