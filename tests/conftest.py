@@ -1,4 +1,4 @@
-"""Shared test fixtures: the paper's reference grains (model.md sec. 9)."""
+"""Shared test fixtures: the paper's reference grains (docs/model.md sec. 9)."""
 
 import math
 import os

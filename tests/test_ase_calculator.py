@@ -1,6 +1,6 @@
 """``mesocontact.ase.LudingCalculator``: ASE forces are those of ``pair_style gran/luding``.
 
-* Same state, same forces (model.md secs. 4-7): along a prescribed path of a
+* Same state, same forces (docs/model.md secs. 4-7): along a prescribed path of a
   polydisperse cluster that visits every branch (loading, un/reloading, tensile,
   non-contact adhesion, the kp limit beyond delta_p), both backends give the
   forces and the energy (sec. 7, = thermo pe) that LAMMPS gives when driven
@@ -26,7 +26,7 @@ from mesocontact.params import sphere_mass
 from mesocontact.params import reduced_mass
 from mesocontact.engines.reference import ReferenceEngine
 
-A = 1.1e-3                                   # paper's radius, m (model.md sec. 9)
+A = 1.1e-3                                   # paper's radius, m (docs/model.md sec. 9)
 RHO = 2000.0                                 # kg/m^3
 VP = 0.2912                                  # plastic limit velocity of two reference grains
 WIDE = dict(fa=1e-4, kca=10.0)               # |delta_a| = 1e-5 m
@@ -139,7 +139,7 @@ CASES = {name: (p, dt) for name, p, dt in _params_cases()}
 @pytest.mark.parametrize("periodic", [False, True], ids=["open", "periodic"])
 @pytest.mark.parametrize("name", list(CASES))
 def test_forces_equal_lammps_along_a_path_through_every_branch(name, periodic):
-    """Both backends against LAMMPS at every state of the path (model.md secs.
+    """Both backends against LAMMPS at every state of the path (docs/model.md secs.
     4-7), plus a velocity-only change at one state (setup-like, sec. 3): forces,
     energy and torques to 1e-12 relative (measured <= ~1e-15); the branches
     1-4 and the kp limit are visited (checked with the reference engine)."""

@@ -1,6 +1,6 @@
 """Time-step convergence of e against the exact solver (mesocontact.scenes.convergence).
 
-Velocity Verlet (model.md sec. 8) is second order for smooth forces. The law
+Velocity Verlet (docs/model.md sec. 8) is second order for smooth forces. The law
 has kinks (contact on/off, k1 -> kp, k2 -> -kc: force continuous, slope
 jumps), each costing one step an O(dt^2) error whose constant depends on
 where in the step it falls, so the error of e is bounded by C dt^2 but

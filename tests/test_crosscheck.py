@@ -1,5 +1,5 @@
 """LAMMPS ``pair_style gran/luding`` against the NumPy reference engine, step by step
-(mesocontact.scenes.crosscheck; shared/design/model.md secs. 3, 4, 8).
+(mesocontact.scenes.crosscheck; docs/model.md secs. 3, 4, 8).
 
 Mode (a), synchronised: at every step the reference evaluates the state LAMMPS's
 force evaluation saw (x_{n+1}, v_{n+1/2} = v_n + dt/2 f_n/m, LAMMPS's history
@@ -32,7 +32,7 @@ def test_packing_forces_and_history_match_lammps_every_step(packing):
     """Mode (a): per-atom forces to 1e-10 of the largest pair force of each step
     (measured 4e-14), dmax to 1e-10 delta_p (measured 6e-14), the same pairs in
     range in both engines, and x_{n+1} = x_n + dt v_{n+1/2} reproduced to the
-    periodic wrap's round-off (velocity Verlet, model.md sec. 8)."""
+    periodic wrap's round-off (velocity Verlet, docs/model.md sec. 8)."""
     r = packing
     assert r.passed, r.failures
     assert r.max_rel_force <= 1e-10
@@ -45,7 +45,7 @@ def test_packing_forces_and_history_match_lammps_every_step(packing):
 
 def test_packing_visits_every_branch(packing):
     """Loading, k2 un/reloading, tensile (-kc delta), non-contact adhesion
-    (model.md secs. 4-5) and the kp limit branch beyond delta_p (eq. 11) are all
+    (docs/model.md secs. 4-5) and the kp limit branch beyond delta_p (eq. 11) are all
     visited in LAMMPS (pair/local) and in the synchronised reference, by many
     distinct pairs."""
     r = packing

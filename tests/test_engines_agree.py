@@ -1,6 +1,6 @@
 """``impact(engine="reference")`` equals ``impact(engine="lammps")`` at equal dt.
 
-Both time-stepping engines replicate LAMMPS's velocity Verlet (model.md sec. 8)
+Both time-stepping engines replicate LAMMPS's velocity Verlet (docs/model.md sec. 8)
 and are advanced in the same chunks (scenes/impacts.py: ``run N pre no post no`` in
 LAMMPS, ``step()`` calls in the reference), so the coefficients of restitution
 of eq. 16 (e = v_f^inf / v_i^inf, e_n = v_f / v_i) must agree to round-off,
@@ -20,7 +20,7 @@ from mesocontact.engines.reference import _ReferenceTwoGrain
 from mesocontact.engines.lammps import LammpsTwoGrain, TwoGrainSetup
 from mesocontact.params import sphere_mass
 
-A = 1.1e-3                     # paper's radius, m (model.md sec. 9)
+A = 1.1e-3                     # paper's radius, m (docs/model.md sec. 9)
 RHO = 2000.0                   # kg/m^3
 VP = 0.2912                    # plastic limit velocity of the reference pair, m/s
 WIDE = dict(fa=1e-4, kca=10.0)  # |delta_a| = 1e-5 m: several steps of non-contact adhesion

@@ -114,7 +114,7 @@ def test_damping_lowers_restitution_and_makes_beta_star_stick():
 
 
 def test_energy_conserved_for_elastic_adhesive_contact():
-    """model.md sec. 7: with gamma = 0 and kp == k1, E = ke + U is conserved
+    """docs/model.md sec. 7: with gamma = 0 and kp == k1, E = ke + U is conserved
     (here exactly, up to round-off) through approach, contact and pull-off."""
     p = Params(k1=100, kp=100, kc=100, phi_f=0.05, adhesion="reversible", fa=1e-5)
     c = collide(p, A12, MR, 2e-3, record=True)
@@ -128,7 +128,7 @@ def test_energy_conserved_for_elastic_adhesive_contact():
 
 @pytest.mark.parametrize("chi,unl", [(0.3, "linear"), (0.8, "linear"), (1.5, "linear"), (0.8, "sqrt"), (3.0, "sqrt")])
 def test_energy_never_rises_and_work_energy_theorem(chi, unl):
-    """The recoverable energy of model.md sec. 7 never increases with dissipation,
+    """The recoverable energy of docs/model.md sec. 7 never increases with dissipation,
     is constant on k2 pieces, and ke(t) - ke(0) = -int f d(delta) along sample()."""
     p = Params.reference(unloading=unl)
     c = collide(p, A12, MR, chi * p.v_p(MR, A12), record=True)
@@ -195,7 +195,7 @@ def test_strong_adhesion_endless_cycle_is_decided_bound():
 
 def test_record_sample_matches_events_and_force_law():
     """sample() is the exact piecewise solution: it passes through every event and its
-    force is the law of model.md sec. 4 on each branch."""
+    force is the law of docs/model.md sec. 4 on each branch."""
     p = Params.reference()
     vp = p.v_p(MR, A12)
     c = collide(p, A12, MR, 1.3 * vp, record=True)
@@ -232,7 +232,7 @@ def test_unequal_spheres_and_frozen_partner():
 
 
 def test_dmax_from_tensile_inverts_eq9():
-    """model.md sec. 4 step 4: delta_min(dmax(delta)) = delta (eq. 9), both rules."""
+    """docs/model.md sec. 4 step 4: delta_min(dmax(delta)) = delta (eq. 9), both rules."""
     for unl in ("linear", "sqrt"):
         for kc in (0.0, 100.0, 1e4):
             p = Params.reference(kc=kc, unloading=unl)
@@ -262,7 +262,7 @@ def test_guards_and_bad_input():
 
 
 def test_sample_uses_noncontact_law_at_delta_zero():
-    """Contact means delta > 0 (model.md secs. 4-6): at delta = 0 there is no damping and,
+    """Contact means delta > 0 (docs/model.md secs. 4-6): at delta = 0 there is no damping and,
     for jump-in, no force before the first touch (sec. 5), -fa after it."""
     p = Params(k1=100, kp=100, kc=100, phi_f=0.05, damping=1e-3, adhesion="jumpin", fa=5e-7)
     c = collide(p, A12, MR, 1e-3, record=True)

@@ -1,6 +1,6 @@
-"""Tangential friction (issue 8: ``pair_coeff ... tangential kt mu gamma_t``).
+"""Tangential friction, ``pair_coeff ... tangential kt mu gamma_t``, in LAMMPS and the reference.
 
-The law (shared/design/model.md, issue 8): a linear tangential spring ``xi``
+The law (docs/model.md sec. 10): a linear tangential spring ``xi``
 (kept in the tangent plane) with damping, ``f_t = -(kt xi + gamma_t v_t)``,
 limited by the adhesion-shifted Coulomb law ``|f_t| <= mu (f_hys + kc delta)``,
 acting at the contact point (torques ``-a n x f_t``), integrated with the
@@ -42,7 +42,7 @@ from mesocontact.engines.reference import ReferenceEngine
 
 from conftest import venv_command
 
-A = 1.1e-3                                  # reference radius, m (model.md sec. 9)
+A = 1.1e-3                                  # reference radius, m (docs/model.md sec. 9)
 RHO = 2000.0                                # kg/m^3
 M = RHO * 4.0 / 3.0 * np.pi * A ** 3        # 1.115e-5 kg
 MR = M / 2.0
@@ -52,7 +52,7 @@ NCOL = 17   # id x y z vx vy vz fx fy fz omegax omegay omegaz tqx tqy tqz c_pe
 
 # =============================================================== Params
 def test_params_friction_fields_validate_and_default_off():
-    """Issue 8: optional, off by default; kt > 0, mu >= 0, gamma_t >= 0; all three or none."""
+    """Friction is optional and off by default; kt > 0, mu >= 0, gamma_t >= 0; all three or none."""
     p = Params.reference()
     assert p.kt is None and p.tangential is None
     q = Params.reference(kt=40.0, mu=0.5, gamma_t=0.0)
@@ -82,7 +82,7 @@ def test_params_pair_coeff_emits_tangential_and_round_trips():
 
 
 def test_params_mixing_kt_gamma_t_harmonic_mu_arithmetic():
-    """Issue 8 mixing: kt, gamma_t harmonic, mu arithmetic; on/off must agree."""
+    """Mixing: kt and gamma_t harmonic, mu arithmetic; friction on or off must agree."""
     a = Params.reference(kt=40.0, mu=0.2, gamma_t=1e-3)
     b = Params.reference(kt=10.0, mu=0.6, gamma_t=0.0)
     m = a.mixed(b)
@@ -596,7 +596,7 @@ def test_energy_with_the_tangential_spring_is_conserved_to_order_dt2(engine, tmp
     """Elastic normal contact (kp = k1), no damping, stuck (mu = 100): nothing
     dissipates, and ke + rotational ke + pe, with pe = 0.5 k1 delta^2 +
     0.5 kt |xi|^2 (thermo pe / compute pe/atom), is conserved to O(dt^2) by
-    velocity Verlet (model.md sec. 7): halving dt divides the largest deviation
+    velocity Verlet (docs/model.md sec. 7): halving dt divides the largest deviation
     by ~4 (measured 4.0). Checked over the first 80% of the contact (at the very
     end f_n -> 0 forces a short Coulomb slip, which dissipates)."""
     p = _sticking_params(zeta=0.0)
@@ -739,7 +739,7 @@ def test_packing_with_friction_matches_lammps_every_step(newton, frictionless_12
 
 
 def test_setup_and_chunked_runs_do_not_advance_the_spring(tmp_path):
-    """Issue 8 / model.md sec. 3: xi advances only in real steps; a LAMMPS setup
+    """docs/model.md sec. 3: xi advances only in real steps; a LAMMPS setup
     (each ``run``, ``run 0``) uses the projected old spring without the increment
     and stores nothing. Two grains collide obliquely (spinning, damped, sticking
     then sliding, held by adhesion after contact) through runs of 23, 0, 0, 31,

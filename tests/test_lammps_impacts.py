@@ -1,6 +1,6 @@
 """pair_style gran/luding in LAMMPS against the paper's closed forms.
 
-Two grains of the reference set (model.md sec. 9) collide head-on in LAMMPS
+Two grains of the reference set (docs/model.md sec. 9) collide head-on in LAMMPS
 (driven through the lammps module by mesocontact.impact).  The expected
 values are written out here from the energy balance of the law (paper eqs.
 22-29), independently of mesocontact.theory:
@@ -10,7 +10,7 @@ values are written out here from the energy balance of the law (paper eqs.
 X = eta chi for linear unloading (eq. 27), X = eta sqrt(chi) for sqrt
 unloading (eq. 42 in eq. 22); above the limit velocity e_n^2 = 1 + (A - 1)/chi^2
 with A = e_n(chi = 1)^2 (eqs. 28-29).  The time step is t_c(kp)/1000, where
-the issue's tolerance 2e-3 holds with a wide margin (measured errors ~1e-6).
+the required tolerance 2e-3 holds with a wide margin (measured errors ~1e-6).
 """
 
 import math
@@ -51,7 +51,7 @@ def test_restitution_beyond_limit_velocity_matches_eq28(chi):
 
 @pytest.mark.parametrize("chi", [0.55, 0.8, 1.0, 1.1])
 def test_pair_sticks_inside_window_of_eqs31_35(chi):
-    """chi_c1 = 0.5 and chi_c2 = 1.1547 for eta = 4, beta = 1 (model.md sec. 9)."""
+    """chi_c1 = 0.5 and chi_c2 = 1.1547 for eta = 4, beta = 1 (docs/model.md sec. 9)."""
     r = lammps_e(REFERENCE, chi)
     assert r.stuck and r.e == 0.0 and r.e_n == 0.0
 

@@ -1,5 +1,5 @@
 """Bad input to pair_style gran/luding is a LAMMPS ERROR that names the
-command, the parameter, the value and the rule (model.md sec. 2) - never a
+command, the parameter, the value and the rule (docs/model.md sec. 2) - never a
 crash, a NaN or a silent clamp."""
 
 import pytest

@@ -1,11 +1,12 @@
-"""pair_style gran/luding under the conditions of real simulations (issue 4).
+"""pair_style gran/luding under the conditions of real simulations: MPI ranks and newton,
+restarts and data files, type mixing, unequal and frozen grains, fix pour, energy.
 
 Each test runs LAMMPS (in process through the ``lammps`` module, or ``lmp`` and
 ``mpirun -np 2`` as subprocesses) and checks its numbers against a source that
 does not share code with the C++ style: closed forms written out here, the
 NumPy reference engine (``mesocontact.engines.reference``), brute-force pair searches,
-or conservation laws.  Equations are those of shared/design/model.md (cited as
-"model.md sec. N") and of the paper (Singh, Magnanimo & Luding 2014, "eq. N").
+or conservation laws.  Equations are those of docs/model.md (cited as
+"docs/model.md sec. N") and of the paper (Singh, Magnanimo & Luding 2014, "eq. N").
 
 1. invariance: newton on/off and 1 vs 2 MPI ranks agree to round-off while
    grains and their (beyond-contact, jump-in) contacts migrate between ranks;
@@ -16,9 +17,9 @@ or conservation laws.  Equations are those of shared/design/model.md (cited as
    and densities and for a frozen substrate, complete neighbour lists under
    ``fix pour`` with polydisperse grains;
 4. diagnostics: ``compute pair/local p1 p2 p3 p4`` and ``thermo pe`` on a
-   running packing against geometry and the NumPy law (model.md secs. 4, 7);
+   running packing against geometry and the NumPy law (docs/model.md secs. 4, 7);
 5. energy: ke + pe conserved to O(dt^2) without dissipation, never rising
-   beyond the O(dt^2) Verlet fluctuation with it (model.md sec. 7);
+   beyond the O(dt^2) Verlet fluctuation with it (docs/model.md sec. 7);
 6. a "force-style yaml test": forces, pair virial and energy of a small mixed
    packing against the reference engine, newton on and off, and after restart.
 
@@ -51,7 +52,7 @@ EPS = np.finfo(float).eps
 # --------------------------------------------------------------------- scenes
 # Two grain types of different size, density and coefficients.  The adhesion
 # range fa/kca is long (5e-5 m and 2.7e-5 m, 5% and 2% of a radius) so that
-# many pairs sit beyond contact on branch 4 (model.md sec. 5) at any time.
+# many pairs sit beyond contact on branch 4 (docs/model.md sec. 5) at any time.
 TYPE_RADII = (1.0e-3, 1.2e-3)              # m, mean radius per type (+-10 %)
 TYPE_DENSITY = (2000.0, 2500.0)            # kg/m^3
 
@@ -319,7 +320,7 @@ def migration_statistics(tmp_path):
 def test_newton_and_mpi_ranks_agree_to_roundoff_while_contacts_migrate(tmp_path, dense_scene):
     """Newton's third law applied on one side (newton on) or on both (newton off),
     and one or two MPI ranks, are the same sums in a different order: the runs
-    must agree to round-off (model.md sec. 3: dmax and touched are handed over
+    must agree to round-off (docs/model.md sec. 3: dmax and touched are handed over
     unchanged when a contact moves between ranks or is re-neighboured).
 
     Scene: 300 grains of two types, jump-in adhesion with a long range (pairs
@@ -475,13 +476,13 @@ def test_restart_continues_a_sticking_pair_exactly_on_the_tensile_and_k2_branche
     """Two reference grains (eta = 4, beta = 1, no damping) hit at chi = 0.8, inside
     the sticking window [chi_c1, chi_c2] = [0.5, 1.1547] (eqs. 31, 35): they
     stick, unload onto the tensile branch -kc delta (dmax lowered every step,
-    model.md sec. 4 step 4), then oscillate on a k2 line that touches the
+    docs/model.md sec. 4 step 4), then oscillate on a k2 line that touches the
     tensile branch once per period.  write_restart at step 400 (mid tensile
     phase), read_restart in a new ``lmp`` process, run 600 more steps.
 
     Expected: bit-identical to the uninterrupted run split at step 400 (the
-    restart holds x, v and the history exactly; tolerance 1e-10 relative, as
-    the issue asks, while the measured difference is 0), and, since there is
+    restart holds x, v and the history exactly; tolerance 1e-10 relative,
+    while the measured difference is 0), and, since there is
     no damping, within round-off of one single 1000-step run (the setup at the
     split re-evaluates the force from the same x and dmax: ~1 ulp).  The
     per-contact history read back by compute pair/local (delta, dmax, k2,
@@ -534,7 +535,7 @@ def test_restart_read_by_a_second_lammps_instance_keeps_the_contact_history(tmp_
     """interfaces.md: the history survives write_restart / read_restart ("stable fix
     IDs").  A Python workflow writes the restart in one lammps() instance and reads
     it in the next one, in the same process; the history overlap of the stuck
-    pair (model.md sec. 3) must come back (compute pair/local p2 after
+    pair (docs/model.md sec. 3) must come back (compute pair/local p2 after
     read_restart equals p2 before write_restart, exactly)."""
     p = REFERENCE
     dt = p.contact_time(MR_REF, "kp") / 200
@@ -591,7 +592,7 @@ RESTART_SETTINGS = "neighbor 1e-4 bin"     # not stored in a restart file (LAMMP
 
 def test_restart_of_a_sticky_sheared_packing_keeps_coefficients_cutoff_and_every_history(
         tmp_path, dense_scene):
-    """300 grains of two types (type pair 1-2 mixed, model.md sec. 2 / interfaces.md),
+    """300 grains of two types (type pair 1-2 mixed, docs/model.md sec. 2 / interfaces.md),
     jump-in adhesion holding pairs beyond contact (history: dmax and touched),
     damping, plasticity, in shear flow, many contacts through periodic images.
     A restart at step 500 of 1000, written two ways: the write_restart command
@@ -606,7 +607,7 @@ def test_restart_of_a_sticky_sheared_packing_keeps_coefficients_cutoff_and_every
     the pair cutoff (master list cutoff, same skin) is the same; and both
     restarts continue bit-identically to the uninterrupted run split at step
     500 with no restart at all (damping: each run's setup sees full-step
-    velocities, model.md sec. 8, so the split run is the reference).
+    velocities, docs/model.md sec. 8, so the split run is the reference).
     Tolerance 1e-10 relative (measured: 0)."""
     copy_scene(dense_scene, "jumpin", tmp_path)
     head = flow_head()
@@ -683,7 +684,7 @@ def test_write_restart_command_between_runs_keeps_histories_through_periodic_ima
         tmp_path, dense_scene):
     """interfaces.md: the history survives write_restart.  The plain sequence
     "run 500; write_restart; run 500" must continue exactly like "run 500; run
-    500" (same setups, model.md sec. 8), and compute pair/local must report the
+    500" (same setups, docs/model.md sec. 8), and compute pair/local must report the
     same history right after write_restart as right before it."""
     copy_scene(dense_scene, "jumpin", tmp_path)
     head = flow_head()
@@ -705,7 +706,7 @@ def test_write_restart_command_between_runs_keeps_histories_through_periodic_ima
 
 
 def k2_rule(k1, kp, phi_f, a12, dmax, unloading="linear"):
-    """model.md sec. 4 step 2: k2 = k1 + (kp - k1) s, s = d/delta_p or sqrt(d/delta_p),
+    """docs/model.md sec. 4 step 2: k2 = k1 + (kp - k1) s, s = d/delta_p or sqrt(d/delta_p),
     d = min(dmax, delta_p), delta_p = kp phi_f a12 / (kp - k1) (eq. 11)."""
     delta_p = kp * phi_f * a12 / (kp - k1)
     s = np.minimum(dmax, delta_p) / delta_p
@@ -719,7 +720,7 @@ def test_pair_coeff_after_read_restart_replaces_the_stored_coefficients(tmp_path
 
     * ``extract_pair`` shows the new kp, kc (and the old k1, phi_f);
     * compute pair/local shows the stored dmax unchanged, the branch and k2 of
-      the new coefficients, k2 = k1 + (kp' - k1) dmax / delta_p' (model.md
+      the new coefficients, k2 = k1 + (kp' - k1) dmax / delta_p' (docs/model.md
       sec. 4, eq. 11 with kp');
     * the force on grain 1 (setup of run 0) is f = k2' (delta - delta0') of
       mesocontact.law with the new coefficients and the stored dmax, to 1e-12
@@ -779,7 +780,7 @@ def test_write_data_and_read_data_keep_every_pair_coeff_and_keyword(tmp_path, de
     with "pair ij" the sqrt rule of 1 2 survives: after 200 steps in both the
     original and the re-read system the trajectories agree to 1e-12 relative,
     and unloading 1-2 contacts have k2 = k1 + (kp - k1) sqrt(dmax / delta_p)
-    (eq. 42, model.md sec. 4) with the explicit 1 2 numbers; with "pair ii"
+    (eq. 42, docs/model.md sec. 4) with the explicit 1 2 numbers; with "pair ii"
     only I I is written and 1 2 is mixed again by the rule of interfaces.md
     (LAMMPS write_data semantics)."""
     copy_scene(dense_scene, "reversible", tmp_path)
@@ -903,7 +904,7 @@ def test_unset_type_pairs_follow_the_mixing_rule_of_interfaces_md():
 def test_unequal_grains_rebound_by_eqs_27_28_with_their_own_a12_and_mr(chi):
     """Grain 1: a1 = 1.1 mm, 2000 kg/m^3; grain 2: a2 = 0.6 mm, 3500 kg/m^3.  The law
     uses the reduced radius a12 = 2 a1 a2 / (a1 + a2) in delta_p (eq. 11) and the
-    collision the reduced mass mr = m1 m2 / (m1 + m2) (model.md sec. 1), so
+    collision the reduced mass mr = m1 m2 / (m1 + m2) (docs/model.md sec. 1), so
     chi = v / v_p with v_p = sqrt(k1/mr) kp/(kp - k1) phi_f a12 (eq. 13), and
     e follows eq. 27 / 28 (reference set eta = 4, beta = 1; chi = 0.8 is in the
     sticking window, e = 0).  dt = t_c(kp)/1000: the discretisation error of e
@@ -925,7 +926,7 @@ def test_unequal_grains_rebound_by_eqs_27_28_with_their_own_a12_and_mr(chi):
 @pytest.mark.parametrize("chi", [0.3, 2.0])
 def test_grain_on_a_large_frozen_substrate_grain_follows_eq27_with_mr_m1(chi):
     """A grain hits a 50x larger grain held by fix freeze: the substrate has infinite
-    effective mass, so mr = m1 (model.md sec. 1), and a12 = 2 a1 50 a1 / 51 a1.
+    effective mass, so mr = m1 (docs/model.md sec. 1), and a12 = 2 a1 50 a1 / 51 a1.
     e = eq. 27 / 28 with chi = v / v_p(m1, a12); tolerance 1e-5 as above."""
     a1 = A_REF
     m1 = sphere_mass(a1, RHO_REF)
@@ -989,7 +990,7 @@ def test_fix_pour_polydisperse_grains_have_complete_contact_lists(tmp_path):
     missing.  At four times during pouring and settling, the set of pairs that
     compute pair/local reports in contact (branches 1-3) or in the adhesion
     range (branch 4) must equal the set found by brute force from the
-    positions: |r_i - r_j| < a_i + a_j, resp. < a_i + a_j + fa/kca (model.md
+    positions: |r_i - r_j| < a_i + a_j, resp. < a_i + a_j + fa/kca (docs/model.md
     secs. 1, 5)."""
     log = tmp_path / "log.pour"
     reach = 1e-5 / 1.0
@@ -1050,13 +1051,13 @@ def test_pair_local_and_thermo_pe_report_the_running_contact_state(dense_scene):
     range, damping, plasticity), checked at steps 400, 800 and 1200 (each time
     after a "run 0", which changes neither x, v nor the history):
 
-    * p1 = delta = a_i + a_j - |r_i - r_j| from the positions (model.md sec. 1),
+    * p1 = delta = a_i + a_j - |r_i - r_j| from the positions (docs/model.md sec. 1),
       to 8 ulp of a_i + a_j; every pair within a_i + a_j + |delta_a| is listed
       with branch > 0 and every other listed pair has branch 0 (brute force);
     * branch codes (interfaces.md): 1-3 only in contact, 4 only for
       delta_a < delta <= 0; 1 (loading) has dmax = delta, 2 has dmax > delta,
       3 (tensile) has delta_min(dmax) = (k2 - k1)/(k2 + kc) dmax = delta (eq. 9);
-    * p3 = k2 = k1 + (kp - k1) min(dmax, delta_p)/delta_p (model.md sec. 4,
+    * p3 = k2 = k1 + (kp - k1) min(dmax, delta_p)/delta_p (docs/model.md sec. 4,
       eq. 10; 0 out of contact), coefficients mixed per interfaces.md;
     * the force and energy of each pair and its branch equal mesocontact.law
       evaluated on the same state (delta, vn from positions and velocities,
@@ -1065,7 +1066,7 @@ def test_pair_local_and_thermo_pe_report_the_running_contact_state(dense_scene):
       when re-evaluated; C++ then reports 3 (luding_contact.h: within 1e-12
       k2 delta of the line), the NumPy law 2 or 3 by the sign of the round-off
       (law.py: strictly below).  Allowed only there, within 1e-9 k2 delta;
-    * thermo pe = sum over all pairs of the recoverable energy of model.md
+    * thermo pe = sum over all pairs of the recoverable energy of docs/model.md
       sec. 7, computed in Python from LAMMPS's positions and dmax, to 1e-12."""
     table = law_table("reversible")
     counts = np.zeros(5, int)
@@ -1103,7 +1104,7 @@ def test_pair_local_and_thermo_pe_report_the_running_contact_state(dense_scene):
             assert np.all(np.abs(p1 - delta)[~off] <= 8 * EPS * (r + delta)[~off])
             assert np.all(p2[br >= 4] == 0.0) and np.all(p3[br >= 4] == 0.0)
             assert np.all(p2[off] == 0.0) and np.all(p3[off] == 0.0)
-            # history overlap and k2 (model.md sec. 4)
+            # history overlap and k2 (docs/model.md sec. 4)
             load, k2b, tens = br == 1, br == 2, br == 3
             assert np.all(np.abs(p2 - p1)[load] <= EPS * p1[load])
             assert np.all(p2[k2b] > p1[k2b])
@@ -1168,9 +1169,9 @@ ELASTIC_ADHESIVE = Params(k1=100.0, kp=100.0, kc=100.0, phi_f=0.05, adhesion="re
 
 
 def test_energy_is_conserved_to_order_dt2_without_dissipation(tmp_path):
-    """kp = k1 (no plasticity, model.md sec. 2), no damping, reversible adhesion
+    """kp = k1 (no plasticity, docs/model.md sec. 2), no damping, reversible adhesion
     (a continuous force: -fa - kca delta out to delta_a = -fa/kca = -5e-7 m):
-    ke + pe of model.md sec. 7 is conserved up to the velocity-Verlet error,
+    ke + pe of docs/model.md sec. 7 is conserved up to the velocity-Verlet error,
     O(dt^2) (sec. 7).  Impact at 3 v_f^a (eq. 20), so the pair separates.
 
     The error of a collision depends on where the kinks of the force (delta = 0
@@ -1178,7 +1179,7 @@ def test_energy_is_conserved_to_order_dt2_without_dissipation(tmp_path):
     the initial gap, for dt = t_c/400 and t_c/800 (t_c = pi sqrt(mr/k1)): the
     rms net drift (after the collision) and the largest deviation during it
     both fall by 4 when dt halves (accepted: 3 to 5.3, measured ~4.3 and ~3.9).
-    At dt = t_c/2000 both are below 1e-4 relative (the issue's bound;
+    At dt = t_c/2000 both are below 1e-4 relative (the required bound;
     measured ~1e-6).  The time step resolves the adhesion range (~130 steps
     to cross it at t_c/400): were the range narrower than v dt, the force would
     act like a jump and the error would be O(dt) (cf. the jump-in tests)."""
@@ -1221,7 +1222,7 @@ def largest_rise(e):
 def test_energy_never_rises_beyond_the_verlet_fluctuation_with_dissipation(tmp_path, damping):
     """Plasticity (kp = 5 k1), the tensile branch, reversible adhesion and (here)
     damping only dissipate: in exact dynamics ke + pe never increases
-    (model.md sec. 7).  Velocity Verlet adds a bounded O(dt^2) fluctuation:
+    (docs/model.md sec. 7).  Velocity Verlet adds a bounded O(dt^2) fluctuation:
     for a linear spring the full-step energy oscillates by (omega dt)^2 / 4 of
     the spring energy, and the stiffest branch is kp, so any rise of ke + pe
     must stay below (omega_p dt)^2 / 4 E0, omega_p = sqrt(kp / mr).  Checked for a

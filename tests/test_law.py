@@ -1,7 +1,7 @@
-"""Unit tests of the Python contact law (mesocontact.law) against model.md secs. 4-7.
+"""Unit tests of the Python contact law (mesocontact.law) against docs/model.md secs. 4-7.
 
 Every expected value is computed here from the paper's equations (eqs. 6, 9-12,
-23, 42 of Singh, Magnanimo & Luding 2014, restated in shared/design/model.md),
+23, 42 of Singh, Magnanimo & Luding 2014, restated in docs/model.md),
 not from the code under test. Tolerances are a small multiple of the double
 precision round-off (eps = 2.2e-16) of the quantities compared, unless stated.
 """
@@ -15,7 +15,7 @@ from mesocontact import law
 from mesocontact.params import Params
 
 EPS = np.finfo(float).eps
-A12 = 1.1e-3                      # reference reduced radius (model.md sec. 9), m
+A12 = 1.1e-3                      # reference reduced radius (docs/model.md sec. 9), m
 REF = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05)   # eta = 4, beta = 1
 
 
@@ -74,7 +74,7 @@ def test_unloading_follows_k2_eq10_eq42(rule, ratio):
     p = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, unloading=rule)
     dmax = ratio * dp(p)
     k2 = k2_of(p, dmax)
-    d0 = (1.0 - p.k1 / k2) * min(dmax, dp(p))        # delta0 (model.md sec. 4 step 2)
+    d0 = (1.0 - p.k1 / k2) * min(dmax, dp(p))        # delta0 (docs/model.md sec. 4 step 2)
     dmin = (k2 - p.k1) / (k2 + p.kc) * min(dmax, dp(p)) if ratio < 1 else None
     lo = d0 * 0.5 if dmin is None else dmin
     lo = max(lo, (k2 * d0) / (k2 + p.kc))            # stay above the tensile point
@@ -201,7 +201,8 @@ def test_force_continuous_across_branch_switches(rule):
 
 
 def test_reversible_adhesion_continuous_at_zero_and_delta_a():
-    """Sec. 2.3 / model.md 5: -fa for delta > 0, -fa - kca delta to delta_a, then 0."""
+    """Paper sec. 2.3 / docs/model.md sec. 5: -fa for delta > 0, -fa - kca delta to delta_a,
+    then 0."""
     p = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, adhesion="reversible",
                fa=5e-7, kca=50.0)
     da = -p.fa / p.kca
@@ -238,7 +239,7 @@ def test_jumpin_feels_nothing_before_contact_then_reversible_until_delta_a():
 
 
 def test_update_false_writes_nothing_but_gives_the_same_force():
-    """model.md sec. 3: setup / single() never write history."""
+    """docs/model.md sec. 3: setup / single() never write history."""
     p = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, adhesion="jumpin",
                fa=5e-7, kca=100.0, damping=1e-3)
     D = dp(p)
@@ -267,7 +268,7 @@ def fd(p, d, dmax, h, kind, touched=None):
 
 @pytest.mark.parametrize("rule", RULES)
 def test_energy_derivative_equals_force_on_every_branch(rule):
-    """model.md sec. 7: f = dE/d(delta) at fixed history (f repulsive, delta overlap),
+    """docs/model.md sec. 7: f = dE/d(delta) at fixed history (f repulsive, delta overlap),
     on loading, un/reloading (below and beyond delta_p), tensile, contact with
     adhesion, and the non-contact adhesion range. Each branch is linear, so the
     second-order differences are exact up to round-off ~ eps E / h."""
@@ -297,7 +298,7 @@ def test_energy_derivative_equals_force_on_every_branch(rule):
 
 
 def test_energy_is_recoverable_elastic_plus_adhesion_potential():
-    """model.md sec. 7: E = k2 (delta - delta0)^2 / 2 + U(delta), with
+    """docs/model.md sec. 7: E = k2 (delta - delta0)^2 / 2 + U(delta), with
     U = -fa (delta - delta_a) - kca (delta^2 - delta_a^2)/2 (delta_a < delta <= 0),
     U(0) - fa delta (delta > 0)."""
     p = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, adhesion="reversible",
@@ -316,7 +317,7 @@ def test_energy_is_recoverable_elastic_plus_adhesion_potential():
 
 # --------------------------------------------------------------- elastic
 def test_kp_equal_k1_is_exact_linear_elasticity():
-    """model.md sec. 2: kp == k1 -> k2 = k1, delta0 = 0, never tensile, no 0/0."""
+    """docs/model.md sec. 2: kp == k1 -> k2 = k1, delta0 = 0, never tensile, no 0/0."""
     p = Params(k1=100.0, kp=100.0, kc=100.0, phi_f=0.05)
     d = np.array([1e-9, 1e-5, 1e-4, 5e-5, 1e-3])
     dm = np.array([0.0, 1e-3, 1e-4, 1e-3, 0.0])

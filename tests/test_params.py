@@ -1,4 +1,4 @@
-"""Tests for mesocontact.params: validation, derived values (model.md secs. 2, 9), the
+"""Tests for mesocontact.params: validation, derived values (docs/model.md secs. 2, 9), the
 pair_coeff string, the I-J mixing rule (interfaces.md) and appendix-B tuning."""
 
 import dataclasses
@@ -59,7 +59,7 @@ BAD = [
 
 @pytest.mark.parametrize("name,bad", BAD, ids=[f"{n}-{i}" for i, (n, _) in enumerate(BAD)])
 def test_bad_input_raises_valueerror_naming_the_parameter(name, bad):
-    """model.md sec. 2: anything outside 'valid' is an error naming the parameter."""
+    """docs/model.md sec. 2: anything outside 'valid' is an error naming the parameter."""
     kw = dict(GOOD)
     kw.update(bad)
     with pytest.raises(ValueError, match=rf"\b{name}\b"):
@@ -98,7 +98,7 @@ def test_limits_of_the_valid_ranges_are_accepted():
 
 # ------------------------------------------------------ reference set (sec. 9)
 def test_reference_set_derived_values_model_md_sec9():
-    """model.md sec. 9: mr, delta_p (eq. 11), v_p (eq. 13), chi_c1/2 (eqs. 31, 35),
+    """docs/model.md sec. 9: mr, delta_p (eq. 11), v_p (eq. 13), chi_c1/2 (eqs. 31, 35),
     beta* (eq. 39), v_f^a (eq. 20) of the paper's reference set."""
     p = Params.reference()
     a12, mr = ref_geometry()
@@ -121,7 +121,7 @@ def test_reference_set_derived_values_model_md_sec9():
 
 
 def test_elastic_contact_has_infinite_delta_p_and_no_division_by_zero():
-    """model.md sec. 2: kp == k1 is legal, delta_p = inf (eq. 11)."""
+    """docs/model.md sec. 2: kp == k1 is legal, delta_p = inf (eq. 11)."""
     p = Params(k1=100, kp=100, kc=10, phi_f=0.05)
     assert p.elastic and p.eta == 0.0
     assert p.delta_p(1e-3) == math.inf
@@ -167,7 +167,7 @@ def test_recommended_dt_is_tc_kp_over_50_capped_by_damping_time():
 
 
 def test_reduced_radius_and_mass_with_wall_and_frozen_partner():
-    """model.md sec. 1: a12 = 2 a1 a2/(a1 + a2), mr = m1 m2/(m1 + m2), mr = m1 if frozen."""
+    """docs/model.md sec. 1: a12 = 2 a1 a2/(a1 + a2), mr = m1 m2/(m1 + m2), mr = m1 if frozen."""
     assert reduced_radius(1.0, 3.0) == pytest.approx(1.5)
     assert reduced_radius(2.0, math.inf) == 4.0
     assert reduced_mass(2.0, 6.0) == pytest.approx(1.5)

@@ -1,6 +1,7 @@
 """The installed package makes gran/luding available everywhere LAMMPS starts
 from this Python environment, with no `plugin load` line and no
-LD_LIBRARY_PATH (issue 2, item 1)."""
+LD_LIBRARY_PATH: in process (``lammps.lammps()``), in plain ``lmp`` and in
+``import mesocontact``, which never imports lammps."""
 
 import os
 import re

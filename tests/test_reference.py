@@ -1,9 +1,9 @@
 """Tests of the NumPy reference engine (mesocontact.engines.reference) against theory and
-against the LAMMPS semantics it must replicate (shared/design/model.md secs. 1, 3, 8).
+against the LAMMPS semantics it must replicate (docs/model.md secs. 1, 3, 8).
 
 Expected values come from the paper's closed forms (eq. 5 for the linear
 spring-dashpot, eq. 27 for the elasto-plastic adhesive contact, as restated in
-model.md sec. 9), from conservation laws, or from brute-force recomputation in
+docs/model.md sec. 9), from conservation laws, or from brute-force recomputation in
 the test. Tolerances are justified next to each assertion.
 """
 
@@ -16,7 +16,7 @@ from mesocontact.engines.reference import ReferenceEngine
 
 from conftest import closed_form_en
 
-A = 1.1e-3                                  # reference radius, m (model.md sec. 9)
+A = 1.1e-3                                  # reference radius, m (docs/model.md sec. 9)
 RHO = 2000.0                                # kg/m^3
 M = RHO * 4.0 / 3.0 * np.pi * A ** 3        # 1.115e-5 kg
 MR = M / 2.0                                # 5.575e-6 kg
@@ -53,7 +53,7 @@ def collide(p, vi, dt, *, radii=(A, A), masses=(M, M), frozen=None, max_steps=20
 # ------------------------------------------------------------- restitution
 def test_elastic_impact_has_e_one_and_conserves_energy_to_order_dt2():
     """kp == k1, no damping: no dissipation (paper sec. 3.2, e_n = 1) and
-    velocity Verlet conserves ke + pe to O(dt^2) (model.md sec. 7): halving dt
+    velocity Verlet conserves ke + pe to O(dt^2) (docs/model.md sec. 7): halving dt
     divides the energy error by 4 (measured 3.99)."""
     p = Params(k1=100.0, kp=100.0, kc=0.0, phi_f=0.05)
     tc = np.pi * np.sqrt(MR / p.k1)                 # eq. 4 without damping
@@ -86,7 +86,7 @@ def test_spring_dashpot_restitution_matches_eq5():
 
 
 def test_reference_set_restitution_at_chi_034_matches_eq27():
-    """Reference set (model.md sec. 9: k1 = 100, kp = 500, kc = 100 N/m,
+    """Reference set (docs/model.md sec. 9: k1 = 100, kp = 500, kc = 100 N/m,
     phi_f = 0.05, a = 1.1 mm, rho = 2000 kg/m^3, fa -> 0, gamma = 0) at
     chi = v_i / v_p = 0.34 and dt = t_c/1000: e within 2e-3 of eq. 27
     (measured 6e-7)."""
@@ -141,7 +141,7 @@ STICKY = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, damping=5e-3,
 
 @pytest.mark.parametrize("axes", [(True, True, True), (True, True, False)])
 def test_momentum_is_conserved_in_a_periodic_packing(axes):
-    """Newton's third law (F_i = f n, F_j = -f n, model.md sec. 1) with damping,
+    """Newton's third law (F_i = f n, F_j = -f n, docs/model.md sec. 1) with damping,
     adhesion and plasticity: total momentum constant to round-off, i.e. within
     1e-12 of the impulse scale sum |m v| + steps dt sum |F|. Positions are
     wrapped into the box (LAMMPS re-neighbouring) and unwrapped_x stays continuous."""
@@ -171,7 +171,7 @@ def test_momentum_is_conserved_in_a_periodic_packing(axes):
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_neighbour_search_misses_no_pair_polydisperse_mixed_periodic(dim):
-    """Cut-off a_i + a_j + |delta_a| per pair (model.md sec. 3): with radii over a
+    """Cut-off a_i + a_j + |delta_a| per pair (docs/model.md sec. 3): with radii over a
     decade plus one giant grain, in a box periodic along x only, the engine finds
     exactly the pairs that brute force finds with delta > delta_a."""
     rng = np.random.default_rng(3)
@@ -198,7 +198,7 @@ def test_neighbour_search_misses_no_pair_polydisperse_mixed_periodic(dim):
 def test_frozen_substrate_stays_fixed_and_acts_as_infinite_mass():
     """fix freeze semantics: a huge frozen grain (R = 1000 a, mass = inf) never
     moves, carries zero force and velocity; a grain bouncing off it sees
-    mr = m_i (model.md sec. 1), so the spring-dashpot restitution is eq. 5 with
+    mr = m_i (docs/model.md sec. 1), so the spring-dashpot restitution is eq. 5 with
     mr = m (to eta0 dt, as in test_spring_dashpot_restitution_matches_eq5)."""
     g = 5e-3
     p = Params(k1=100.0, kp=100.0, kc=0.0, phi_f=0.05, damping=g)
@@ -322,7 +322,7 @@ def three_grains(damping=0.0):
 
 
 def test_setup_computes_forces_but_writes_no_history():
-    """model.md sec. 3 / LAMMPS setup: history is not written (no loading, no
+    """docs/model.md sec. 3 / LAMMPS setup: history is not written (no loading, no
     reset of the separated pair); the first step then updates it."""
     e, D = three_grains()
     before = e.history

@@ -1,4 +1,4 @@
-"""Numerical stability on stiff and extreme cases (issue 6), LAMMPS and reference engines.
+"""Numerical stability on stiff and extreme cases, LAMMPS and reference engines.
 
 A matrix of two-grain collisions along the edges and corners of the parameter
 space (not a Cartesian product): kp/k1 from 1 to 1e4, kc/k1 from 0 to 100,
@@ -14,7 +14,7 @@ micrometre grains in SI and in LAMMPS ``micro`` units, and a radius ratio of
    an elastic contact reaches exactly that), so e > 1 by O(dt^2) whenever
    1 - e_exact is smaller -- a property of the integrator, reported in
    benchmarks/stability.md, not of the pair style;
-3. gains no energy beyond O(dt^2): with E = mr vn^2/2 + pe (model.md sec. 7),
+3. gains no energy beyond O(dt^2): with E = mr vn^2/2 + pe (docs/model.md sec. 7),
    ``max E - E_start <= (omega_max dt)^2 E_scale``. Justification: velocity
    Verlet on a linear branch of frequency omega conserves the modified energy
    ``H~ = K + U (1 - (omega dt/2)^2)``, so E itself oscillates within a
@@ -52,7 +52,7 @@ from mesocontact.engines.lammps import LammpsTwoGrain, TwoGrainSetup
 from mesocontact.params import sphere_mass
 from mesocontact.params import reduced_mass, reduced_radius
 
-R = 1.1e-3          # m, the paper's grains (model.md sec. 9)
+R = 1.1e-3          # m, the paper's grains (docs/model.md sec. 9)
 RHO = 2000.0        # kg/m^3
 ENGINES = ("lammps", "reference")
 N_RESOLVED = 200    # dt = t_c / N_RESOLVED for the comparison with the exact solver

@@ -15,7 +15,7 @@ CHI = np.concatenate([[0.0, 1e-12, 1e-6], np.logspace(-4, 4, 161), [0.999999, 1.
 
 
 def eq27_literal(eta, beta, chi):
-    """e_n^2 of eq. 27 exactly as printed (model.md sec. 9)."""
+    """e_n^2 of eq. 27 exactly as printed (docs/model.md sec. 9)."""
     x = eta * chi
     return 1 / (1 + x) - beta * eta**2 * chi**2 / ((1 + x) * (1 + beta + x))
 

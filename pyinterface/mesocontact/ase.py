@@ -42,7 +42,7 @@ class LudingCalculator(Calculator):
     r"""Forces and energy of the adhesive elasto-plastic contact law of Singh,
     Magnanimo & Luding (``pair_style gran/luding``) for an ``ase.Atoms`` of spheres.
 
-    The law (``shared/design/model.md`` secs. 1, 4-7). For two spheres i, j
+    The law (``docs/model.md`` secs. 1, 4-7). For two spheres i, j
     with radii a_i, a_j, overlap ``delta = a_i + a_j - |r_i - r_j|``, normal
     ``n = (r_i - r_j)/|r_i - r_j|``, approach speed ``vn = -(v_i - v_j) . n``
     and reduced radius ``a12 = 2 a_i a_j/(a_i + a_j)``, the force on i is

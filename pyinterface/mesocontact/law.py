@@ -1,7 +1,7 @@
 """The contact law of ``pair_style gran/luding``, in NumPy.
 
 This module is the one place in Python where the force law of
-``shared/design/model.md`` (secs. 4-7) lives: the adhesive elasto-plastic
+``docs/model.md`` (secs. 4-7) lives: the adhesive elasto-plastic
 normal contact of Singh, Magnanimo & Luding, "Mesoscale contact models for
 sticky particles" (Granular Matter 2014), with the branches
 
@@ -25,7 +25,7 @@ contacts, no state. Optional terms cost nothing when off: the code path is
 chosen once per call from the coefficients (elastic ``kp == k1``, damping 0,
 adhesion ``none``).
 
-Sign conventions (model.md sec. 1): ``delta > 0`` is overlap, ``vn > 0`` is
+Sign conventions (docs/model.md sec. 1): ``delta > 0`` is overlap, ``vn > 0`` is
 approach (``d delta / dt``), ``f > 0`` is repulsive; the force on atom i is
 ``f n`` with ``n`` pointing from j to i.
 """
@@ -91,7 +91,7 @@ class LawResult(NamedTuple):
         Jump-in flag after the call (int8; the input unchanged, possibly None,
         unless adhesion is ``jumpin`` and ``update`` is True).
     energy : ndarray
-        Recoverable energy (model.md sec. 7), energy.
+        Recoverable energy (docs/model.md sec. 7), energy.
     branch : ndarray
         int8 branch code: 0 none, 1 loading, 2 un/reloading on k2,
         3 tensile (-kc), 4 non-contact adhesion.
@@ -185,7 +185,7 @@ def tensile_dmax(delta, k1, kp, kc, delta_p, unloading="linear"):
     """History overlap whose minimum-force overlap is ``delta`` (eq. 9 inverted).
 
     Solves ``delta_min(dmax) = (k2(dmax) - k1) / (k2(dmax) + kc) * dmax = delta``
-    for ``dmax`` (model.md sec. 4, step 4). Linear rule: the closed form
+    for ``dmax`` (docs/model.md sec. 4, step 4). Linear rule: the closed form
     ``dmax = (delta + sqrt(delta^2 + 4 delta delta_p (k1 + kc)/(kp - k1))) / 2``;
     sqrt rule: ``dmax = s^2 delta_p`` with s the positive root of
     ``eta s^3 - eta y s - (1 + beta) y = 0``, ``y = delta / delta_p``.
@@ -207,7 +207,7 @@ def tensile_dmax(delta, k1, kp, kc, delta_p, unloading="linear"):
 
 def contact_force(c: Coeffs, delta, vn, dmax, touched, a12, update=True, *,
                   want_load=False, want_branch=True) -> LawResult:
-    """Normal force, new history, energy and branch of each contact (model.md 4-7).
+    """Normal force, new history, energy and branch of each contact (docs/model.md secs. 4-7).
 
     Parameters
     ----------

@@ -2,7 +2,7 @@
 
 One :class:`Params` object holds the coefficients of one type pair, exactly as
 ``pair_coeff I J ...`` of ``pair_style gran/luding`` takes them, validated with
-the same rules (``shared/design/model.md`` sec. 2). It also provides the derived
+the same rules (``docs/model.md`` sec. 2). It also provides the derived
 per-contact quantities of the paper (Singh, Magnanimo & Luding, "Mesoscale
 contact models for sticky particles", eqs. 4, 11-13, 20, 25, B.3) and the
 helpers a user needs to set up a simulation (contact time, time step).
@@ -34,9 +34,9 @@ __all__ = [
     "REFERENCE_DENSITY",
 ]
 
-#: Grain radius of the paper's reference set (m), model.md sec. 9.
+#: Grain radius of the paper's reference set (m), docs/model.md sec. 9.
 REFERENCE_RADIUS = 1.1e-3
-#: Grain density of the paper's reference set (kg/m^3), model.md sec. 9.
+#: Grain density of the paper's reference set (kg/m^3), docs/model.md sec. 9.
 REFERENCE_DENSITY = 2000.0
 
 _UNLOADING = ("linear", "sqrt")
@@ -84,12 +84,12 @@ class Params:
         Dimensionless plasticity depth, 0 < phi_f <= 1 (eq. 12).
     damping : float, optional
         Linear normal viscous damping gamma_n, force*time/distance, >= 0.
-        Acts only for delta > 0 (model.md sec. 6).
+        Acts only for delta > 0 (docs/model.md sec. 6).
     unloading : {"linear", "sqrt"}, optional
         Interpolation of the un/reloading stiffness k2 with dmax: paper eq. 10
         (linear) or eq. 42 (sqrt).
     adhesion : {"none", "reversible", "jumpin"}, optional
-        Non-contact adhesion (paper sec. 2.3, model.md sec. 5).
+        Non-contact adhesion (paper sec. 2.3, docs/model.md sec. 5).
     fa : float, optional
         Non-contact adhesion force at contact, force, >= 0. Only with adhesion.
     kca : float or None, optional
@@ -210,7 +210,7 @@ class Params:
     # -------------------------------------------------------------- reference
     @classmethod
     def reference(cls, **overrides):
-        """The paper's reference set (model.md sec. 9; paper figs. 5, 7, 9, 12).
+        """The paper's reference set (docs/model.md sec. 9; paper figs. 5, 7, 9, 12).
 
         k1 = 100 N/m, kp = 500 N/m, kc = 100 N/m (eta = 4, beta = 1),
         phi_f = 0.05, no damping, no adhesion. Keyword ``overrides`` replace
@@ -391,7 +391,7 @@ class Params:
     def tuned(self, phi_f_new):
         """Parameters with a new plasticity depth that keep slow collisions unchanged.
 
-        Appendix B (eq. B.3, model.md sec. 9): with A = (kp - k1)^2 / kp and
+        Appendix B (eq. B.3, docs/model.md sec. 9): with A = (kp - k1)^2 / kp and
         B = phi_f_new / phi_f,
         ``kp' = (2 k1 + A B + sqrt((A B)^2 + 4 k1 A B)) / 2``.
         k1, kc and all modes are kept. For kp == k1 nothing changes but phi_f.
@@ -459,7 +459,7 @@ class Params:
 
 
 def reduced_radius(a1, a2):
-    """Reduced radius a12 = 2 a1 a2 / (a1 + a2) (model.md sec. 1), distance.
+    """Reduced radius a12 = 2 a1 a2 / (a1 + a2) (docs/model.md sec. 1), distance.
 
     ``a2 = inf`` (a flat wall) gives 2 a1. Broadcasts over numpy arrays.
     """
@@ -482,7 +482,7 @@ def sphere_mass(radius, density):
 
 
 def reduced_mass(m1, m2):
-    """Reduced mass mr = m1 m2 / (m1 + m2) (model.md sec. 1), mass.
+    """Reduced mass mr = m1 m2 / (m1 + m2) (docs/model.md sec. 1), mass.
 
     ``m2 = inf`` (a frozen partner) gives m1. Broadcasts over numpy arrays.
     """

@@ -14,7 +14,7 @@ The restitution results (eqs. 22-43) hold for ``gamma_n = 0`` and ``fa -> 0``
 (no non-contact adhesion inside the contact), as in the paper's section 4.
 
 Where the extracted paper text is garbled the formulas were re-derived from the
-force law of ``shared/design/model.md`` sec. 4 by energy balance along the
+force law of ``docs/model.md`` sec. 4 by energy balance along the
 branches 0 -> dmax (k1, then kp beyond delta_p) -> delta_0 (k2) -> delta_min
 (k2) -> 0 (tensile branch ``-kc delta``); each docstring says so. Several
 expressions are written in an algebraically simplified but identical form
@@ -333,7 +333,7 @@ def sticking_overlap(eta, beta, chi, unloading="linear", formula="exact"):
     before it reaches delta_min, i.e. at ``2 delta_0 - dmax`` (a k2 oscillation
     around delta_0 that never touches the tensile line). This happens when
     ``x (beta - 1) > 1 + beta`` (x = eta chi or eta sqrt(chi), or eta for
-    chi >= 1). Derived by energy balance on the branches of model.md sec. 4.
+    chi >= 1). Derived by energy balance on the branches of docs/model.md sec. 4.
     Elsewhere both formulas agree.
 
     Returns

@@ -1,5 +1,4 @@
-"""``mesocontact crosscheck | convergence``: the engines checked against each other and
-against the exact solver.
+"""``mesocontact crosscheck | convergence``: the engines checked against each other.
 
 Thin command-line layer over :mod:`mesocontact.scenes.crosscheck` (LAMMPS against
 the reference engine, step by step) and :mod:`mesocontact.scenes.convergence`

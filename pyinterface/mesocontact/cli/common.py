@@ -1,4 +1,4 @@
-"""What every subcommand of the command line shares: argument types, help format, errors, JSON."""
+"""What the subcommands share: argument types, help format, error handling, JSON output."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Event-driven exact solver for one normal pair collision.
 
-The force law of ``shared/design/model.md`` (secs. 4-6) is piecewise linear in
+The force law of ``docs/model.md`` (secs. 4-6) is piecewise linear in
 the overlap delta: on every branch the relative motion
 
     mr delta'' = -f = -(k delta + gamma delta' - F)
@@ -20,7 +20,7 @@ k2         k2 (delta - delta0) - fc + ...        delta_min <= delta <= dmax
 tensile    -kc delta - fc + gamma delta'         0 < delta < delta_min(dmax)
 =========  ====================================  ===============================
 
-(k2, delta0, delta_min depend on the fixed dmax, model.md sec. 4.) Within a
+(k2, delta0, delta_min depend on the fixed dmax, docs/model.md sec. 4.) Within a
 branch the motion is split at turning points (delta' = 0), so every piece is
 monotone; the next event is the first crossing of the branch's boundary in the
 direction of motion inside the piece (found by ``brentq`` on a bracket that
@@ -51,7 +51,7 @@ forever (without damping) or with shrinking amplitude (with damping);
 (ii) a pair that turns inside the adhesion range (left contact slower than
 v_f^a, eq. 20) never escapes, because the ramp is conservative and a contact
 cycle (starting at dmax = 0) cannot gain energy; (iii) more generally the
-recoverable energy E = K + U of model.md sec. 7 never increases (on k2 it is
+recoverable energy E = K + U of docs/model.md sec. 7 never increases (on k2 it is
 conserved without damping; on loading, on the tensile branch with its
 continuous dmax reset and through the damping it decreases, and the jump-in
 lowers it by U(0) < 0), while escaping needs E >= 0 (adhesion) and, to leave
@@ -171,7 +171,7 @@ class Collision:
             xi, vi = ode.xv(x0, v0, t[sel] - t0)
             fi = ode.force(xi, vi)
             if branch in ("load1", "loadp", "k2", "tensile"):
-                # contact means delta > 0 (model.md sec. 4-6); at the end points
+                # contact means delta > 0 (docs/model.md sec. 4-6); at the end points
                 # delta = 0 use the non-contact law (jump-in: 0 before first touch)
                 out = xi <= 0.0
                 if np.any(out):
@@ -189,7 +189,7 @@ class Collision:
         return x, v, f
 
     def energy(self, t):
-        """Kinetic and recoverable potential energy at t (model.md sec. 7).
+        """Kinetic and recoverable potential energy at t (docs/model.md sec. 7).
 
         Potential: ``0.5 k2 (delta - delta0)^2`` in contact, with k2, delta0
         of the history at t (on loading dmax = delta, on the tensile branch
@@ -245,7 +245,7 @@ class Collision:
 # Driver
 # ======================================================================
 def collide(params, a12, mr, v_inf, *, t_max=None, record=False, max_events=10000):
-    """Solve one head-on pair collision exactly (model.md secs. 4-6).
+    """Solve one head-on pair collision exactly (docs/model.md secs. 4-6).
 
     The pair starts at delta = delta_a (reversible adhesion) or delta = 0
     (none, jump-in) approaching at ``v_inf`` (no force acts farther out) and

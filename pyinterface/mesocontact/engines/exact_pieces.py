@@ -218,10 +218,10 @@ def _next_event(ode, x0, v0, lo, hi):
 
 
 # ======================================================================
-# The contact law pieces (model.md sec. 4)
+# The contact law pieces (docs/model.md sec. 4)
 # ======================================================================
 def dmax_from_tensile(params, delta, delta_p):
-    """History overlap after the tensile branch, model.md sec. 4 step 4.
+    """History overlap after the tensile branch, docs/model.md sec. 4 step 4.
 
     The dmax whose minimum-force overlap delta_min(dmax) (eq. 9) equals
     ``delta`` (0 < delta). Linear rule: the closed form
@@ -253,7 +253,7 @@ def dmax_from_tensile(params, delta, delta_p):
 
 
 class _Law:
-    """Per-pair constants of the force law for given a12 (model.md secs. 2, 4)."""
+    """Per-pair constants of the force law for given a12 (docs/model.md secs. 2, 4)."""
 
     def __init__(self, p: Params, a12, mr):
         self.p = p
@@ -264,11 +264,11 @@ class _Law:
         self.fc = p.fa if p.adhesion != "none" else 0.0
         self.g = p.damping
         self.dp0_line = (1.0 - p.k1 / p.kp) * self.dp if not p.elastic else 0.0
-        # adhesion potential at contact, U(0) = -fa^2 / (2 kca) (model.md sec. 7)
+        # adhesion potential at contact, U(0) = -fa^2 / (2 kca) (docs/model.md sec. 7)
         self.U0 = -0.5 * p.fa * p.fa / p.kca if p.adhesion != "none" else 0.0
 
     def k2_line(self, dmax):
-        """(k2, delta0, delta_min) for a fixed dmax (model.md sec. 4 step 2)."""
+        """(k2, delta0, delta_min) for a fixed dmax (docs/model.md sec. 4 step 2)."""
         p = self.p
         if p.elastic:
             return p.k1, 0.0, 0.0
@@ -281,7 +281,7 @@ class _Law:
         return k2, d0, dmin
 
     def energy(self, x, v, dmax, branch, touched):
-        """Lyapunov energy E = K + U (model.md sec. 7) of a state."""
+        """Lyapunov energy E = K + U (docs/model.md sec. 7) of a state."""
         p = self.p
         E = 0.5 * self.mr * v * v
         adh = p.adhesion != "none" and (touched or p.adhesion == "reversible")

@@ -2,7 +2,7 @@
 
 The engine integrates N spheres interacting through the contact law of
 :mod:`mesocontact.law` (``pair_style gran/luding``) exactly as LAMMPS does with
-``fix nve/sphere`` (model.md sec. 8), so that the pair style can be checked
+``fix nve/sphere`` (docs/model.md sec. 8), so that the pair style can be checked
 against it trajectory by trajectory:
 
 * velocity Verlet: ``v += dt/2 F/m; x += dt v``; forces at
@@ -80,7 +80,7 @@ class Evaluation(NamedTuple):
         ``{(id_i, id_j): (dmax, touched)}`` after the evaluation (a copy of the
         given history if ``update`` is False). Only non-zero entries.
     pe : float
-        Potential energy, the sum of the law energies (model.md sec. 7).
+        Potential energy, the sum of the law energies (docs/model.md sec. 7).
     pairs : ndarray (M, 2) of int
         Atom IDs (id_i < id_j) of the pairs within their interaction range
         (``delta > delta_a``; ``delta > 0`` without adhesion), sorted by ID.

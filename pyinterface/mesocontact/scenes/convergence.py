@@ -19,7 +19,7 @@ errors above the round-off floor).
 
 Why the order is what it is
 ---------------------------
-LAMMPS ``fix nve/sphere`` is velocity Verlet (model.md sec. 8), second order
+LAMMPS ``fix nve/sphere`` is velocity Verlet (docs/model.md sec. 8), second order
 for forces that are smooth functions of the positions. The force law is only
 piecewise smooth, and each non-smooth event costs one step a local error
 that depends on where inside the step it happens (its *phase*):
@@ -44,11 +44,11 @@ that depends on where inside the step it happens (its *phase*):
   then errs by ``df (theta - 1/2) dt`` in impulse: O(dt) local, hence
   **order 1** globally, with a sign that depends on the phase.
 * **Damping** is moreover evaluated at the half-step velocity
-  ``v_{n+1/2}`` (model.md sec. 8), which lags ``v_{n+1}`` by ``dt a / 2``:
+  ``v_{n+1/2}`` (docs/model.md sec. 8), which lags ``v_{n+1}`` by ``dt a / 2``:
   an O(dt^2) local error in every step of the contact, i.e. O(dt) globally
   even where the force is smooth: **order 1**.
 
-Cases (:data:`CASES`; the reference grains of model.md sec. 9, radius
+Cases (:data:`CASES`; the reference grains of docs/model.md sec. 9, radius
 1.1 mm, density 2000 kg/m^3, two free grains):
 
 ==========  =============================================================  ========

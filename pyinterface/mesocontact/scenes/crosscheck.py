@@ -10,7 +10,7 @@ and compares them in two ways:
     pair/local p1 p2 p3 p4`` with ``property/local patom1 patom2``) the overlap,
     the history ``dmax``, ``k2`` and the branch.  For each step n -> n+1 the
     reference rebuilds the state LAMMPS's force evaluation saw, exactly as
-    ``fix nve/sphere`` formed it (model.md sec. 8):
+    ``fix nve/sphere`` formed it (docs/model.md sec. 8):
 
     * ``v_{n+1/2} = v_n + dtfm f_n`` with LAMMPS's own ``dtfm = (dt/2) / rmass``
       (same operations in the same order, so bit-identical);

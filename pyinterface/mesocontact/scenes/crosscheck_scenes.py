@@ -1,5 +1,4 @@
-"""The crosscheck's scenes and their LAMMPS run: one initial state for both engines,
-and LAMMPS's state at every step, dumped at full precision.
+"""The crosscheck's scenes and their LAMMPS run, dumped at every step at full precision.
 
 A :class:`Scene` is the initial state and the parameters (SI units) that LAMMPS
 and the reference engine both start from: :func:`packing_scene` (an agitated,

@@ -46,7 +46,7 @@ class ImpactResult:
 
 
 def _noncontact_potential(params: Params, delta):
-    """U(delta) of model.md sec. 7 for delta_a < delta <= 0 (0 below delta_a)."""
+    """U(delta) of docs/model.md sec. 7 for delta_a < delta <= 0 (0 below delta_a)."""
     if params.adhesion == "none":
         return np.zeros_like(delta)
     da = params.delta_a
@@ -76,7 +76,7 @@ def _outcome(params: Params, mr: float, v_inf: float, delta: np.ndarray, vn: np.
     Separated: after first contact the pair is outside the interaction range
     and moving apart; from then on no force acts, so -vn is v_f^inf.
     Bound: it turned back (moving apart, then approaching) while still inside
-    the range; the law cannot return the energy to escape (model.md sec. 7).
+    the range; the law cannot return the energy to escape (docs/model.md sec. 7).
     Or it came to rest in contact at a force balance (speed below 1e-9 v_inf
     and force below 1e-9 of the largest): an over-critically damped pair
     creeps to its force-free overlap without ever turning, and stays.

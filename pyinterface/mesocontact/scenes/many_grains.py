@@ -1,5 +1,4 @@
-"""What the many-grain scenes share: the grains and their contact, the LAMMPS lines
-that make them, and reading atoms and contacts back from LAMMPS.
+"""What the many-grain scenes share: grains and contact, LAMMPS lines, reading LAMMPS back.
 
 The scenes (:mod:`~mesocontact.scenes.packing`, :mod:`~mesocontact.scenes.compaction`)
 each write the LAMMPS input text for exactly what they need and run it in-process;
@@ -7,7 +6,7 @@ their configurations derive from :class:`_Grains`.
 
 Units and grains
 ----------------
-SI, with the paper's reference grains and contact (model.md sec. 9): mean
+SI, with the paper's reference grains and contact (docs/model.md sec. 9): mean
 radius a0 = 1.1 mm, density 2000 kg/m^3, k1 = 100 N/m, kp = 500 N/m,
 phi_f = 0.05 (eta = 4). Radii are uniform in a0 (1 +- 0.1) (mild
 polydispersity, enough to prevent crystallisation). Under gravity the

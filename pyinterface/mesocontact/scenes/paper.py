@@ -1,6 +1,7 @@
-"""The data of the paper's figures 5-16 (Singh, Magnanimo & Luding, "Mesoscale contact
-models for sticky particles"), computed with LAMMPS, with the closed forms and the
-exact solver as the lines.
+"""The data of the paper's figures 5-16, from LAMMPS, the closed forms and the exact solver.
+
+The paper: Singh, Magnanimo & Luding, "Mesoscale contact models for sticky
+particles" (Granular Matter, 2014).
 
 ``figure_data(n)`` (or ``FIGURES[n]()``) returns one dict per figure: the curves and
 points to draw (:mod:`mesocontact.plots.impacts` draws them) and ``checks``, how far

@@ -42,7 +42,7 @@ __all__ = [
 #: reference set everywhere outside the immediate edges of the sticking window
 #: (measured by the ``demo``; the error is O(dt^2), about 1e-4 at this N).
 DEFAULT_STEPS_PER_TC = 100
-#: With non-contact adhesion the force jumps at contact (jump-in, model.md sec. 5):
+#: With non-contact adhesion the force jumps at contact (jump-in, docs/model.md sec. 5):
 #: the error is O(dt), so adhesive sweeps use a finer step.
 ADHESIVE_STEPS_PER_TC = 400
 
@@ -314,7 +314,7 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
     dict of ndarray
         ``t``, ``delta``, ``vn`` (d delta/dt), ``fn`` (normal force, > 0
         repulsive), ``ke`` = mr vn^2 / 2, ``pe`` (the recoverable energy of
-        model.md sec. 7, i.e. the paper's "available" energy of Fig. 16b,d),
+        docs/model.md sec. 7, i.e. the paper's "available" energy of Fig. 16b,d),
         ``pe_plastic`` (the paper's Fig. 16a,c energy, see
         :func:`plastic_energy`); and ``chi``, ``velocity``, ``dt``, ``engine``,
         ``t_separation`` (end of the first contact, inf if none), ``delta_p``, ``mr``.
@@ -385,7 +385,7 @@ def plastic_energy(params: Params, a12, delta, vn, fn, pe):
     are recognised from the force itself (``fn = k1 delta`` while loading,
     ``fn = -kc delta`` on the tensile line while moving outward, to 1e-6 of
     k1 delta_p). The
-    non-contact adhesion potential (model.md sec. 7) is added as in ``pe``.
+    non-contact adhesion potential (docs/model.md sec. 7) is added as in ``pe``.
     Loading beyond delta_p and damped collisions keep ``pe``.
     """
     delta, vn, fn, pe = (np.asarray(x, dtype=float) for x in (delta, vn, fn, pe))
