@@ -1,6 +1,9 @@
-"""Plots of the many-grain scenes (:mod:`mesocontact.scenes`) as PNG files.
+"""Plots of the many-grain scenes (the poured bed, the compaction cycle) as PNG files.
 
-Like :mod:`mesocontact.figures`: matplotlib's object API on the Agg canvas,
+They take the results of :func:`mesocontact.scenes.packing.pack` and
+:func:`mesocontact.scenes.compaction.compact`.
+
+Like :mod:`mesocontact.plots.impacts`: matplotlib's object API on the Agg canvas,
 data in, path out, no simulation here.
 """
 
