@@ -1,9 +1,11 @@
 /* ----------------------------------------------------------------------
-   mesocontact: registers pair_style gran/luding with LAMMPS when this
-   library is loaded as a plugin (plugin load, or LAMMPS_PLUGIN_PATH).
+   mesocontact: registers pair_style gran/luding and fix wall/gran/luding
+   with LAMMPS when this library is loaded as a plugin (plugin load, or
+   LAMMPS_PLUGIN_PATH).
 ------------------------------------------------------------------------- */
 
 #include "luding_lammps_compat.h"
+#include "fix_wall_gran_luding.h"
 #include "pair_gran_luding.h"
 
 using namespace LAMMPS_NS;
@@ -11,6 +13,11 @@ using namespace LAMMPS_NS;
 static Pair *gran_luding_creator(LAMMPS *lmp)
 {
   return new PairGranLuding(lmp);
+}
+
+static Fix *wall_gran_luding_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixWallGranLuding(lmp, argc, argv);
 }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
@@ -25,5 +32,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.author = "mesocontact developers";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &gran_luding_creator;
   plugin.handle = handle;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "wall/gran/luding";
+  plugin.info = "wall/gran/luding: walls with the gran/luding contact law";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &wall_gran_luding_creator;
   (*register_plugin)(&plugin, lmp);
 }

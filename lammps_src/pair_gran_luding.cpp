@@ -5,7 +5,8 @@
               [adhesion none|reversible fa kca|jumpin fa kca]
               [tangential kt mu gamma_t]
 
-   Path of a force: pair_coeff -> coeff() validates and stores the numbers;
+   Path of a force: pair_coeff -> coeff() reads the words with
+   Luding::parse_coeffs() (luding_coeffs.h, shared with the wall fix);
    init_style() mixes unset pairs, derives the per-pair constants, picks the
    compiled kernel and sets up neighbour lists and fix neigh/history;
    compute() runs eval<>(), which calls Luding::normal_force() and
@@ -15,6 +16,7 @@
 
 #include "pair_gran_luding.h"
 
+#include "luding_coeffs.h"
 #include "luding_lammps_compat.h"
 
 #include "atom.h"
@@ -39,12 +41,6 @@ using namespace LAMMPS_NS;
 using namespace Luding;
 
 namespace {
-const double MY_PI = 3.14159265358979323846;
-
-// a time step above this fraction of the shortest contact time is unsafe
-const double UNSAFE_DT_FRACTION = 1.0 / 20.0;
-const double RECOMMENDED_DT_FRACTION = 1.0 / 50.0;
-
 // a row of a LAMMPS per-atom array (x, v, f, omega, torque) as a Vec3
 inline Vec3 row(const double *a) { return {a[0], a[1], a[2]}; }
 // the contiguous storage behind a per-atom array (null before any atom exists):
@@ -98,12 +94,6 @@ double mix(Mixing rule, double a, double b)
     default:
       return sqrt(a * b);
   }
-}
-
-const char *unloading_name(int mode) { return mode == SQRT ? "sqrt" : "linear"; }
-const char *adhesion_name(int mode)
-{
-  return mode == REVERSIBLE ? "reversible" : (mode == JUMPIN ? "jumpin" : "none");
 }
 
 // the history fix of the first gran/luding in a LAMMPS instance is always
@@ -462,130 +452,8 @@ void PairGranLuding::settings(int narg, char **arg)
 }
 
 /* ----------------------------------------------------------------------
-   pair_coeff I J k1 kp kc phi_f [damping g] [unloading linear|sqrt]
-              [adhesion none|reversible fa kca|jumpin fa kca]
-              [tangential kt mu gamma_t]
+   pair_coeff I J <the coefficient words of luding_coeffs.h>
 ------------------------------------------------------------------------- */
-
-namespace {
-double parse_number(Error *error, const char *name, const char *str)
-{
-  if (!utils::is_double(str))
-    error->all(FLERR, "pair_coeff gran/luding: {} must be a number, got '{}'", name, str);
-  const double value = std::strtod(str, nullptr);
-  if (!std::isfinite(value))
-    error->all(FLERR, "pair_coeff gran/luding: {} must be finite, got '{}'", name, str);
-  return value;
-}
-}    // namespace
-
-Coeffs PairGranLuding::parse_coeffs(int narg, char **arg)
-{
-  const char *usage = "pair_coeff I J k1 kp kc phi_f [damping gamma_n] [unloading linear|sqrt] "
-                      "[adhesion none|reversible fa kca|jumpin fa kca] [tangential kt mu gamma_t]";
-  if (narg < 6)
-    error->all(FLERR, "pair_coeff gran/luding: expected the four numbers k1 kp kc phi_f after "
-               "the two atom types, got {}; usage: {}", narg - 2, usage);
-
-  Coeffs c = Coeffs();
-  c.k1 = parse_number(error, "k1", arg[2]);
-  c.kp = parse_number(error, "kp", arg[3]);
-  c.kc = parse_number(error, "kc", arg[4]);
-  c.phi_f = parse_number(error, "phi_f", arg[5]);
-  c.unloading = LINEAR;
-  c.adhesion = NONE;
-  c.tangential = 0;
-
-  bool seen_damping = false, seen_unloading = false, seen_adhesion = false, seen_tangential = false;
-  int iarg = 6;
-  while (iarg < narg) {
-    const std::string key = arg[iarg];
-    auto need = [&](int n, const char *what) {
-      if (iarg + n >= narg)
-        error->all(FLERR, "pair_coeff gran/luding: keyword '{}' needs {}; usage: {}", key, what,
-                   usage);
-    };
-    auto once = [&](bool &seen) {
-      if (seen) error->all(FLERR, "pair_coeff gran/luding: keyword '{}' given twice", key);
-      seen = true;
-    };
-    if (key == "damping") {
-      once(seen_damping);
-      need(1, "one number, gamma_n");
-      c.gamma_n = parse_number(error, "damping gamma_n", arg[iarg + 1]);
-      iarg += 2;
-    } else if (key == "unloading") {
-      once(seen_unloading);
-      need(1, "a rule, linear or sqrt");
-      const std::string rule = arg[iarg + 1];
-      if (rule == "linear")
-        c.unloading = LINEAR;
-      else if (rule == "sqrt")
-        c.unloading = SQRT;
-      else
-        error->all(FLERR, "pair_coeff gran/luding: unknown unloading rule '{}' (use linear or sqrt)",
-                   rule);
-      iarg += 2;
-    } else if (key == "adhesion") {
-      once(seen_adhesion);
-      need(1, "a mode, none, reversible fa kca, or jumpin fa kca");
-      const std::string mode = arg[iarg + 1];
-      if (mode == "none") {
-        c.adhesion = NONE;
-        iarg += 2;
-      } else if (mode == "reversible" || mode == "jumpin") {
-        c.adhesion = (mode == "reversible") ? REVERSIBLE : JUMPIN;
-        if (iarg + 3 >= narg)
-          error->all(FLERR, "pair_coeff gran/luding: adhesion {} needs two numbers, fa and kca",
-                     mode);
-        c.fa = parse_number(error, "adhesion fa", arg[iarg + 2]);
-        c.kca = parse_number(error, "adhesion kca", arg[iarg + 3]);
-        iarg += 4;
-      } else {
-        error->all(FLERR,
-                   "pair_coeff gran/luding: unknown adhesion mode '{}' (use none, reversible fa "
-                   "kca, or jumpin fa kca)",
-                   mode);
-      }
-    } else if (key == "tangential") {
-      once(seen_tangential);
-      need(3, "three numbers, kt mu gamma_t");
-      c.tangential = 1;
-      c.kt = parse_number(error, "tangential kt", arg[iarg + 1]);
-      c.mu = parse_number(error, "tangential mu", arg[iarg + 2]);
-      c.gamma_t = parse_number(error, "tangential gamma_t", arg[iarg + 3]);
-      iarg += 4;
-    } else {
-      error->all(FLERR, "pair_coeff gran/luding: unknown keyword '{}'; usage: {}", key, usage);
-    }
-  }
-
-  // the rules of model.md sec. 2, stated with the offending value
-  if (!(c.k1 > 0.0)) error->all(FLERR, "pair_coeff gran/luding: k1 ({}) must be > 0", c.k1);
-  if (!(c.kp >= c.k1))
-    error->all(FLERR, "pair_coeff gran/luding: kp ({}) must be >= k1 ({})", c.kp, c.k1);
-  if (!(c.kc >= 0.0)) error->all(FLERR, "pair_coeff gran/luding: kc ({}) must be >= 0", c.kc);
-  if (!(c.phi_f > 0.0 && c.phi_f <= 1.0))
-    error->all(FLERR, "pair_coeff gran/luding: phi_f ({}) must be in (0, 1]", c.phi_f);
-  if (!(c.gamma_n >= 0.0))
-    error->all(FLERR, "pair_coeff gran/luding: damping gamma_n ({}) must be >= 0", c.gamma_n);
-  if (c.adhesion != NONE) {
-    if (!(c.fa >= 0.0))
-      error->all(FLERR, "pair_coeff gran/luding: adhesion fa ({}) must be >= 0", c.fa);
-    if (!(c.kca > 0.0))
-      error->all(FLERR, "pair_coeff gran/luding: adhesion kca ({}) must be > 0", c.kca);
-  }
-  if (c.tangential) {
-    if (!(c.kt > 0.0))
-      error->all(FLERR, "pair_coeff gran/luding: tangential kt ({}) must be > 0", c.kt);
-    if (!(c.mu >= 0.0))
-      error->all(FLERR, "pair_coeff gran/luding: tangential mu ({}) must be >= 0", c.mu);
-    if (!(c.gamma_t >= 0.0))
-      error->all(FLERR, "pair_coeff gran/luding: tangential gamma_t ({}) must be >= 0",
-                 c.gamma_t);
-  }
-  return c;
-}
 
 void PairGranLuding::coeff(int narg, char **arg)
 {
@@ -597,7 +465,8 @@ void PairGranLuding::coeff(int narg, char **arg)
   utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
   utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
 
-  const Coeffs c = parse_coeffs(narg, arg);
+  const Coeffs c = Luding::parse_coeffs(error, "pair_coeff gran/luding",
+                                        "after the two atom types", narg - 2, arg + 2);
 
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
@@ -794,12 +663,8 @@ void PairGranLuding::create_history_fix()
 }
 
 /* ----------------------------------------------------------------------
-   warn (once per run, rank 0) when dt is unsafe for the stiffest branch:
-   t_c = pi sqrt(mr / k) with k the largest of kp, kc and kca, for the
-   lightest grains, the damping time
-   pi mr / gamma_n if shorter (over-critical damping), and the tangential
-   spring with rolling, pi sqrt(mr / (3.5 kt)), and its damping time
-   pi m_t / gamma_t with m_t = mr / 3.5
+   warn (once per run, rank 0) when dt is unsafe for the stiffest branch of
+   the lightest grains: Luding::shortest_contact_time() (luding_coeffs.h)
 ------------------------------------------------------------------------- */
 
 void PairGranLuding::check_timestep()
@@ -816,14 +681,7 @@ void PairGranLuding::check_timestep()
     for (int j = i; j <= n; j++) {
       const double mi = lightest[i], mj = lightest[j];
       if (mi == none || mj == none) continue;
-      const Coeffs &c = coeffs(i, j);
-      const double mr = mi * mj / (mi + mj);
-      // the stiffest spring: kp, or the (unstable) tensile and adhesive ramps
-      double t = MY_PI * sqrt(mr / MAX(c.kp, MAX(c.kc, c.adhesion != NONE ? c.kca : 0.0)));
-      if (c.gamma_n > 0.0) t = MIN(t, MY_PI * mr / c.gamma_n);
-      if (c.tangential) t = MIN(t, MY_PI * sqrt(mr / (3.5 * c.kt)));
-      if (c.tangential && c.gamma_t > 0.0) t = MIN(t, MY_PI * (mr / 3.5) / c.gamma_t);
-      tmin = MIN(tmin, t);
+      tmin = MIN(tmin, shortest_contact_time(coeffs(i, j), mi * mj / (mi + mj)));
     }
   }
   if (tmin == none) return;
@@ -1025,15 +883,7 @@ void PairGranLuding::read_restart(FILE *fp)
 
 std::string PairGranLuding::coeff_string(int i, int j) const
 {
-  const Coeffs &c = setflag[i][j] ? given[i * stride + j] : coeffs(i, j);
-  std::string s = fmt::format("{:.17g} {:.17g} {:.17g} {:.17g}", c.k1, c.kp, c.kc, c.phi_f);
-  if (c.gamma_n > 0.0) s += fmt::format(" damping {:.17g}", c.gamma_n);
-  if (c.unloading == SQRT) s += " unloading sqrt";
-  if (c.adhesion != NONE)
-    s += fmt::format(" adhesion {} {:.17g} {:.17g}", adhesion_name(c.adhesion), c.fa, c.kca);
-  if (c.tangential)
-    s += fmt::format(" tangential {:.17g} {:.17g} {:.17g}", c.kt, c.mu, c.gamma_t);
-  return s;
+  return coeff_words(setflag[i][j] ? given[i * stride + j] : coeffs(i, j));
 }
 
 void PairGranLuding::write_data(FILE *fp)

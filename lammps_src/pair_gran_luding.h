@@ -100,7 +100,6 @@ class PairGranLuding : public Pair {
   void find_max_radii();
   void check_timestep();
   void create_history_fix();
-  Luding::Coeffs parse_coeffs(int narg, char **arg);
   std::string coeff_string(int i, int j) const;
   int history_index(int i, int j);
 };

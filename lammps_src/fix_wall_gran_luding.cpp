@@ -1,0 +1,829 @@
+/* ----------------------------------------------------------------------
+   mesocontact: fix wall/gran/luding
+
+   fix ID group wall/gran/luding <coefficient words> WALLSTYLE args [keywords]
+     coefficient words: as after "pair_coeff I J" (luding_coeffs.h)
+     WALLSTYLE: xplane|yplane|zplane lo hi  (each a number, NULL or v_name)
+                zcylinder R                 (grains inside, axis along z)
+                region ID                   (any region, moving or not)
+     keywords:  wiggle dim A T | shear dim v | contacts
+
+   Path of a force: the constructor reads the words with
+   Luding::parse_coeffs(); init() picks the compiled kernel; post_force()
+   sets the wall's position and velocity for the step and runs apply<>(),
+   which finds each grain's distance to the wall and calls touch<>(), which
+   calls Luding::normal_force() and Luding::tangential_force() (the law,
+   luding_contact.h) with the wall as a grain of infinite mass
+   (docs/model.md sec. 11).
+------------------------------------------------------------------------- */
+
+#include "fix_wall_gran_luding.h"
+
+#include "luding_coeffs.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "input.h"
+#include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "region.h"
+#include "update.h"
+#include "utils.h"
+#include "variable.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <mpi.h>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+using namespace Luding;
+
+namespace {
+const double MY_PI = 3.14159265358979323846;
+const char *const COMMAND = "fix wall/gran/luding";
+const char *const USAGE =
+    "fix ID group wall/gran/luding k1 kp kc phi_f [keywords of pair_coeff] "
+    "xplane|yplane|zplane lo hi | zcylinder R | region ID [wiggle dim A T] [shear dim v] "
+    "[contacts]";
+const int NCONTACT_COLS = 5;    // delta dmax k2 branch fn
+
+bool is_wall_style(const char *word)
+{
+  return strcmp(word, "xplane") == 0 || strcmp(word, "yplane") == 0 ||
+      strcmp(word, "zplane") == 0 || strcmp(word, "zcylinder") == 0 ||
+      strcmp(word, "region") == 0;
+}
+
+int parse_dim(Error *error, const char *keyword, const char *word)
+{
+  if (strcmp(word, "x") == 0) return 0;
+  if (strcmp(word, "y") == 0) return 1;
+  if (strcmp(word, "z") == 0) return 2;
+  error->all(FLERR, "{}: {} direction must be x, y or z, got '{}'", COMMAND, keyword, word);
+  return -1;
+}
+
+double parse_finite(Error *error, const char *name, const char *word)
+{
+  if (!utils::is_double(word))
+    error->all(FLERR, "{}: {} must be a number, got '{}'", COMMAND, name, word);
+  const double value = std::strtod(word, nullptr);
+  if (!std::isfinite(value))
+    error->all(FLERR, "{}: {} must be finite, got '{}'", COMMAND, name, word);
+  return value;
+}
+
+inline Vec3 row(const double *a) { return {a[0], a[1], a[2]}; }
+inline double *flat(double **a) { return a ? a[0] : nullptr; }
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), wallstyle(-1), cylradius(0.0), region(nullptr), wiggle(0), shear(0),
+    axis(-1), amplitude(0.0), period(0.0), angular(0.0), vshear(0.0), hsize(1),
+    touched_slot(-1), xi_slot(-1), nslots(0), slot_size(0), history(nullptr), contacts_flag(0),
+    tally_reduced(0), deep_seen(0), kernel(nullptr), overlap_warned(0),
+    restart_layout_mismatch(0), region_motion_reset(0)
+{
+  if (!atom->radius_flag || !atom->rmass_flag)
+    error->all(FLERR, "{} requires per-atom radius and rmass (use atom_style sphere)", COMMAND);
+
+  // the coefficient words run up to the wall style
+  int iwall = 3;
+  while (iwall < narg && !is_wall_style(arg[iwall])) iwall++;
+  if (iwall == narg)
+    error->all(FLERR, "{}: no wall style (xplane, yplane, zplane, zcylinder or region) after "
+               "the coefficients; usage: {}", COMMAND, USAGE);
+  coeffs = parse_coeffs(error, COMMAND, "before the wall style", iwall - 3, &arg[3]);
+  derive(coeffs);
+  if (coeffs.tangential && (!atom->omega_flag || !atom->torque_flag))
+    error->all(FLERR, "{}: tangential friction requires per-atom omega and torque (use "
+               "atom_style sphere)", COMMAND);
+
+  // the wall
+  bound[0] = bound[1] = Bound{ABSENT, 0.0, std::string(), -1};
+  const std::string style = arg[iwall];
+  int iarg = iwall + 1;
+  if (style == "xplane" || style == "yplane" || style == "zplane") {
+    wallstyle = style[0] - 'x';
+    if (iarg + 2 > narg)
+      error->all(FLERR, "{}: {} needs two positions, lo and hi (a number, NULL or v_name)",
+                 COMMAND, style);
+    for (int side = 0; side < 2; side++) {
+      const std::string word = arg[iarg + side];
+      const std::string name = style + (side ? " hi" : " lo");
+      Bound &b = bound[side];
+      if (word == "NULL") {
+        b.kind = ABSENT;
+      } else if (utils::strmatch(word, "^v_")) {
+        b.kind = VARIABLE;
+        b.var = word.substr(2);
+      } else {
+        if (!utils::is_double(word.c_str()))
+          error->all(FLERR, "{}: {} must be a number, NULL or v_name, got '{}'", COMMAND, name,
+                     word);
+        b.kind = CONSTANT;
+        b.value = parse_finite(error, name.c_str(), word.c_str());
+      }
+    }
+    if (bound[0].kind == ABSENT && bound[1].kind == ABSENT)
+      error->all(FLERR, "{}: {} lo and hi are both NULL: no wall", COMMAND, style);
+    if (bound[0].kind == CONSTANT && bound[1].kind == CONSTANT &&
+        !(bound[0].value < bound[1].value))
+      error->all(FLERR, "{}: {} lo ({}) must be < hi ({})", COMMAND, style, bound[0].value,
+                 bound[1].value);
+    if (domain->periodicity[wallstyle])
+      error->all(FLERR, "{}: cannot put a {} wall in the periodic dimension {}", COMMAND, style,
+                 "xyz"[wallstyle]);
+    nslots = 2;
+    iarg += 2;
+  } else if (style == "zcylinder") {
+    wallstyle = ZCYLINDER;
+    if (iarg + 1 > narg) error->all(FLERR, "{}: zcylinder needs its radius", COMMAND);
+    cylradius = parse_finite(error, "zcylinder radius", arg[iarg]);
+    if (!(cylradius > 0.0))
+      error->all(FLERR, "{}: zcylinder radius ({}) must be > 0", COMMAND, cylradius);
+    if (domain->xperiodic || domain->yperiodic)
+      error->all(FLERR, "{}: cannot put a zcylinder wall in a box periodic in x or y", COMMAND);
+    nslots = 1;
+    iarg += 1;
+  } else {
+    wallstyle = REGION;
+    if (iarg + 1 > narg) error->all(FLERR, "{}: region needs a region ID", COMMAND);
+    region_id = arg[iarg];
+    region = domain->get_region_by_id(region_id);
+    if (!region) error->all(FLERR, "{}: region '{}' does not exist", COMMAND, region_id);
+    nslots = region->tmax;
+    iarg += 1;
+  }
+
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key == "wiggle") {
+      if (iarg + 4 > narg)
+        error->all(FLERR, "{}: wiggle needs dim amplitude period; usage: {}", COMMAND, USAGE);
+      axis = parse_dim(error, "wiggle", arg[iarg + 1]);
+      amplitude = parse_finite(error, "wiggle amplitude", arg[iarg + 2]);
+      period = parse_finite(error, "wiggle period", arg[iarg + 3]);
+      if (!(period > 0.0))
+        error->all(FLERR, "{}: wiggle period ({}) must be > 0", COMMAND, period);
+      wiggle = 1;
+      iarg += 4;
+    } else if (key == "shear") {
+      if (iarg + 3 > narg)
+        error->all(FLERR, "{}: shear needs dim vshear; usage: {}", COMMAND, USAGE);
+      axis = parse_dim(error, "shear", arg[iarg + 1]);
+      vshear = parse_finite(error, "shear velocity", arg[iarg + 2]);
+      shear = 1;
+      iarg += 3;
+    } else if (key == "contacts") {
+      contacts_flag = 1;
+      iarg += 1;
+    } else {
+      error->all(FLERR, "{}: unknown keyword '{}'; usage: {}", COMMAND, key, USAGE);
+    }
+  }
+  if (wiggle && shear) error->all(FLERR, "{}: use wiggle or shear, not both", COMMAND);
+  if ((wiggle || shear) && wallstyle == REGION)
+    error->all(FLERR, "{}: a region wall moves with the region (region ... move/rotate), not "
+               "with wiggle or shear", COMMAND);
+  if (wiggle && wallstyle == ZCYLINDER && axis != 2)
+    error->all(FLERR, "{}: a zcylinder wall can only wiggle along z", COMMAND);
+  if (shear && wallstyle <= ZPLANE && axis == wallstyle)
+    error->all(FLERR, "{}: shear moves a plane wall within its plane; {} is its normal",
+               COMMAND, "xyz"[axis]);
+  if (wiggle) angular = 2.0 * MY_PI / period;
+
+  // history per grain and wall surface: dmax [touched] [xi 3]
+  if (coeffs.adhesion == JUMPIN) touched_slot = hsize++;
+  if (coeffs.tangential) {
+    xi_slot = hsize;
+    hsize += 3;
+  }
+  slot_size = hsize + (wallstyle == REGION ? 1 : 0);    // region slots lead with a surface ID
+  slot_of_contact.assign(nslots, -1);
+
+  create_attribute = 1;
+  restart_peratom = 1;
+  restart_global = 1;
+  scalar_flag = 1;
+  extscalar = 1;
+  global_freq = 1;
+  vector_flag = 1;
+  size_vector = (wallstyle <= ZPLANE) ? 7 : 4;
+  extvector = 1;
+  energy_global_flag = 1;
+  virial_global_flag = virial_peratom_flag = 1;
+  dynamic_group_allow = 1;
+  maxexchange = nslots * slot_size;
+  if (contacts_flag) {
+    peratom_flag = 1;
+    size_peratom_cols = NCONTACT_COLS;
+    peratom_freq = 1;
+  }
+  for (double &t : tally) t = 0.0;
+
+  FixWallGranLuding::grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nlocal; i++) FixWallGranLuding::set_arrays(i);
+
+  time_origin = update->ntimestep;
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixWallGranLuding::~FixWallGranLuding()
+{
+  if (copymode) return;
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(history);
+  memory->destroy(array_atom);
+}
+
+int FixWallGranLuding::setmask()
+{
+  return POST_FORCE;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixWallGranLuding::init()
+{
+  for (Bound &b : bound) {
+    if (b.kind != VARIABLE) continue;
+    b.ivar = input->variable->find(b.var.c_str());
+    if (b.ivar < 0) error->all(FLERR, "{}: variable '{}' does not exist", COMMAND, b.var);
+    if (!input->variable->equalstyle(b.ivar))
+      error->all(FLERR, "{}: variable '{}' must be equal-style", COMMAND, b.var);
+  }
+  if (wallstyle == REGION) {
+    region = domain->get_region_by_id(region_id);
+    if (!region) error->all(FLERR, "{}: region '{}' does not exist", COMMAND, region_id);
+    if (region->tmax != nslots)
+      error->all(FLERR, "{}: region '{}' was redefined with a different number of surfaces; "
+                 "define the fix anew", COMMAND, region_id);
+    if (region_motion_reset) {
+      if (comm->me == 0)
+        error->warning(FLERR, "{}: the motion of region '{}' does not match the restart file; "
+                       "its velocity is reset", COMMAND, region_id);
+      region->reset_vel();
+      region_motion_reset = 0;
+    }
+  }
+  if (restart_layout_mismatch) {
+    if (comm->me == 0)
+      error->warning(FLERR, "{}: the restart file keeps another wall history layout than these "
+                     "coefficients need (jump-in or friction switched); wall contact history "
+                     "was reset", COMMAND);
+    restart_layout_mismatch = 0;
+  }
+
+  if (wallstyle == ZCYLINDER) {
+    double big = 0.0, any;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) big = MAX(big, atom->radius[i]);
+    MPI_Allreduce(&big, &any, 1, MPI_DOUBLE, MPI_MAX, world);
+    if (any >= cylradius)
+      error->all(FLERR, "{}: zcylinder radius ({}) must exceed the largest grain radius ({})",
+                 COMMAND, cylradius, any);
+  }
+
+  choose_kernel();
+  check_timestep();
+  overlap_warned = 0;
+}
+
+void FixWallGranLuding::setup(int vflag)
+{
+  post_force(vflag);
+}
+
+/* ----------------------------------------------------------------------
+   warn (rank 0) when dt is unsafe for a wall contact: the shortest contact
+   time of luding_coeffs.h with mr = m_i of the lightest grain in the group
+------------------------------------------------------------------------- */
+
+void FixWallGranLuding::check_timestep()
+{
+  const double none = std::numeric_limits<double>::max();
+  double local = none, lightest;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) local = MIN(local, atom->rmass[i]);
+  MPI_Allreduce(&local, &lightest, 1, MPI_DOUBLE, MPI_MIN, world);
+  if (lightest == none) return;
+  const double tmin = shortest_contact_time(coeffs, lightest);
+  if (comm->me == 0 && update->dt > UNSAFE_DT_FRACTION * tmin)
+    error->warning(FLERR,
+                   "{}: timestep {:.6g} exceeds 1/20 of the shortest wall contact time {:.6g} "
+                   "(stiffest branch, lightest grain, mr = m_i, damping included); recommended "
+                   "timestep <= {:.6g}",
+                   COMMAND, update->dt, tmin, RECOMMENDED_DT_FRACTION * tmin);
+}
+
+// overlaps are flagged where they happen and reported once, from rank 0, at
+// the next reneighbouring or the end of the run (one reduction, not one a step)
+void FixWallGranLuding::warn_deep_overlap()
+{
+  int any = 0;
+  MPI_Allreduce(&deep_seen, &any, 1, MPI_INT, MPI_MAX, world);
+  deep_seen = 0;
+  if (any && !overlap_warned) {
+    overlap_warned = 1;
+    if (comm->me == 0)
+      error->warning(FLERR,
+                     "{}: a wall overlap exceeds half the grain radius by step {}; the contact "
+                     "model is not meant for such deformations (impact too fast or kp too soft "
+                     "for these grains)",
+                     COMMAND, update->ntimestep);
+  }
+}
+
+void FixWallGranLuding::post_run()
+{
+  warn_deep_overlap();
+}
+
+/* ----------------------------------------------------------------------
+   the wall's position and velocity this step
+------------------------------------------------------------------------- */
+
+// a plane side's position at a step; a variable is evaluated at that step
+double FixWallGranLuding::bound_position(const Bound &b, bigint step)
+{
+  if (b.kind != VARIABLE) return b.value;
+  const bigint now = update->ntimestep;
+  update->ntimestep = step;
+  modify->clearstep_compute();
+  const double value = input->variable->compute_equal(b.ivar);
+  update->ntimestep = now;
+  modify->addstep_compute(now + 1);
+  return value;
+}
+
+void FixWallGranLuding::set_wall_motion()
+{
+  for (auto &v : side_vel) v[0] = v[1] = v[2] = 0.0;
+  const double dt = update->dt;
+
+  if (wallstyle <= ZPLANE) {
+    const bigint now = update->ntimestep;
+    for (int side = 0; side < 2; side++) {
+      const Bound &b = bound[side];
+      if (b.kind == ABSENT) continue;
+      wall_pos[side] = bound_position(b, now);
+      // a variable's rate: its change over the last step, (x(t) - x(t - dt)) / dt,
+      // the mean wall speed over the step in which the grains moved
+      if (b.kind == VARIABLE)
+        side_vel[side][wallstyle] = (wall_pos[side] - bound_position(b, now - 1)) / dt;
+    }
+  }
+  if (wiggle) {
+    const double phase = angular * (double) (update->ntimestep - time_origin) * dt;
+    if (axis == wallstyle)
+      for (int side = 0; side < 2; side++) wall_pos[side] += amplitude * (1.0 - cos(phase));
+    for (auto &v : side_vel) v[axis] += amplitude * angular * sin(phase);
+  } else if (shear && !(wallstyle == ZCYLINDER && axis != 2)) {
+    for (auto &v : side_vel) v[axis] += vshear;
+  }
+  if (wallstyle == REGION) {
+    region->prematch();
+    if (region->dynamic_check()) region->set_velocity();
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixWallGranLuding::post_force(int vflag)
+{
+  v_init(vflag);
+  st.update_history = (update->setupflag == 0);    // never written in setup
+  st.dt = update->dt;
+  st.v = flat(atom->v);
+  st.omega = flat(atom->omega);
+  st.radius = atom->radius;
+  st.f = flat(atom->f);
+  st.torque = flat(atom->torque);
+  st.evflag = evflag;
+  st.deep_overlap = 0;
+  st.energy = 0.0;
+  for (auto &fw : st.force) fw[0] = fw[1] = fw[2] = 0.0;
+  st.ncontact = 0;
+  tally_reduced = 0;
+  if (contacts_flag)
+    for (int i = 0; i < atom->nlocal; i++)
+      for (int k = 0; k < NCONTACT_COLS; k++) array_atom[i][k] = 0.0;
+
+  set_wall_motion();
+  (this->*kernel)();
+
+  deep_seen |= st.deep_overlap;
+  if (neighbor->ago == 0) warn_deep_overlap();
+}
+
+/* ----------------------------------------------------------------------
+   the loop over grains: distance to the wall and the outward normal, then
+   touch<>() for each wall surface within reach
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply()
+{
+  double **x = atom->x;
+  const int *mask = atom->mask;
+  const double *radius = atom->radius;
+  const int nlocal = atom->nlocal;
+  const double range = (ADH != NONE) ? coeffs.range : 0.0;
+
+  if (wallstyle <= ZPLANE) {
+    const int dim = wallstyle;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const double reach = radius[i] + range;
+      for (int side = 0; side < 2; side++) {
+        if (bound[side].kind == ABSENT) continue;
+        double *hist = &history[i][side * slot_size];
+        const double dist = side ? wall_pos[1] - x[i][dim] : x[i][dim] - wall_pos[0];
+        if (dist >= reach) {
+          if (st.update_history) clear_slot(hist);
+          continue;
+        }
+        const double out = side ? -1.0 : 1.0;    // the normal points into the box
+        const Vec3 n = {dim == 0 ? out : 0.0, dim == 1 ? out : 0.0, dim == 2 ? out : 0.0};
+        const Vec3 vwall = row(side_vel[side]);
+        touch<UNLOAD, ADH, DAMP, TANG>(i, side, hist, dist, n, INFINITY, vwall);
+      }
+    }
+  } else if (wallstyle == ZCYLINDER) {
+    const bool rotating = shear && axis != 2;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      double *hist = history[i];
+      const double rxy = sqrt(x[i][0] * x[i][0] + x[i][1] * x[i][1]);
+      const double dist = cylradius - rxy;
+      if (dist >= radius[i] + range || rxy == 0.0) {
+        if (st.update_history) clear_slot(hist);
+        continue;
+      }
+      const Vec3 n = {-x[i][0] / rxy, -x[i][1] / rxy, 0.0};
+      Vec3 vwall = row(side_vel[0]);
+      // shear x|y: the cylinder turns about z with surface speed vshear
+      if (rotating) vwall = vwall + vshear * Vec3{x[i][1] / rxy, -x[i][0] / rxy, 0.0};
+      // seen from inside, the surface is concave: R_w = -R
+      touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, dist, n, -cylradius, vwall);
+    }
+  } else {
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      region_contacts<UNLOAD, ADH, DAMP, TANG>(i, radius[i] + range);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   a region reports each surface within reach with a stable ID; the grain
+   keeps one history slot per surface it touches
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG>
+void FixWallGranLuding::region_contacts(int i, double reach)
+{
+  double **x = atom->x;
+  double *slots = history[i];
+  int nc = 0;
+  if (region->match(x[i][0], x[i][1], x[i][2])) nc = region->surface(x[i][0], x[i][1], x[i][2], reach);
+  if (nc > nslots)
+    error->one(FLERR, "{}: region '{}' reported {} contacts for one grain, more than its {} "
+               "surfaces", COMMAND, region_id, nc, nslots);
+
+  // match the reported surfaces to the grain's slots; a slot whose surface
+  // is out of reach is freed (real steps only)
+  for (int ic = 0; ic < nc; ic++) {
+    slot_of_contact[ic] = -1;
+    const double tag = region->contact[ic].iwall + 1.0;
+    for (int s = 0; s < nslots; s++)
+      if (slots[s * slot_size] == tag) slot_of_contact[ic] = s;
+  }
+  if (st.update_history) {
+    for (int s = 0; s < nslots; s++) {
+      double *slot = &slots[s * slot_size];
+      if (slot[0] == 0.0) continue;
+      bool reported = false;
+      for (int ic = 0; ic < nc; ic++) reported |= (slot_of_contact[ic] == s);
+      if (!reported)
+        for (int k = 0; k < slot_size; k++) slot[k] = 0.0;
+    }
+  }
+
+  double scratch[8];
+  for (int ic = 0; ic < nc; ic++) {
+    const Region::Contact &c = region->contact[ic];
+    double *hist = nullptr;
+    if (slot_of_contact[ic] >= 0) {
+      hist = &slots[slot_of_contact[ic] * slot_size + 1];
+    } else if (st.update_history) {
+      for (int s = 0; s < nslots && !hist; s++) {
+        double *slot = &slots[s * slot_size];
+        if (slot[0] != 0.0) continue;
+        for (int k = 0; k < slot_size; k++) slot[k] = 0.0;
+        slot[0] = c.iwall + 1.0;
+        hist = slot + 1;
+      }
+    }
+    if (!hist) {
+      // setup of a new contact: evaluated with a fresh history, not stored
+      for (int k = 0; k < hsize; k++) scratch[k] = 0.0;
+      hist = scratch;
+    }
+    const Vec3 n = {c.delx / c.r, c.dely / c.r, c.delz / c.r};
+    double vw[3] = {0.0, 0.0, 0.0};
+    if (region->dynamic_check()) region->velocity_contact(vw, x[i], ic);
+    // the region's curvature radius: 0 for a flat surface, < 0 where concave
+    const double radius_w = (c.radius == 0.0) ? INFINITY : c.radius;
+    touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, c.r, n, radius_w, row(vw));
+  }
+}
+
+void FixWallGranLuding::clear_slot(double *hist)
+{
+  // most grains are away from the wall: test before writing
+  if (hist[0] != 0.0 || (touched_slot > 0 && hist[touched_slot] != 0.0))
+    for (int k = 0; k < hsize; k++) hist[k] = 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   one grain and one wall surface at distance dist (centre to surface), n
+   from the wall to the grain, curvature radius radius_w (inf for a plane,
+   < 0 concave), wall velocity vwall at the contact point
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG>
+void FixWallGranLuding::touch(int i, int surface, double *hist, double dist, const Vec3 &n,
+                              double radius_w, const Vec3 &vwall)
+{
+  const double a = st.radius[i];
+  const double delta = a - dist;
+
+  // a12 = 2 a R_w / (a + R_w): 2 a for a plane; a concave wall tighter than
+  // the grain has no meaningful curvature and is taken flat
+  double a12 = 2.0 * a, inv_a12 = 0.5 / a;
+  if (std::isfinite(radius_w) && (a + radius_w) * radius_w > 0.0) {
+    a12 = 2.0 * a * radius_w / (a + radius_w);
+    inv_a12 = 1.0 / a12;
+  }
+
+  Vec3 vr = {0.0, 0.0, 0.0};
+  double vn = 0.0;
+  if (DAMP || TANG) {
+    vr = row(&st.v[3 * i]) - vwall;
+    vn = -dot(vr, n);
+  }
+  History h;
+  h.dmax = hist[0];
+  h.touched = (touched_slot > 0) ? hist[touched_slot] : 0.0;
+  const Result res = normal_force<UNLOAD, ADH, DAMP != 0, true>(coeffs, delta, vn, a12, inv_a12, h);
+  if (st.update_history) {
+    hist[0] = res.hist.dmax;
+    if (touched_slot > 0) hist[touched_slot] = res.hist.touched;
+  }
+  st.deep_overlap |= (2.0 * delta > a);
+
+  Vec3 force = res.f * n;
+  double energy = res.energy;
+  if (TANG && delta > 0.0) {
+    double *xi = &hist[xi_slot];
+    const Vec3 wr = a * row(&st.omega[3 * i]);
+    const Vec3 vt = contact_slip_velocity(vr, vn, n, wr);
+    const Tangential t =
+        tangential_force<DAMP != 0>(coeffs, n, vt, row(xi), res.load, st.dt, st.update_history);
+    if (st.update_history) {
+      xi[0] = t.xi.x;
+      xi[1] = t.xi.y;
+      xi[2] = t.xi.z;
+    }
+    force = force + t.f;
+    energy += t.energy;
+    const Vec3 tor = a * cross(n, t.f);
+    double *torque = &st.torque[3 * i];
+    torque[0] -= tor.x;
+    torque[1] -= tor.y;
+    torque[2] -= tor.z;
+  } else if (TANG && st.update_history) {
+    hist[xi_slot] = hist[xi_slot + 1] = hist[xi_slot + 2] = 0.0;    // held beyond contact
+  }
+
+  double *f = &st.f[3 * i];
+  f[0] += force.x;
+  f[1] += force.y;
+  f[2] += force.z;
+  double *fw = st.force[surface];
+  fw[0] -= force.x;
+  fw[1] -= force.y;
+  fw[2] -= force.z;
+  st.energy += energy;
+  if (delta > 0.0) st.ncontact++;
+
+  if (st.evflag) {
+    // the pair virial with the wall's contact point as partner: f (x) dist n
+    const Vec3 d = dist * n;
+    double v[6] = {force.x * d.x, force.y * d.y, force.z * d.z,
+                   force.x * d.y, force.x * d.z, force.y * d.z};
+    v_tally(i, v);
+  }
+  if (contacts_flag) {
+    // the grain's deepest wall contact
+    double *out = array_atom[i];
+    if (out[3] == 0.0 || delta > out[0]) {
+      out[0] = delta;
+      out[1] = res.hist.dmax;
+      out[2] = res.k2;
+      out[3] = res.branch;
+      out[4] = res.f;
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   compile-time kernel selection, as in the pair style: a term that is off
+   is not in the loop
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::select_kernel()
+{
+  kernel = &FixWallGranLuding::apply<UNLOAD, ADH, DAMP, TANG>;
+}
+
+void FixWallGranLuding::choose_kernel()
+{
+  const bool damp = coeffs.gamma_n > 0.0 || (coeffs.tangential && coeffs.gamma_t > 0.0);
+  const int u = coeffs.unloading, a = coeffs.adhesion;
+#ifdef LUDING_NORMAL_ONLY
+  if (u != LINEAR || a != NONE || damp || coeffs.tangential)
+    error->all(FLERR, "{}: this build (LUDING_NORMAL_ONLY) has only linear unloading without "
+               "damping, adhesion or friction", COMMAND);
+  select_kernel<LINEAR, NONE, 0, 0>();
+  return;
+#endif
+
+#define LUDING_WALL_ADH(U, D, T)                                   \
+  switch (a) {                                                     \
+    case NONE: select_kernel<U, NONE, D, T>(); break;              \
+    case REVERSIBLE: select_kernel<U, REVERSIBLE, D, T>(); break;  \
+    default: select_kernel<U, JUMPIN, D, T>(); break;              \
+  }
+#define LUDING_WALL_UNLOAD(D, T)                              \
+  if (u == SQRT) {                                            \
+    LUDING_WALL_ADH(SQRT, D, T)                               \
+  } else {                                                    \
+    LUDING_WALL_ADH(LINEAR, D, T)                             \
+  }
+  if (damp && coeffs.tangential) {
+    LUDING_WALL_UNLOAD(1, 1)
+  } else if (damp) {
+    LUDING_WALL_UNLOAD(1, 0)
+  } else if (coeffs.tangential) {
+    LUDING_WALL_UNLOAD(0, 1)
+  } else {
+    LUDING_WALL_UNLOAD(0, 0)
+  }
+#undef LUDING_WALL_UNLOAD
+#undef LUDING_WALL_ADH
+}
+
+/* ----------------------------------------------------------------------
+   output: the recoverable energy of the wall contacts (fix_modify energy
+   yes adds it to thermo pe), and the force the grains exert on each wall
+   surface with the number of contacts
+------------------------------------------------------------------------- */
+
+double FixWallGranLuding::compute_scalar()
+{
+  double total = 0.0;
+  MPI_Allreduce(&st.energy, &total, 1, MPI_DOUBLE, MPI_SUM, world);
+  return total;
+}
+
+double FixWallGranLuding::compute_vector(int n)
+{
+  if (!tally_reduced) {
+    double local[7];
+    const int nf = size_vector - 1;
+    for (int k = 0; k < nf; k++) local[k] = st.force[k / 3][k % 3];
+    local[nf] = st.ncontact;
+    MPI_Allreduce(local, tally, size_vector, MPI_DOUBLE, MPI_SUM, world);
+    tally_reduced = 1;
+  }
+  return tally[n];
+}
+
+/* ----------------------------------------------------------------------
+   per-grain history: grows, moves and migrates with the grain
+------------------------------------------------------------------------- */
+
+void FixWallGranLuding::grow_arrays(int nmax)
+{
+  memory->grow(history, nmax, nslots * slot_size, "wall/gran/luding:history");
+  if (contacts_flag) memory->grow(array_atom, nmax, NCONTACT_COLS, "wall/gran/luding:contacts");
+}
+
+void FixWallGranLuding::copy_arrays(int i, int j, int /*delflag*/)
+{
+  for (int k = 0; k < nslots * slot_size; k++) history[j][k] = history[i][k];
+  if (contacts_flag)
+    for (int k = 0; k < NCONTACT_COLS; k++) array_atom[j][k] = array_atom[i][k];
+}
+
+void FixWallGranLuding::set_arrays(int i)
+{
+  for (int k = 0; k < nslots * slot_size; k++) history[i][k] = 0.0;
+  if (contacts_flag)
+    for (int k = 0; k < NCONTACT_COLS; k++) array_atom[i][k] = 0.0;
+}
+
+int FixWallGranLuding::pack_exchange(int i, double *buf)
+{
+  const int n = nslots * slot_size;
+  for (int k = 0; k < n; k++) buf[k] = history[i][k];
+  return n;
+}
+
+int FixWallGranLuding::unpack_exchange(int nlocal, double *buf)
+{
+  const int n = nslots * slot_size;
+  for (int k = 0; k < n; k++) history[nlocal][k] = buf[k];
+  return n;
+}
+
+/* ----------------------------------------------------------------------
+   restart files: per grain its history with the layout it was written in;
+   globally the wiggle phase origin and the region's motion
+------------------------------------------------------------------------- */
+
+int FixWallGranLuding::pack_restart(int i, double *buf)
+{
+  const int n = nslots * slot_size;
+  buf[0] = n + 3;    // length first: other fixes skip over it by this count
+  buf[1] = nslots;
+  buf[2] = slot_size;
+  for (int k = 0; k < n; k++) buf[3 + k] = history[i][k];
+  return n + 3;
+}
+
+void FixWallGranLuding::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
+  const double *stored = &extra[nlocal][m];
+  if ((int) stored[1] == nslots && (int) stored[2] == slot_size) {
+    for (int k = 0; k < nslots * slot_size; k++) history[nlocal][k] = stored[3 + k];
+  } else {
+    set_arrays(nlocal);
+    restart_layout_mismatch = 1;
+  }
+}
+
+int FixWallGranLuding::size_restart(int /*nlocal*/)
+{
+  return nslots * slot_size + 3;
+}
+
+int FixWallGranLuding::maxsize_restart()
+{
+  return nslots * slot_size + 3;
+}
+
+void FixWallGranLuding::write_restart(FILE *fp)
+{
+  if (comm->me != 0) return;
+  int len = sizeof(double);
+  if (region) region->length_restart_string(len);
+  fwrite(&len, sizeof(int), 1, fp);
+  const double origin = (double) time_origin;
+  fwrite(&origin, sizeof(double), 1, fp);
+  if (region) region->write_restart(fp);
+}
+
+void FixWallGranLuding::restart(char *buf)
+{
+  double origin;
+  memcpy(&origin, buf, sizeof(double));
+  time_origin = (bigint) origin;
+  if (region) {
+    int n = sizeof(double);
+    if (!region->restart(buf, n)) region_motion_reset = 1;
+  }
+}
+
+double FixWallGranLuding::memory_usage()
+{
+  double bytes = (double) atom->nmax * nslots * slot_size * sizeof(double);
+  if (contacts_flag) bytes += (double) atom->nmax * NCONTACT_COLS * sizeof(double);
+  return bytes;
+}

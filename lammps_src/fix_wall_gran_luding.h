@@ -1,0 +1,130 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   mesocontact: fix wall/gran/luding
+   Walls that touch grains with the gran/luding law: a wall is a grain of
+   infinite mass and signed curvature radius (docs/model.md sec. 11).  The
+   law is in luding_contact.h, the coefficient words in luding_coeffs.h;
+   this class is the wall plumbing: geometry, wall motion, per-grain contact
+   history, tallies, restarts.
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(wall/gran/luding,FixWallGranLuding);
+// clang-format on
+#else
+
+#ifndef LMP_FIX_WALL_GRAN_LUDING_H
+#define LMP_FIX_WALL_GRAN_LUDING_H
+
+#include "fix.h"
+
+#include "luding_contact.h"
+
+#include <string>
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class FixWallGranLuding : public Fix {
+ public:
+  FixWallGranLuding(class LAMMPS *, int, char **);
+  ~FixWallGranLuding() override;
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void post_force(int) override;
+  void post_run() override;
+  double compute_scalar() override;
+  double compute_vector(int) override;
+  double memory_usage() override;
+
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+
+ protected:
+  Luding::Coeffs coeffs;    // parsed, validated and derived once
+
+  // the wall: planes xplane|yplane|zplane (dim 0, 1, 2), zcylinder, region
+  enum WallStyle { XPLANE = 0, YPLANE = 1, ZPLANE = 2, ZCYLINDER = 3, REGION = 4 };
+  int wallstyle;
+  // a plane's lo or hi side: absent (NULL), a number, or v_name
+  enum BoundKind { ABSENT, CONSTANT, VARIABLE };
+  struct Bound {
+    int kind;
+    double value;
+    std::string var;
+    int ivar;
+  };
+  Bound bound[2];
+  double cylradius;
+  std::string region_id;
+  class Region *region;
+
+  // wall motion: wiggle (amplitude A, angular frequency) or shear, along axis
+  int wiggle, shear, axis;
+  double amplitude, period, angular, vshear;
+  bigint time_origin;    // wiggle phase origin, kept in restarts
+
+  // per grain: one history slot per wall surface it can touch (lo and hi
+  // of planes; one for a cylinder; region->tmax for a region, each slot then
+  // led by its surface's ID + 1, 0 if free), each dmax [touched] [xi 3]
+  int hsize, touched_slot, xi_slot;
+  int nslots, slot_size;
+  double **history;
+
+  int contacts_flag;    // keyword contacts: the per-atom array is filled
+
+  // what the current step needs, set once per post_force()
+  struct Step {
+    bool update_history;
+    double dt;
+    const double *v, *omega, *radius;
+    double *f, *torque;
+    int evflag;
+    int deep_overlap;
+    double energy;
+    double force[2][3];    // force the grains exert on wall surface 0 (lo) and 1 (hi)
+    int ncontact;
+  };
+  Step st;
+  double tally[7];    // the global vector of the last step, summed over ranks
+  int tally_reduced;
+
+  // position and velocity of each plane side (lo, hi) this step; the
+  // cylinder's translation velocity is side 0's
+  double wall_pos[2];
+  double side_vel[2][3];
+  int deep_seen;    // a deep overlap since the last check (warn_deep_overlap)
+
+  typedef void (FixWallGranLuding::*Kernel)();
+  Kernel kernel;
+  template <int UNLOAD, int ADH, int DAMP, int TANG> void apply();
+  template <int UNLOAD, int ADH, int DAMP, int TANG>
+  void touch(int i, int surface, double *hist, double dist, const Luding::Vec3 &n,
+             double radius_w, const Luding::Vec3 &vwall);
+  template <int UNLOAD, int ADH, int DAMP, int TANG> void select_kernel();
+  void choose_kernel();
+
+  void set_wall_motion();
+  double bound_position(const Bound &b, bigint step);
+  template <int UNLOAD, int ADH, int DAMP, int TANG> void region_contacts(int i, double reach);
+  std::vector<int> slot_of_contact;
+  void clear_slot(double *hist);
+  void check_timestep();
+  void warn_deep_overlap();
+  int overlap_warned, restart_layout_mismatch, region_motion_reset;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,56 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   mesocontact: the words a user types for one gran/luding contact law
+
+     k1 kp kc phi_f [damping gamma_n] [unloading linear|sqrt]
+     [adhesion none|reversible fa kca|jumpin fa kca] [tangential kt mu gamma_t]
+
+   read by pair_coeff (after "I J") and by fix wall/gran/luding (before the
+   wall style), with one parser and one set of rules (docs/model.md sec. 2),
+   so a wall and a grain pair given the same words get the same law.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_LUDING_COEFFS_H
+#define LMP_LUDING_COEFFS_H
+
+#include "luding_contact.h"
+
+#include <string>
+
+namespace LAMMPS_NS {
+class Error;
+namespace Luding {
+
+  // the usage line shown with parse errors
+  extern const char *const COEFF_USAGE;
+
+  // Parse and validate the coefficient words arg[0..narg-1] (starting at
+  // k1).  Errors go through error->all() and begin with `command` (e.g.
+  // "pair_coeff gran/luding"); `before` names what precedes the words in the
+  // command (e.g. "after the two atom types"), for the message about a
+  // missing number.  Returns coefficients with derive() not yet applied.
+  Coeffs parse_coeffs(Error *error, const std::string &command, const char *before, int narg,
+                      char **arg);
+
+  // the same words back, exactly enough to reproduce the numbers (%.17g)
+  std::string coeff_words(const Coeffs &c);
+
+  const char *unloading_name(int mode);
+  const char *adhesion_name(int mode);
+
+  // The shortest time scale of a contact with these coefficients and reduced
+  // mass mr (docs/model.md sec. 14): the half period pi sqrt(mr / k) of the
+  // stiffest spring the contact can run on (kp, the tensile branch kc, the
+  // adhesive ramp kca), the damping time pi mr / gamma_n, and with friction
+  // the tangential spring and its damping with the effective tangential mass
+  // mr / 3.5 of a solid sphere.
+  double shortest_contact_time(const Coeffs &c, double mr);
+
+  // a time step above this fraction of the shortest contact time is warned
+  // about; the warning recommends the second fraction
+  constexpr double UNSAFE_DT_FRACTION = 1.0 / 20.0;
+  constexpr double RECOMMENDED_DT_FRACTION = 1.0 / 50.0;
+
+}    // namespace Luding
+}    // namespace LAMMPS_NS
+
+#endif
