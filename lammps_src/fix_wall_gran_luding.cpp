@@ -59,6 +59,15 @@ bool is_wall_style(const char *word)
       strcmp(word, "region") == 0;
 }
 
+// the keywords and mode words of the coefficient list (luding_coeffs.h)
+bool is_coeff_word(const char *word)
+{
+  for (const char *w : {"damping", "unloading", "linear", "sqrt", "adhesion", "none",
+                        "reversible", "jumpin", "tangential"})
+    if (strcmp(word, w) == 0) return true;
+  return false;
+}
+
 int parse_dim(Error *error, const char *keyword, const char *word)
 {
   if (strcmp(word, "x") == 0) return 0;
@@ -97,9 +106,17 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
   // the coefficient words run up to the wall style
   int iwall = 3;
   while (iwall < narg && !is_wall_style(arg[iwall])) iwall++;
-  if (iwall == narg)
+  if (iwall == narg) {
+    // name the first word that is neither a number nor a coefficient keyword
+    std::string unknown;
+    for (int k = 7; k < narg && unknown.empty(); k++)
+      if (!utils::is_double(arg[k]) && !is_coeff_word(arg[k])) unknown = arg[k];
+    if (!unknown.empty())
+      error->all(FLERR, "{}: unknown wall style '{}' (use xplane, yplane, zplane, zcylinder or "
+                 "region); usage: {}", COMMAND, unknown, USAGE);
     error->all(FLERR, "{}: no wall style (xplane, yplane, zplane, zcylinder or region) after "
                "the coefficients; usage: {}", COMMAND, USAGE);
+  }
   coeffs = parse_coeffs(error, COMMAND, "before the wall style", iwall - 3, &arg[3]);
   derive(coeffs);
   if (coeffs.tangential && (!atom->omega_flag || !atom->torque_flag))
@@ -159,7 +176,7 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
     region_id = arg[iarg];
     region = domain->get_region_by_id(region_id);
     if (!region) error->all(FLERR, "{}: region '{}' does not exist", COMMAND, region_id);
-    nslots = region->tmax;
+    nslots = region->cmax;    // a grain wedged between faces touches more than tmax
     iarg += 1;
   }
 
@@ -267,7 +284,7 @@ void FixWallGranLuding::init()
   if (wallstyle == REGION) {
     region = domain->get_region_by_id(region_id);
     if (!region) error->all(FLERR, "{}: region '{}' does not exist", COMMAND, region_id);
-    if (region->tmax != nslots)
+    if (region->cmax != nslots)
       error->all(FLERR, "{}: region '{}' was redefined with a different number of surfaces; "
                  "define the fix anew", COMMAND, region_id);
     if (region_motion_reset) {
@@ -384,6 +401,9 @@ void FixWallGranLuding::set_wall_motion()
       if (b.kind == VARIABLE)
         side_vel[side][wallstyle] = (wall_pos[side] - bound_position(b, now - 1)) / dt;
     }
+    if (bound[0].kind != ABSENT && bound[1].kind != ABSENT && !(wall_pos[0] < wall_pos[1]))
+      error->all(FLERR, "{}: {}plane lo ({}) must be < hi ({}) (step {})", COMMAND,
+                 "xyz"[wallstyle], wall_pos[0], wall_pos[1], update->ntimestep);
   }
   if (wiggle) {
     const double phase = angular * (double) (update->ntimestep - time_origin) * dt;
@@ -395,8 +415,39 @@ void FixWallGranLuding::set_wall_motion()
   }
   if (wallstyle == REGION) {
     region->prematch();
-    if (region->dynamic_check()) region->set_velocity();
+    if (region->dynamic_check()) {
+      if (update->setupflag) set_region_velocity_at_setup();
+      else region->set_velocity();
+    }
   }
+}
+
+/* ----------------------------------------------------------------------
+   A region's velocity is its motion over the last step, which LAMMPS's
+   Region::set_velocity() finds from the position it stored at the previous
+   call.  At the setup of a run that position is already the current one
+   (or, at step 0, absent), so the region would stand still for the setup's
+   force evaluation, unlike a v_name plane.  Give it the motion over the
+   last step here as well: store the region's position at the previous step
+   as its "previous" one, then let set_velocity() do the rest.
+------------------------------------------------------------------------- */
+
+void FixWallGranLuding::set_region_velocity_at_setup()
+{
+  const bigint now = update->ntimestep;
+  // (set_velocity() does nothing twice at one step: vel_timestep must differ)
+  update->ntimestep = now - 1;
+  region->prematch();
+  region->vel_timestep = now;
+  region->set_velocity();    // stores the position (and shape) at the previous step
+  update->ntimestep = now;
+  region->prematch();
+  region->vel_timestep = -1;
+  // set_velocity() reports no motion at step 0: let it count from step 1
+  update->ntimestep = (now > 0) ? now : 1;
+  region->set_velocity();
+  update->ntimestep = now;
+  region->vel_timestep = now;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -768,11 +819,12 @@ int FixWallGranLuding::unpack_exchange(int nlocal, double *buf)
 int FixWallGranLuding::pack_restart(int i, double *buf)
 {
   const int n = nslots * slot_size;
-  buf[0] = n + 3;    // length first: other fixes skip over it by this count
+  buf[0] = n + 4;    // length first: other fixes skip over it by this count
   buf[1] = nslots;
   buf[2] = slot_size;
-  for (int k = 0; k < n; k++) buf[3 + k] = history[i][k];
-  return n + 3;
+  buf[3] = layout_code();
+  for (int k = 0; k < n; k++) buf[4 + k] = history[i][k];
+  return n + 4;
 }
 
 void FixWallGranLuding::unpack_restart(int nlocal, int nth)
@@ -781,8 +833,9 @@ void FixWallGranLuding::unpack_restart(int nlocal, int nth)
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
   const double *stored = &extra[nlocal][m];
-  if ((int) stored[1] == nslots && (int) stored[2] == slot_size) {
-    for (int k = 0; k < nslots * slot_size; k++) history[nlocal][k] = stored[3 + k];
+  if ((int) stored[0] >= 4 && (int) stored[1] == nslots && (int) stored[2] == slot_size &&
+      (int) stored[3] == layout_code()) {
+    for (int k = 0; k < nslots * slot_size; k++) history[nlocal][k] = stored[4 + k];
   } else {
     set_arrays(nlocal);
     restart_layout_mismatch = 1;
@@ -791,12 +844,18 @@ void FixWallGranLuding::unpack_restart(int nlocal, int nth)
 
 int FixWallGranLuding::size_restart(int /*nlocal*/)
 {
-  return nslots * slot_size + 3;
+  return nslots * slot_size + 4;
 }
 
 int FixWallGranLuding::maxsize_restart()
 {
-  return nslots * slot_size + 3;
+  return nslots * slot_size + 4;
+}
+
+// what a history slot means: the wall style and which optional values it holds
+int FixWallGranLuding::layout_code() const
+{
+  return wallstyle + 8 * (touched_slot > 0) + 16 * (xi_slot > 0);
 }
 
 void FixWallGranLuding::write_restart(FILE *fp)

@@ -115,6 +115,8 @@ class FixWallGranLuding : public Fix {
   void choose_kernel();
 
   void set_wall_motion();
+  void set_region_velocity_at_setup();
+  int layout_code() const;
   double bound_position(const Bound &b, bigint step);
   template <int UNLOAD, int ADH, int DAMP, int TANG> void region_contacts(int i, double reach);
   std::vector<int> slot_of_contact;

@@ -121,6 +121,12 @@ namespace Luding {
       }
     }
 
+    validate_coeffs(error, command, c);
+    return c;
+  }
+
+  void validate_coeffs(Error *error, const std::string &command, const Coeffs &c)
+  {
     // the rules of docs/model.md sec. 2, stated with the offending value
     if (!(c.k1 > 0.0)) error->all(FLERR, "{}: k1 ({}) must be > 0", command, c.k1);
     if (!(c.kp >= c.k1)) error->all(FLERR, "{}: kp ({}) must be >= k1 ({})", command, c.kp, c.k1);
@@ -141,7 +147,6 @@ namespace Luding {
       if (!(c.gamma_t >= 0.0))
         error->all(FLERR, "{}: tangential gamma_t ({}) must be >= 0", command, c.gamma_t);
     }
-    return c;
   }
 
   std::string coeff_words(const Coeffs &c)

@@ -31,6 +31,9 @@ namespace Luding {
   Coeffs parse_coeffs(Error *error, const std::string &command, const char *before, int narg,
                       char **arg);
 
+  // the rules of docs/model.md sec. 2 (error->all naming the value and rule)
+  void validate_coeffs(Error *error, const std::string &command, const Coeffs &c);
+
   // the same words back, exactly enough to reproduce the numbers (%.17g)
   std::string coeff_words(const Coeffs &c);
 

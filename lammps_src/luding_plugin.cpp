@@ -5,6 +5,7 @@
 ------------------------------------------------------------------------- */
 
 #include "luding_lammps_compat.h"
+#include "fix_luding_companion.h"
 #include "fix_wall_gran_luding.h"
 #include "pair_gran_luding.h"
 
@@ -18,6 +19,11 @@ static Pair *gran_luding_creator(LAMMPS *lmp)
 static Fix *wall_gran_luding_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixWallGranLuding(lmp, argc, argv);
+}
+
+static Fix *companion_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixLudingCompanion(lmp, argc, argv);
 }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
@@ -38,5 +44,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "wall/gran/luding";
   plugin.info = "wall/gran/luding: walls with the gran/luding contact law";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &wall_gran_luding_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  // internal to pair gran/luding (fix_luding_companion.h)
+  plugin.name = "GRAN_LUDING_COMPANION";
+  plugin.info = "GRAN_LUDING_COMPANION: internal companion of pair gran/luding";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &companion_creator;
   (*register_plugin)(&plugin, lmp);
 }

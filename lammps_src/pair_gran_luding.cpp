@@ -17,6 +17,7 @@
 #include "pair_gran_luding.h"
 
 #include "luding_coeffs.h"
+#include "fix_luding_companion.h"
 #include "luding_lammps_compat.h"
 
 #include "atom.h"
@@ -107,7 +108,8 @@ const char *const HISTORY_ID = "NEIGH_HISTORY_LUDING";
 PairGranLuding::PairGranLuding(LAMMPS *lmp) :
     Pair(lmp), stride(0), any_adhesion(0), any_jumpin(0), any_damping(0), any_tangential(0), uniform(0),
     layout{1, -1, -1}, layout_restart{0, -1, -1}, fix_history(nullptr),
-    overlap_warned(0)
+    overlap_warned(0), deep_seen(0), dt_warned(0), freeze_group_bit(0), inserting(0),
+    timestep_pending(0)
 {
   // our declarations of LAMMPS internals are only valid for one version
   if (strcmp(lmp->version, LUDING_BUILT_FOR) != 0)
@@ -127,13 +129,16 @@ PairGranLuding::PairGranLuding(LAMMPS *lmp) :
   beyond_contact = 0;
   kernel[0] = kernel[1] = nullptr;
 
-  // placeholder replaced by fix NEIGH_HISTORY in init_style(), so that the
-  // history fix keeps this position in the fix list (LAMMPS convention)
+  // placeholders replaced in init_style() by the restart helper and fix
+  // NEIGH_HISTORY, so that both keep this position in the fix list (LAMMPS
+  // convention) and the helper comes first; created without a suffix (-sf
+  // omp would make NEIGH_HISTORY/omp, whose history handling differs)
   history_id = HISTORY_ID;
   for (int k = 1; modify->get_fix_by_id(history_id) || modify->get_fix_by_id(history_id + "_DUMMY");
        k++)
     history_id = HISTORY_ID + std::string("_") + std::to_string(k);
-  modify->add_fix(history_id + "_DUMMY all DUMMY");
+  modify->add_fix(companion_id() + "_DUMMY all DUMMY", 0);
+  modify->add_fix(history_id + "_DUMMY all DUMMY", 0);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -143,8 +148,9 @@ PairGranLuding::~PairGranLuding()
   if (copymode) return;
   delete[] svector;
 
-  const std::string id = fix_history ? history_id : history_id + "_DUMMY";
-  if (modify->get_fix_by_id(id)) modify->delete_fix(id);
+  for (const std::string &id :
+       {history_id, history_id + "_DUMMY", companion_id(), companion_id() + "_DUMMY"})
+    if (modify->get_fix_by_id(id)) modify->delete_fix(id);
 
   for (auto &array : extracted) memory->destroy(array);
   if (allocated) {
@@ -159,6 +165,8 @@ void PairGranLuding::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   (this->*kernel[evflag ? 1 : 0])();
+  // what needs all ranks waits for a step on which all re-neighbour anyway
+  if (neighbor->ago == 0) collective_checks();
 }
 
 /* ----------------------------------------------------------------------
@@ -265,14 +273,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
     }
   }
 
-  if (st.deep_overlap && !overlap_warned) {
-    overlap_warned = 1;
-    error->warning(FLERR,
-                   "pair gran/luding: an overlap exceeds half the smaller grain radius at step {}; "
-                   "the contact model is not meant for such deformations (impact too fast or kp "
-                   "too soft for these grains)",
-                   update->ntimestep);
-  }
+  deep_seen |= st.deep_overlap;
 }
 
 /* ----------------------------------------------------------------------
@@ -567,8 +568,11 @@ void PairGranLuding::init_style()
   create_history_fix();
   choose_kernel();
   find_max_radii();
+  inserting = !modify->get_fix_by_style("^pour").empty() ||
+      !modify->get_fix_by_style("^deposit").empty();
+  dt_warned = overlap_warned = 0;
+  deep_seen = 0;
   check_timestep();
-  overlap_warned = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -577,7 +581,7 @@ void PairGranLuding::init_style()
 
 void PairGranLuding::find_max_radii()
 {
-  int freeze_group_bit = 0;
+  freeze_group_bit = 0;
   for (auto *ifix : modify->get_fix_by_style("^freeze")) freeze_group_bit |= ifix->groupbit;
 
   const int n = atom->ntypes;
@@ -641,14 +645,21 @@ void PairGranLuding::create_history_fix()
     need = layout_restart;
   }
 
+  // the restart's layout holds for the history it brought, i.e. for the
+  // first run after read_restart only
+  layout_restart.size = 0;
+
   const std::string &id = history_id;
   const std::string cmd = fmt::format("{} all NEIGH_HISTORY {}", id, need.size);
   if (fix_history == nullptr) {
-    modify->replace_fix(history_id + "_DUMMY", cmd, 1);
+    auto *companion = static_cast<FixLudingCompanion *>(modify->replace_fix(
+        companion_id() + "_DUMMY", companion_id() + " all GRAN_LUDING_COMPANION", 0));
+    companion->pair = this;
+    modify->replace_fix(history_id + "_DUMMY", cmd, 0);
     layout = need;
   } else if (missing_slot(layout, need)) {
     // pair_coeff switched jump-in or friction on between runs: the layout grows
-    modify->replace_fix(id, cmd, 1);
+    modify->replace_fix(id, cmd, 0);
     layout = need;
     if (comm->me == 0)
       error->warning(FLERR, "pair gran/luding: jump-in adhesion or friction was switched on "
@@ -665,32 +676,72 @@ void PairGranLuding::create_history_fix()
 /* ----------------------------------------------------------------------
    warn (once per run, rank 0) when dt is unsafe for the stiffest branch of
    the lightest grains: Luding::shortest_contact_time() (luding_coeffs.h)
+   with mr = m_i m_j / (m_i + m_j) between mobile grains and mr = m_i
+   against a frozen one.  Types without grains yet (fix pour, fix deposit)
+   are checked when their first grains arrive (collective_checks()).
 ------------------------------------------------------------------------- */
 
 void PairGranLuding::check_timestep()
 {
   const int n = atom->ntypes;
   const double none = std::numeric_limits<double>::max();
-  std::vector<double> local(n + 1, none), lightest(n + 1);
-  for (int i = 0; i < atom->nlocal; i++)
-    local[atom->type[i]] = MIN(local[atom->type[i]], atom->rmass[i]);
-  MPI_Allreduce(local.data(), lightest.data(), n + 1, MPI_DOUBLE, MPI_MIN, world);
+  // per type: the lightest mobile grain, and (as 1 - x) whether any is frozen
+  std::vector<double> local(2 * (n + 1), none), all(2 * (n + 1));
+  for (int i = 0; i < atom->nlocal; i++) {
+    const int t = atom->type[i];
+    if (atom->mask[i] & freeze_group_bit)
+      local[n + 1 + t] = 0.0;
+    else
+      local[t] = MIN(local[t], atom->rmass[i]);
+  }
+  MPI_Allreduce(local.data(), all.data(), 2 * (n + 1), MPI_DOUBLE, MPI_MIN, world);
+  const double *lightest = all.data();
+  auto frozen = [&](int t) { return all[n + 1 + t] == 0.0; };
+  auto mobile = [&](int t) { return lightest[t] != none; };
 
   double tmin = none;
+  timestep_pending = 0;
   for (int i = 1; i <= n; i++) {
+    if (!mobile(i) && !frozen(i)) timestep_pending = inserting;
     for (int j = i; j <= n; j++) {
+      const Coeffs &c = coeffs(i, j);
       const double mi = lightest[i], mj = lightest[j];
-      if (mi == none || mj == none) continue;
-      tmin = MIN(tmin, shortest_contact_time(coeffs(i, j), mi * mj / (mi + mj)));
+      if (mobile(i) && mobile(j)) tmin = MIN(tmin, shortest_contact_time(c, mi * mj / (mi + mj)));
+      if (mobile(i) && frozen(j)) tmin = MIN(tmin, shortest_contact_time(c, mi));
+      if (frozen(i) && mobile(j)) tmin = MIN(tmin, shortest_contact_time(c, mj));
     }
   }
-  if (tmin == none) return;
-  if (comm->me == 0 && update->dt > UNSAFE_DT_FRACTION * tmin)
+  if (tmin == none || dt_warned || !(update->dt > UNSAFE_DT_FRACTION * tmin)) return;
+  dt_warned = 1;
+  if (comm->me == 0)
     error->warning(FLERR,
                    "pair gran/luding: timestep {:.6g} exceeds 1/20 of the shortest contact time "
                    "{:.6g} (stiffest branch, lightest grains, damping included); recommended "
                    "timestep <= {:.6g}",
                    update->dt, tmin, RECOMMENDED_DT_FRACTION * tmin);
+}
+
+/* ----------------------------------------------------------------------
+   on every rank, on re-neighbouring steps and at the end of a run (one
+   reduction, not one every step): report a deep overlap flagged on any rank
+   once, from rank 0; check the time step for grains that have arrived
+------------------------------------------------------------------------- */
+
+void PairGranLuding::collective_checks()
+{
+  int any = 0;
+  MPI_Allreduce(&deep_seen, &any, 1, MPI_INT, MPI_MAX, world);
+  deep_seen = 0;
+  if (any && !overlap_warned) {
+    overlap_warned = 1;
+    if (comm->me == 0)
+      error->warning(FLERR,
+                     "pair gran/luding: an overlap exceeds half the smaller grain radius by step "
+                     "{}; the contact model is not meant for such deformations (impact too fast "
+                     "or kp too soft for these grains)",
+                     update->ntimestep);
+  }
+  if (timestep_pending && !dt_warned) check_timestep();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -703,6 +754,11 @@ double PairGranLuding::init_one(int i, int j)
   cutoff = MAX(cutoff, maxrad_frozen[i] + maxrad_dynamic[j]);
   cutoff = MAX(cutoff, maxrad_dynamic[i] + maxrad_frozen[j]);
 
+  // two types of frozen grains only never interact: no neighbours at all
+  if (maxrad_dynamic[i] == 0.0 && maxrad_dynamic[j] == 0.0 &&
+      (maxrad_frozen[i] > 0.0 || maxrad_frozen[j] > 0.0))
+    return 0.0;
+
   // no grains of these types yet (e.g. a later fix pour): use the largest
   // radius of any type, since a zero cutoff would break neighbour binning
   if (cutoff == 0.0) {
@@ -712,6 +768,46 @@ double PairGranLuding::init_one(int i, int j)
     cutoff = 2.0 * maxrad;
   }
   return cutoff + coeffs(i, j).range;
+}
+
+/* ----------------------------------------------------------------------
+   fix adapt wrote new values into arrays that extract() handed out: take
+   them as the coefficients of their type pairs (an unset pair keeps being
+   mixed unless adapted itself), check them with the pair_coeff rules, and
+   derive the kernel table again; the contact history is kept
+------------------------------------------------------------------------- */
+
+void PairGranLuding::reinit()
+{
+  const char *command = "fix adapt on pair gran/luding";
+  const int n = atom->ntypes;
+  for (int i = 1; i <= n; i++) {
+    for (int j = i; j <= n; j++) {
+      const Coeffs &now = table[i * stride + j];
+      Coeffs c = setflag[i][j] ? given[i * stride + j] : now;
+      bool changed = false;
+      for (int k = 0; k < NFIELDS; k++) {
+        const double value = extracted[k][i][j];
+        if (value == now.*FIELDS[k].member) continue;
+        const std::string name = FIELDS[k].name;
+        if (name == "fa" || name == "kca")
+          error->all(FLERR, "{}: {} of types {} {} cannot change during a run: it sets the "
+                     "adhesion range and so the neighbour cutoff", command, name, i, j);
+        if (!c.tangential && (name == "kt" || name == "mu" || name == "gamma_t"))
+          error->all(FLERR, "{}: types {} {} have no tangential friction, so no {} to adapt",
+                     command, i, j, name);
+        c.*FIELDS[k].member = value;
+        changed = true;
+      }
+      if (!changed) continue;
+      validate_coeffs(error, fmt::format("{} (types {} {})", command, i, j), c);
+      given[i * stride + j] = c;
+      setflag[i][j] = 1;
+    }
+  }
+  mix_and_derive();
+  choose_kernel();
+  Pair::reinit();    // cutoffs, unchanged: the adhesion range is fixed
 }
 
 /* ----------------------------------------------------------------------
@@ -812,23 +908,30 @@ void PairGranLuding::transfer_history(double *source, double *target, int, int)
 }
 
 /* ----------------------------------------------------------------------
+   Between runs the write_restart command migrates atoms and rebuilds the
+   ghost atoms but not the neighbour lists, and then fix neigh/history copies
+   the history from the stale list into the atoms it writes: contacts with a
+   migrated or ghost partner get the wrong partners, in the file and in
+   memory (LAMMPS's own granular styles share this).  Called on every rank by
+   fix GRAN_LUDING_COMPANION just before: finish what a run's setup does,
+   rebuild the lists and hand them the history (saved by atom ID at the end
+   of the run).
+------------------------------------------------------------------------- */
+
+void PairGranLuding::prepare_history_for_restart()
+{
+  if (update->whichflag == 0 && fix_history && list) {
+    neighbor->build(1);
+    static_cast<Fix *>(fix_history)->post_neighbor();
+  }
+}
+
+/* ----------------------------------------------------------------------
    restart: the history layout and every set type pair
 ------------------------------------------------------------------------- */
 
 void PairGranLuding::write_restart(FILE *fp)
 {
-  // Between runs the write_restart command migrates atoms and rebuilds the
-  // ghost atoms but not the neighbour lists, and then fix neigh/history
-  // packs its data from the stale list: contacts with a ghost partner get the
-  // wrong partner IDs, in the file and in memory (LAMMPS's own granular
-  // styles share this).  Finish what a run's setup does here, before the
-  // fixes write theirs: rebuild the lists and hand the history (saved by
-  // atom ID at the end of the run) to the new list.
-  if (update->whichflag == 0 && fix_history && list) {
-    neighbor->build(1);
-    static_cast<Fix *>(fix_history)->post_neighbor();
-  }
-
   const int stored[3] = {layout.size, layout.touched, layout.xi};
   fwrite(stored, sizeof(int), 3, fp);
   for (int i = 1; i <= atom->ntypes; i++) {

@@ -43,6 +43,13 @@ class PairGranLuding : public Pair {
   void *extract(const char *, int &) override;
   double memory_usage() override;
 
+  void reinit() override;
+
+  // called on every rank by fix GRAN_LUDING_COMPANION: before the history
+  // fix writes its restart data, and at the end of a run
+  void prepare_history_for_restart();
+  void collective_checks();
+
  protected:
   // per type pair, row-major (ntypes+1)^2: the numbers as given in pair_coeff
   // (valid where setflag is set), and the mixed, derived table the kernel reads
@@ -66,6 +73,7 @@ class PairGranLuding : public Pair {
 
   class FixNeighHistory *fix_history;
   std::string history_id;    // ID of the fix NEIGH_HISTORY that keeps our history
+  std::string companion_id() const { return history_id + "_COMPANION"; }
 
   // largest radii per type, for the cutoff (as gran/hooke/history does)
   std::vector<double> maxrad_dynamic, maxrad_frozen;
@@ -94,7 +102,10 @@ class PairGranLuding : public Pair {
   template <int UNLOAD, int ADH, int DAMP, int TANG> void select_kernel();
   void choose_kernel();
 
-  int overlap_warned;
+  int overlap_warned, deep_seen, dt_warned;
+  int freeze_group_bit;    // grains held by fix freeze
+  int inserting;           // a fix pour or fix deposit may bring grains of new types
+  int timestep_pending;    // some type had no grains at the last time-step check
   void allocate();
   void mix_and_derive();
   void find_max_radii();
