@@ -88,6 +88,7 @@ double parse_finite(Error *error, const char *name, const char *word)
 }
 
 inline Vec3 row(const double *a) { return {a[0], a[1], a[2]}; }
+const Vec3 ZERO = {0.0, 0.0, 0.0};
 inline double *flat(double **a) { return a ? a[0] : nullptr; }
 }    // namespace
 
@@ -96,7 +97,7 @@ inline double *flat(double **a) { return a ? a[0] : nullptr; }
 FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), wallstyle(-1), cylradius(0.0), region(nullptr), wiggle(0), shear(0),
     axis(-1), amplitude(0.0), period(0.0), angular(0.0), vshear(0.0), hsize(1),
-    touched_slot(-1), xi_slot(-1), nslots(0), slot_size(0), history(nullptr), contacts_flag(0),
+    touched_slot(-1), xi_slot(-1), roll_slot(-1), twist_slot(-1), nslots(0), slot_size(0), history(nullptr), contacts_flag(0),
     tally_reduced(0), deep_seen(0), kernel(nullptr), overlap_warned(0),
     restart_layout_mismatch(0), region_motion_reset(0)
 {
@@ -223,6 +224,11 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
     xi_slot = hsize;
     hsize += 3;
   }
+  if (coeffs.rolling) {
+    roll_slot = hsize;
+    hsize += 3;
+  }
+  if (coeffs.twisting) twist_slot = hsize++;
   slot_size = hsize + (wallstyle == REGION ? 1 : 0);    // region slots lead with a surface ID
   slot_of_contact.assign(nslots, -1);
 
@@ -508,11 +514,14 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
         const double out = side ? -1.0 : 1.0;    // the normal points into the box
         const Vec3 n = {dim == 0 ? out : 0.0, dim == 1 ? out : 0.0, dim == 2 ? out : 0.0};
         const Vec3 vwall = row(side_vel[side]);
-        touch<UNLOAD, ADH, DAMP, TANG>(i, side, hist, dist, n, INFINITY, vwall);
+        touch<UNLOAD, ADH, DAMP, TANG>(i, side, hist, dist, n, INFINITY, vwall, ZERO);
       }
     }
   } else if (wallstyle == ZCYLINDER) {
     const bool rotating = shear && axis != 2;
+    // its angular velocity, for rolling and twisting resistance (clockwise
+    // seen from +z for vshear > 0)
+    const Vec3 wcyl = {0.0, 0.0, rotating ? -vshear / cylradius : 0.0};
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
       double *hist = history[i];
@@ -527,7 +536,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
       // shear x|y: the cylinder turns about z with surface speed vshear
       if (rotating) vwall = vwall + vshear * Vec3{x[i][1] / rxy, -x[i][0] / rxy, 0.0};
       // seen from inside, the surface is concave: R_w = -R
-      touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, dist, n, -cylradius, vwall);
+      touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, dist, n, -cylradius, vwall, wcyl);
     }
   } else {
     for (int i = 0; i < nlocal; i++) {
@@ -572,7 +581,8 @@ void FixWallGranLuding::region_contacts(int i, double reach)
     }
   }
 
-  double scratch[8];
+  double scratch[16];
+  const Vec3 wregion = (region->dynamic_check() && region->rotateflag) ? row(region->omega) : ZERO;
   for (int ic = 0; ic < nc; ic++) {
     const Region::Contact &c = region->contact[ic];
     double *hist = nullptr;
@@ -597,7 +607,7 @@ void FixWallGranLuding::region_contacts(int i, double reach)
     if (region->dynamic_check()) region->velocity_contact(vw, x[i], ic);
     // the region's curvature radius: 0 for a flat surface, < 0 where concave
     const double radius_w = (c.radius == 0.0) ? INFINITY : c.radius;
-    touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, c.r, n, radius_w, row(vw));
+    touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, c.r, n, radius_w, row(vw), wregion);
   }
 }
 
@@ -616,7 +626,7 @@ void FixWallGranLuding::clear_slot(double *hist)
 
 template <int UNLOAD, int ADH, int DAMP, int TANG>
 void FixWallGranLuding::touch(int i, int surface, double *hist, double dist, const Vec3 &n,
-                              double radius_w, const Vec3 &vwall)
+                              double radius_w, const Vec3 &vwall, const Vec3 &wwall)
 {
   const double a = st.radius[i];
   const double delta = a - dist;
@@ -660,13 +670,42 @@ void FixWallGranLuding::touch(int i, int surface, double *hist, double dist, con
     }
     force = force + t.f;
     energy += t.energy;
-    const Vec3 tor = a * cross(n, t.f);
+    Vec3 tor = -a * cross(n, t.f);
+
+    // rolling and twisting resistance against the wall: torques only, arm
+    // a' = a12 / 2 (a_i for a plane), relative to the wall's rotation
+    constexpr bool ROLL = (TANG & ROLLING_ON) != 0, TWIST = (TANG & TWISTING_ON) != 0;
+    if (ROLL || TWIST) {
+      const double arm = 0.5 * a12;
+      const Vec3 w = row(&st.omega[3 * i]) - wwall;
+      if (ROLL) {
+        double *xr = &hist[roll_slot];
+        const PlaneSpring rs = rolling_resistance<DAMP != 0>(coeffs, n, arm * cross(w, n),
+                                                             row(xr), res.load, st.dt,
+                                                             st.update_history);
+        if (st.update_history) {
+          xr[0] = rs.xi.x;
+          xr[1] = rs.xi.y;
+          xr[2] = rs.xi.z;
+        }
+        energy += rs.energy;
+        tor = tor + arm * cross(n, rs.f);
+      }
+      if (TWIST) {
+        const Twist ts = twisting_resistance<DAMP != 0>(coeffs, arm * dot(n, w), hist[twist_slot],
+                                                        res.load, st.dt, st.update_history);
+        if (st.update_history) hist[twist_slot] = ts.xi;
+        energy += ts.energy;
+        tor = tor + (arm * ts.f) * n;
+      }
+    }
     double *torque = &st.torque[3 * i];
-    torque[0] -= tor.x;
-    torque[1] -= tor.y;
-    torque[2] -= tor.z;
+    torque[0] += tor.x;
+    torque[1] += tor.y;
+    torque[2] += tor.z;
   } else if (TANG && st.update_history) {
-    hist[xi_slot] = hist[xi_slot + 1] = hist[xi_slot + 2] = 0.0;    // held beyond contact
+    // held beyond contact: no spring
+    for (int k = xi_slot; k < hsize; k++) hist[k] = 0.0;
   }
 
   double *f = &st.f[3 * i];
@@ -712,7 +751,8 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::selec
 
 void FixWallGranLuding::choose_kernel()
 {
-  const bool damp = coeffs.gamma_n > 0.0 || (coeffs.tangential && coeffs.gamma_t > 0.0);
+  const bool damp = coeffs.gamma_n > 0.0 || (coeffs.tangential && coeffs.gamma_t > 0.0) ||
+      (coeffs.rolling && coeffs.gamma_r > 0.0) || (coeffs.twisting && coeffs.gamma_o > 0.0);
   const int u = coeffs.unloading, a = coeffs.adhesion;
 #ifdef LUDING_NORMAL_ONLY
   if (u != LINEAR || a != NONE || damp || coeffs.tangential)
@@ -734,15 +774,24 @@ void FixWallGranLuding::choose_kernel()
   } else {                                                    \
     LUDING_WALL_ADH(LINEAR, D, T)                             \
   }
-  if (damp && coeffs.tangential) {
-    LUDING_WALL_UNLOAD(1, 1)
-  } else if (damp) {
-    LUDING_WALL_UNLOAD(1, 0)
-  } else if (coeffs.tangential) {
-    LUDING_WALL_UNLOAD(0, 1)
-  } else {
-    LUDING_WALL_UNLOAD(0, 0)
+  // friction bits: tangential, and with it rolling and twisting resistance
+  const int fric = coeffs.tangential ? (TANGENTIAL_ON | (coeffs.rolling ? ROLLING_ON : 0) |
+                                        (coeffs.twisting ? TWISTING_ON : 0))
+                                     : FRICTION_OFF;
+#define LUDING_WALL_FRICTION(D)                                         \
+  switch (fric) {                                                       \
+    case FRICTION_OFF: LUDING_WALL_UNLOAD(D, FRICTION_OFF) break;       \
+    case TANGENTIAL_ON: LUDING_WALL_UNLOAD(D, TANGENTIAL_ON) break;     \
+    case TANGENTIAL_ON | ROLLING_ON: LUDING_WALL_UNLOAD(D, 3) break;    \
+    case TANGENTIAL_ON | TWISTING_ON: LUDING_WALL_UNLOAD(D, 5) break;   \
+    default: LUDING_WALL_UNLOAD(D, 7) break;                            \
   }
+  if (damp) {
+    LUDING_WALL_FRICTION(1)
+  } else {
+    LUDING_WALL_FRICTION(0)
+  }
+#undef LUDING_WALL_FRICTION
 #undef LUDING_WALL_UNLOAD
 #undef LUDING_WALL_ADH
 }
@@ -855,7 +904,8 @@ int FixWallGranLuding::maxsize_restart()
 // what a history slot means: the wall style and which optional values it holds
 int FixWallGranLuding::layout_code() const
 {
-  return wallstyle + 8 * (touched_slot > 0) + 16 * (xi_slot > 0);
+  return wallstyle + 8 * (touched_slot > 0) + 16 * (xi_slot > 0) + 32 * (roll_slot > 0) +
+      64 * (twist_slot > 0);
 }
 
 void FixWallGranLuding::write_restart(FILE *fp)

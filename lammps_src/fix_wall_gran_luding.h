@@ -77,7 +77,7 @@ class FixWallGranLuding : public Fix {
   // per grain: one history slot per wall surface it can touch (lo and hi
   // of planes; one for a cylinder; region->tmax for a region, each slot then
   // led by its surface's ID + 1, 0 if free), each dmax [touched] [xi 3]
-  int hsize, touched_slot, xi_slot;
+  int hsize, touched_slot, xi_slot, roll_slot, twist_slot;
   int nslots, slot_size;
   double **history;
 
@@ -110,7 +110,7 @@ class FixWallGranLuding : public Fix {
   template <int UNLOAD, int ADH, int DAMP, int TANG> void apply();
   template <int UNLOAD, int ADH, int DAMP, int TANG>
   void touch(int i, int surface, double *hist, double dist, const Luding::Vec3 &n,
-             double radius_w, const Luding::Vec3 &vwall);
+             double radius_w, const Luding::Vec3 &vwall, const Luding::Vec3 &wwall);
   template <int UNLOAD, int ADH, int DAMP, int TANG> void select_kernel();
   void choose_kernel();
 

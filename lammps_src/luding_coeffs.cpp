@@ -32,7 +32,8 @@ namespace Luding {
 
   const char *const COEFF_USAGE =
       "k1 kp kc phi_f [damping gamma_n] [unloading linear|sqrt] "
-      "[adhesion none|reversible fa kca|jumpin fa kca] [tangential kt mu gamma_t]";
+      "[adhesion none|reversible fa kca|jumpin fa kca] [tangential kt mu gamma_t] "
+      "[rolling kr mu_r gamma_r] [twisting ko mu_o gamma_o]";
 
   const char *unloading_name(int mode) { return mode == SQRT ? "sqrt" : "linear"; }
 
@@ -55,10 +56,10 @@ namespace Luding {
     c.phi_f = parse_number(error, command, "phi_f", arg[3]);
     c.unloading = LINEAR;
     c.adhesion = NONE;
-    c.tangential = 0;
+    c.tangential = c.rolling = c.twisting = 0;
 
     bool seen_damping = false, seen_unloading = false, seen_adhesion = false,
-         seen_tangential = false;
+         seen_tangential = false, seen_rolling = false, seen_twisting = false;
     int iarg = 4;
     while (iarg < narg) {
       const std::string key = arg[iarg];
@@ -116,6 +117,22 @@ namespace Luding {
         c.mu = parse_number(error, command, "tangential mu", arg[iarg + 2]);
         c.gamma_t = parse_number(error, command, "tangential gamma_t", arg[iarg + 3]);
         iarg += 4;
+      } else if (key == "rolling") {
+        once(seen_rolling);
+        need(3, "three numbers, kr mu_r gamma_r");
+        c.rolling = 1;
+        c.kr = parse_number(error, command, "rolling kr", arg[iarg + 1]);
+        c.mu_r = parse_number(error, command, "rolling mu_r", arg[iarg + 2]);
+        c.gamma_r = parse_number(error, command, "rolling gamma_r", arg[iarg + 3]);
+        iarg += 4;
+      } else if (key == "twisting") {
+        once(seen_twisting);
+        need(3, "three numbers, ko mu_o gamma_o");
+        c.twisting = 1;
+        c.ko = parse_number(error, command, "twisting ko", arg[iarg + 1]);
+        c.mu_o = parse_number(error, command, "twisting mu_o", arg[iarg + 2]);
+        c.gamma_o = parse_number(error, command, "twisting gamma_o", arg[iarg + 3]);
+        iarg += 4;
       } else {
         error->all(FLERR, "{}: unknown keyword '{}'; usage: {}", command, key, COEFF_USAGE);
       }
@@ -147,6 +164,24 @@ namespace Luding {
       if (!(c.gamma_t >= 0.0))
         error->all(FLERR, "{}: tangential gamma_t ({}) must be >= 0", command, c.gamma_t);
     }
+    // rolling and twisting act at a contact held by the tangential spring
+    const struct {
+      int on;
+      const char *name, *k, *mu, *gamma;
+      double kv, muv, gammav;
+    } resistances[] = {{c.rolling, "rolling", "kr", "mu_r", "gamma_r", c.kr, c.mu_r, c.gamma_r},
+                       {c.twisting, "twisting", "ko", "mu_o", "gamma_o", c.ko, c.mu_o, c.gamma_o}};
+    for (const auto &r : resistances) {
+      if (!r.on) continue;
+      if (!c.tangential)
+        error->all(FLERR, "{}: {} resistance needs tangential friction: add 'tangential kt mu "
+                   "gamma_t'", command, r.name);
+      if (!(r.kv > 0.0)) error->all(FLERR, "{}: {} {} ({}) must be > 0", command, r.name, r.k, r.kv);
+      if (!(r.muv >= 0.0))
+        error->all(FLERR, "{}: {} {} ({}) must be >= 0", command, r.name, r.mu, r.muv);
+      if (!(r.gammav >= 0.0))
+        error->all(FLERR, "{}: {} {} ({}) must be >= 0", command, r.name, r.gamma, r.gammav);
+    }
   }
 
   std::string coeff_words(const Coeffs &c)
@@ -158,6 +193,9 @@ namespace Luding {
       s += fmt::format(" adhesion {} {:.17g} {:.17g}", adhesion_name(c.adhesion), c.fa, c.kca);
     if (c.tangential)
       s += fmt::format(" tangential {:.17g} {:.17g} {:.17g}", c.kt, c.mu, c.gamma_t);
+    if (c.rolling) s += fmt::format(" rolling {:.17g} {:.17g} {:.17g}", c.kr, c.mu_r, c.gamma_r);
+    if (c.twisting)
+      s += fmt::format(" twisting {:.17g} {:.17g} {:.17g}", c.ko, c.mu_o, c.gamma_o);
     return s;
   }
 
@@ -169,6 +207,14 @@ namespace Luding {
     if (c.gamma_n > 0.0) t = std::fmin(t, MY_PI * mr / c.gamma_n);
     if (c.tangential) t = std::fmin(t, MY_PI * std::sqrt(mr / (3.5 * c.kt)));
     if (c.tangential && c.gamma_t > 0.0) t = std::fmin(t, MY_PI * (mr / 3.5) / c.gamma_t);
+    // the rolling and twisting springs turn the grains against each other:
+    // torque a'^2 k per unit angle on the relative inertia, whose mass
+    // I_eff / a'^2 is at least 0.4 mr (solid spheres; equal for a plane wall)
+    const double m_rot = 0.4 * mr;
+    if (c.rolling) t = std::fmin(t, MY_PI * std::sqrt(m_rot / c.kr));
+    if (c.rolling && c.gamma_r > 0.0) t = std::fmin(t, MY_PI * m_rot / c.gamma_r);
+    if (c.twisting) t = std::fmin(t, MY_PI * std::sqrt(m_rot / c.ko));
+    if (c.twisting && c.gamma_o > 0.0) t = std::fmin(t, MY_PI * m_rot / c.gamma_o);
     return t;
   }
 

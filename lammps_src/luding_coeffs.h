@@ -45,7 +45,8 @@ namespace Luding {
   // stiffest spring the contact can run on (kp, the tensile branch kc, the
   // adhesive ramp kca), the damping time pi mr / gamma_n, and with friction
   // the tangential spring and its damping with the effective tangential mass
-  // mr / 3.5 of a solid sphere.
+  // mr / 3.5 of a solid sphere, and with rolling or twisting resistance
+  // their springs and damping on the rotational mass 0.4 mr.
   double shortest_contact_time(const Coeffs &c, double mr);
 
   // a time step above this fraction of the shortest contact time is warned

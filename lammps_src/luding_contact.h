@@ -24,6 +24,10 @@ namespace Luding {
   enum Unloading { LINEAR = 0, SQRT = 1 };
   // non-contact adhesion (paper sec. 2.3)
   enum Adhesion { NONE = 0, REVERSIBLE = 1, JUMPIN = 2 };
+  // what the friction template argument holds (bits): tangential friction,
+  // and with it rolling and/or twisting resistance
+  enum Friction { FRICTION_OFF = 0, TANGENTIAL_ON = 1, ROLLING_ON = 2, TWISTING_ON = 4 };
+
   // template value: read the mode of each type pair at run time
   // (only used when different type pairs use different modes)
   enum { PER_PAIR = -1 };
@@ -41,6 +45,10 @@ namespace Luding {
     int unloading, adhesion;
     double kt, mu, gamma_t;    // tangential friction (Luding 2008); tangential = 0: off
     int tangential;
+    double kr, mu_r, gamma_r;  // rolling resistance (needs tangential); rolling = 0: off
+    int rolling;
+    double ko, mu_o, gamma_o;  // twisting resistance (needs tangential); twisting = 0: off
+    int twisting;
     // derived
     double dk;            // kp - k1
     double dp_per_a12;    // delta_p / a12 = kp phi_f / (kp - k1)  (eq. 11); inf if kp == k1
@@ -50,6 +58,8 @@ namespace Luding {
     double range;         // |delta_a| = fa / kca: reach of non-contact adhesion (0 if none)
     double u0;            // adhesion potential at delta = 0: -fa^2 / (2 kca)
     double inv_kt;        // 1 / kt (0 without friction)
+    double inv_kr;        // 1 / kr (0 without rolling resistance)
+    double inv_ko;        // 1 / ko (0 without twisting resistance)
   };
 
   inline void derive(Coeffs &c)
@@ -61,6 +71,8 @@ namespace Luding {
     c.tensile_c = elastic ? 0.0 : 4.0 * (c.k1 + c.kc) / c.dk;
     c.sqrt_c = elastic ? 0.0 : (c.k1 + c.kc) / c.dk;
     c.inv_kt = (c.kt > 0.0) ? 1.0 / c.kt : 0.0;
+    c.inv_kr = (c.kr > 0.0) ? 1.0 / c.kr : 0.0;
+    c.inv_ko = (c.ko > 0.0) ? 1.0 / c.ko : 0.0;
     if (c.adhesion == NONE) {
       c.fa = 0.0;
       c.range = 0.0;
@@ -228,42 +240,104 @@ namespace Luding {
   }
 
   /* ----------------------------------------------------------------------
-     Tangential friction with the adhesion-shifted Coulomb limit (Luding,
-     "Cohesive, frictional powders", 2008), for contacts (delta > 0):
-       xi   : tangential spring elongation (history), kept in the tangent plane
-       f_t  = -(kt xi + gamma_t v_t),  |f_t| <= mu (f_n,contact + kc delta + fa)
-     where f_n,contact = f_hys - fa, so the bracket is Result::load.
-     When the limit is exceeded the grains slide: f_t = mu load along the
-     trial force and the spring is reset so that kt |xi| sits on the limit.
-       n    : unit normal (j to i);  vt: tangential velocity of i relative to
-       j at the contact point;  dt: time step;  advance: add vt dt to xi
-       (real steps only; the caller stores xi only then)
+     A spring in the tangent plane with a viscous term and a Coulomb-type
+     limit, for contacts (delta > 0):
+       f = -(k xi + gamma v),  |f| <= mu load
+     xi is the spring (history), advanced by v dt in real steps (advance)
+     and kept in the tangent plane as the contact turns; beyond the limit f
+     sits on it along the trial force and the spring is reset so that
+     k |xi| = |f|.  Tangential friction (docs/model.md sec. 10) and rolling
+     resistance (sec. 12) are this spring with their own coefficients.
   ------------------------------------------------------------------------- */
 
-  struct Tangential {
-    Vec3 f;           // tangential force on i
+  struct PlaneSpring {
+    Vec3 f;           // force on i (friction) or rolling "force" f_r
     Vec3 xi;          // spring after this evaluation
-    double energy;    // 0.5 kt |xi|^2
+    double energy;    // 0.5 k |xi|^2
   };
 
-  // DAMP: the tangential viscous term gamma_t v_t is compiled in
+  // DAMP: the viscous term gamma v is compiled in
+  template <bool DAMP>
+  inline PlaneSpring plane_spring(double k, double inv_k, double gamma, double mu, const Vec3 &n,
+                                  const Vec3 &v, Vec3 xi, double load, double dt, bool advance)
+  {
+    if (advance) xi = xi + dt * v;
+    xi = xi - dot(xi, n) * n;
+    PlaneSpring s;
+    s.f = -k * xi;
+    if (DAMP) s.f = s.f - gamma * v;
+    const double fmag2 = dot(s.f, s.f);
+    const double flimit = mu * (load > 0.0 ? load : 0.0);
+    if (fmag2 > flimit * flimit) {
+      s.f = (flimit / std::sqrt(fmag2)) * s.f;
+      xi = -inv_k * s.f;
+    }
+    s.xi = xi;
+    s.energy = 0.5 * k * dot(xi, xi);
+    return s;
+  }
+
+  /* ----------------------------------------------------------------------
+     Tangential friction with the adhesion-shifted Coulomb limit (Luding,
+     "Cohesive, frictional powders", 2008):
+       f_t  = -(kt xi + gamma_t v_t),  |f_t| <= mu (f_n,contact + kc delta + fa)
+     where f_n,contact = f_hys - fa, so the bracket is Result::load.
+       n : unit normal (j to i);  vt: tangential velocity of i relative to j
+       at the contact point (contact_slip_velocity)
+  ------------------------------------------------------------------------- */
+
+  using Tangential = PlaneSpring;
+
   template <bool DAMP>
   inline Tangential tangential_force(const Coeffs &c, const Vec3 &n, const Vec3 &vt, Vec3 xi,
                                      double load, double dt, bool advance)
   {
-    if (advance) xi = xi + dt * vt;
-    xi = xi - dot(xi, n) * n;
-    Tangential t;
-    t.f = -c.kt * xi;
-    if (DAMP) t.f = t.f - c.gamma_t * vt;
-    const double fmag2 = dot(t.f, t.f);
-    const double flimit = c.mu * (load > 0.0 ? load : 0.0);
-    if (fmag2 > flimit * flimit) {
-      t.f = (flimit / std::sqrt(fmag2)) * t.f;
-      xi = -c.inv_kt * t.f;
+    return plane_spring<DAMP>(c.kt, c.inv_kt, c.gamma_t, c.mu, n, vt, xi, load, dt, advance);
+  }
+
+  /* ----------------------------------------------------------------------
+     Rolling and twisting resistance (docs/model.md sec. 12), limits shifted
+     by the adhesion like the Coulomb limit (the same load).  With
+     a' = a_i a_j / (a_i + a_j) = a12 / 2 and w = w_i - w_j:
+       rolling velocity  v_r = a' w x n   (in the tangent plane)
+       twisting velocity v_o = a' n . w
+       f_r = -(kr xi_r + gamma_r v_r), |f_r| <= mu_r load: torques a' n x f_r
+             on i and -a' n x f_r on j
+       f_o = -(ko xi_o + gamma_o v_o), |f_o| <= mu_o load: torques a' f_o n
+             on i and -a' f_o n on j
+     Seen from j (n -> -n, w -> -w) both velocities are the same, so the
+     springs xi_r and xi_o are the same for both partners (copied, not
+     negated, when the history changes owner).
+  ------------------------------------------------------------------------- */
+
+  template <bool DAMP>
+  inline PlaneSpring rolling_resistance(const Coeffs &c, const Vec3 &n, const Vec3 &vr,
+                                        Vec3 xi_r, double load, double dt, bool advance)
+  {
+    return plane_spring<DAMP>(c.kr, c.inv_kr, c.gamma_r, c.mu_r, n, vr, xi_r, load, dt, advance);
+  }
+
+  struct Twist {
+    double f;         // twisting "force" f_o
+    double xi;        // spring after this evaluation
+    double energy;    // 0.5 ko xi_o^2
+  };
+
+  template <bool DAMP>
+  inline Twist twisting_resistance(const Coeffs &c, double vo, double xi_o, double load,
+                                   double dt, bool advance)
+  {
+    if (advance) xi_o += dt * vo;
+    Twist t;
+    t.f = -c.ko * xi_o;
+    if (DAMP) t.f -= c.gamma_o * vo;
+    const double flimit = c.mu_o * (load > 0.0 ? load : 0.0);
+    if (std::fabs(t.f) > flimit) {
+      t.f = (t.f > 0.0) ? flimit : -flimit;
+      xi_o = -c.inv_ko * t.f;
     }
-    t.xi = xi;
-    t.energy = 0.5 * c.kt * dot(xi, xi);
+    t.xi = xi_o;
+    t.energy = 0.5 * c.ko * xi_o * xi_o;
     return t;
   }
 

@@ -3,14 +3,16 @@
 
    pair_coeff I J k1 kp kc phi_f [damping g] [unloading linear|sqrt]
               [adhesion none|reversible fa kca|jumpin fa kca]
-              [tangential kt mu gamma_t]
+              [tangential kt mu gamma_t] [rolling kr mu_r gamma_r]
+              [twisting ko mu_o gamma_o]
 
    Path of a force: pair_coeff -> coeff() reads the words with
    Luding::parse_coeffs() (luding_coeffs.h, shared with the wall fix);
    init_style() mixes unset pairs, derives the per-pair constants, picks the
    compiled kernel and sets up neighbour lists and fix neigh/history;
-   compute() runs eval<>(), which calls Luding::normal_force() and
-   Luding::tangential_force() (the force law, luding_contact.h) for every
+   compute() runs eval<>(), which calls Luding::normal_force(),
+   Luding::tangential_force(), Luding::rolling_resistance() and
+   Luding::twisting_resistance() (the force law, luding_contact.h) for every
    neighbour pair.
 ------------------------------------------------------------------------- */
 
@@ -81,9 +83,23 @@ const Field FIELDS[] = {
     {"gamma_n", &Coeffs::gamma_n, HARMONIC}, {"fa", &Coeffs::fa, GEOMETRIC},
     {"kca", &Coeffs::kca, HARMONIC},     {"kt", &Coeffs::kt, HARMONIC},
     {"mu", &Coeffs::mu, ARITHMETIC},     {"gamma_t", &Coeffs::gamma_t, HARMONIC},
+    {"kr", &Coeffs::kr, HARMONIC},       {"mu_r", &Coeffs::mu_r, ARITHMETIC},
+    {"gamma_r", &Coeffs::gamma_r, HARMONIC}, {"ko", &Coeffs::ko, HARMONIC},
+    {"mu_o", &Coeffs::mu_o, ARITHMETIC}, {"gamma_o", &Coeffs::gamma_o, HARMONIC},
 };
 const int NFIELDS = sizeof(FIELDS) / sizeof(FIELDS[0]);
-const int NMODES = 3;    // unloading, adhesion, tangential
+const int NMODES = 5;    // unloading, adhesion, tangential, rolling, twisting
+// restart files before rolling and twisting held the first 10 fields and 3
+// modes and began with the layout; newer ones begin with this mark
+const int NFIELDS_V1 = 10, NMODES_V1 = 3;
+const int RESTART_MARK_V2 = -2;
+
+// the modes of a type pair, in the order restart files keep them
+int *mode_slot(Coeffs &c, int k)
+{
+  int *slots[NMODES] = {&c.unloading, &c.adhesion, &c.tangential, &c.rolling, &c.twisting};
+  return slots[k];
+}
 
 double mix(Mixing rule, double a, double b)
 {
@@ -106,8 +122,9 @@ const char *const HISTORY_ID = "NEIGH_HISTORY_LUDING";
 /* ---------------------------------------------------------------------- */
 
 PairGranLuding::PairGranLuding(LAMMPS *lmp) :
-    Pair(lmp), stride(0), any_adhesion(0), any_jumpin(0), any_damping(0), any_tangential(0), uniform(0),
-    layout{1, -1, -1}, layout_restart{0, -1, -1}, fix_history(nullptr),
+    Pair(lmp), stride(0), any_adhesion(0), any_jumpin(0), any_damping(0), any_tangential(0),
+    any_rolling(0), any_twisting(0), uniform(0), layout{1, -1, -1, -1, -1},
+    layout_restart{0, -1, -1, -1, -1}, fix_history(nullptr),
     overlap_warned(0), deep_seen(0), dt_warned(0), freeze_group_bit(0), inserting(0),
     timestep_pending(0)
 {
@@ -123,7 +140,7 @@ PairGranLuding::PairGranLuding(LAMMPS *lmp) :
   no_virial_fdotr_compute = 1;
   finitecutflag = 1;
   writedata = 1;
-  single_extra = 10;    // delta dmax k2 branch, f_t[3], xi[3]
+  single_extra = 14;    // delta dmax k2 branch, f_t[3], xi[3], rolling torque[3], twisting torque
   svector = new double[single_extra];
   nondefault_history_transfer = 1;    // dmax is copied to the partner, not negated
   beyond_contact = 0;
@@ -194,6 +211,8 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
   st.hs = layout.size;
   st.touched_slot = (ADH == JUMPIN || ADH == PER_PAIR) ? layout.touched : -1;
   st.xi_slot = layout.xi;
+  st.roll_slot = layout.roll;
+  st.twist_slot = layout.twist;
   st.dt = update->dt;
   st.nlocal = atom->nlocal;
   st.newton_pair = force->newton_pair;
@@ -286,10 +305,15 @@ LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, 
                                               double dely, double delz, double rsq,
                                               double *history)
 {
+  constexpr bool ROLL = (TANG & ROLLING_ON) != 0, TWIST = (TANG & TWISTING_ON) != 0;
   const double radsum = radi + radj;
   // with friction, fetch the rotation early: its loads then overlap the rest
-  Vec3 wr = {0.0, 0.0, 0.0};
-  if (TANG) wr = radi * row(&st.omega[3 * i]) + radj * row(&st.omega[3 * j]);
+  Vec3 wi = {0.0, 0.0, 0.0}, wj = {0.0, 0.0, 0.0}, wr = {0.0, 0.0, 0.0};
+  if (TANG) {
+    wi = row(&st.omega[3 * i]);
+    wj = row(&st.omega[3 * j]);
+    wr = radi * wi + radj * wj;
+  }
 
   // one division gives 1/r, a12 and 1/a12
   const double r = sqrt(rsq);
@@ -335,10 +359,42 @@ LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, 
     const Vec3 tor = cross(n, t.f);
     subtract(&st.torque[3 * i], radi * tor);
     if (j_force) subtract(&st.torque[3 * j], radj * tor);
+
+    // rolling and twisting resistance: torques only, with the arm a' = a12/2
+    if ((ROLL || TWIST) && (c.rolling || c.twisting)) {
+      const double arm = 0.5 * a12;
+      const Vec3 w = wi - wj;
+      Vec3 rolling_torque = {0.0, 0.0, 0.0};
+      if (ROLL && c.rolling) {
+        double *xr = &history[st.roll_slot];
+        const PlaneSpring rs = rolling_resistance<DAMP != 0>(c, n, arm * cross(w, n), row(xr),
+                                                             res.load, st.dt, st.update_history);
+        if (st.update_history) store(xr, rs.xi);
+        if (EVFLAG) energy += rs.energy;
+        rolling_torque = arm * cross(n, rs.f);
+      } else if (ROLL && st.update_history) {
+        store(&history[st.roll_slot], {0.0, 0.0, 0.0});
+      }
+      if (TWIST && c.twisting) {
+        double *xo = &history[st.twist_slot];
+        const Twist ts = twisting_resistance<DAMP != 0>(c, arm * dot(n, w), *xo, res.load, st.dt,
+                                                        st.update_history);
+        if (st.update_history) *xo = ts.xi;
+        if (EVFLAG) energy += ts.energy;
+        rolling_torque = rolling_torque + (arm * ts.f) * n;
+      } else if (TWIST && st.update_history) {
+        history[st.twist_slot] = 0.0;
+      }
+      add(&st.torque[3 * i], rolling_torque);
+      if (j_force) subtract(&st.torque[3 * j], rolling_torque);
+    } else if ((ROLL || TWIST) && st.update_history) {
+      clear_resistance_springs(history);
+    }
   } else if (TANG && st.update_history) {
     // held by adhesion beyond contact (or a pair set without friction):
-    // no tangential spring
+    // no tangential, rolling or twisting spring
     store(&history[st.xi_slot], {0.0, 0.0, 0.0});
+    if (ROLL || TWIST) clear_resistance_springs(history);
   }
 
   add(&st.f[3 * i], force);
@@ -403,15 +459,24 @@ void PairGranLuding::choose_kernel()
     case SQRT: LUDING_SELECT_ADH(SQRT, D, T) break;      \
     default: LUDING_SELECT_ADH(PER_PAIR, D, T) break;    \
   }
-  if (any_damping && any_tangential) {
-    LUDING_SELECT_UNLOAD(1, 1)
-  } else if (any_damping) {
-    LUDING_SELECT_UNLOAD(1, 0)
-  } else if (any_tangential) {
-    LUDING_SELECT_UNLOAD(0, 1)
-  } else {
-    LUDING_SELECT_UNLOAD(0, 0)
+  // friction bits: tangential, and with it rolling and twisting resistance
+  const int fric = any_tangential ? (TANGENTIAL_ON | (any_rolling ? ROLLING_ON : 0) |
+                                     (any_twisting ? TWISTING_ON : 0))
+                                  : FRICTION_OFF;
+#define LUDING_SELECT_FRICTION(D)                                                  \
+  switch (fric) {                                                                  \
+    case FRICTION_OFF: LUDING_SELECT_UNLOAD(D, FRICTION_OFF) break;                \
+    case TANGENTIAL_ON: LUDING_SELECT_UNLOAD(D, TANGENTIAL_ON) break;              \
+    case TANGENTIAL_ON | ROLLING_ON: LUDING_SELECT_UNLOAD(D, 3) break;             \
+    case TANGENTIAL_ON | TWISTING_ON: LUDING_SELECT_UNLOAD(D, 5) break;            \
+    default: LUDING_SELECT_UNLOAD(D, 7) break;                                     \
   }
+  if (any_damping) {
+    LUDING_SELECT_FRICTION(1)
+  } else {
+    LUDING_SELECT_FRICTION(0)
+  }
+#undef LUDING_SELECT_FRICTION
 #undef LUDING_SELECT_UNLOAD
 #undef LUDING_SELECT_ADH
 }
@@ -487,7 +552,7 @@ void PairGranLuding::coeff(int narg, char **arg)
 void PairGranLuding::mix_and_derive()
 {
   const int n = atom->ntypes;
-  any_adhesion = any_jumpin = any_damping = any_tangential = 0;
+  any_adhesion = any_jumpin = any_damping = any_tangential = any_rolling = any_twisting = 0;
 
   for (int i = 1; i <= n; i++) {
     for (int j = i; j <= n; j++) {
@@ -510,6 +575,10 @@ void PairGranLuding::mix_and_derive()
                    adhesion_name(b.adhesion));
         must_agree(a.tangential, b.tangential, "tangential settings",
                    a.tangential ? "tangential" : "none", b.tangential ? "tangential" : "none");
+        must_agree(a.rolling, b.rolling, "rolling settings", a.rolling ? "rolling" : "none",
+                   b.rolling ? "rolling" : "none");
+        must_agree(a.twisting, b.twisting, "twisting settings", a.twisting ? "twisting" : "none",
+                   b.twisting ? "twisting" : "none");
         c = a;
         for (const Field &fld : FIELDS) c.*fld.member = mix(fld.mixing, a.*fld.member, b.*fld.member);
       }
@@ -520,9 +589,13 @@ void PairGranLuding::mix_and_derive()
 
       if (c.adhesion != NONE) any_adhesion = 1;
       if (c.adhesion == JUMPIN) any_jumpin = 1;
-      // one flag for both viscous terms: the normal and the tangential
-      if (c.gamma_n > 0.0 || (c.tangential && c.gamma_t > 0.0)) any_damping = 1;
+      // one flag for every viscous term: normal, tangential, rolling, twisting
+      if (c.gamma_n > 0.0 || (c.tangential && c.gamma_t > 0.0) ||
+          (c.rolling && c.gamma_r > 0.0) || (c.twisting && c.gamma_o > 0.0))
+        any_damping = 1;
       if (c.tangential) any_tangential = 1;
+      if (c.rolling) any_rolling = 1;
+      if (c.twisting) any_twisting = 1;
     }
   }
 
@@ -534,7 +607,8 @@ void PairGranLuding::mix_and_derive()
       for (const Field &fld : FIELDS)
         if (c.*fld.member != first.*fld.member) uniform = 0;
       if (c.unloading != first.unloading || c.adhesion != first.adhesion ||
-          c.tangential != first.tangential)
+          c.tangential != first.tangential || c.rolling != first.rolling ||
+          c.twisting != first.twisting)
         uniform = 0;
     }
 }
@@ -608,18 +682,23 @@ void PairGranLuding::find_max_radii()
 
 /* ----------------------------------------------------------------------
    fix NEIGH_HISTORY with 1 value per contact (dmax), +1 with jump-in
-   adhesion (touched), +3 with friction (xi); its ID is stable so restarts
-   find it
+   adhesion (touched), +3 with friction (xi), +3 with rolling (xi_r), +1
+   with twisting (xi_o) resistance; its ID is stable so restarts find it
 ------------------------------------------------------------------------- */
 
 PairGranLuding::HistoryLayout PairGranLuding::needed_layout() const
 {
-  HistoryLayout need{1, -1, -1};
+  HistoryLayout need{1, -1, -1, -1, -1};
   if (any_jumpin) need.touched = need.size++;
   if (any_tangential) {
     need.xi = need.size;
     need.size += 3;
   }
+  if (any_rolling) {
+    need.roll = need.size;
+    need.size += 3;
+  }
+  if (any_twisting) need.twist = need.size++;
   return need;
 }
 
@@ -629,6 +708,8 @@ const char *PairGranLuding::missing_slot(const HistoryLayout &have, const Histor
 {
   if (need.touched >= 0 && have.touched < 0) return "jump-in";
   if (need.xi >= 0 && have.xi < 0) return "tangential";
+  if (need.roll >= 0 && have.roll < 0) return "rolling";
+  if (need.twist >= 0 && have.twist < 0) return "twisting";
   return nullptr;
 }
 
@@ -662,8 +743,8 @@ void PairGranLuding::create_history_fix()
     modify->replace_fix(id, cmd, 0);
     layout = need;
     if (comm->me == 0)
-      error->warning(FLERR, "pair gran/luding: jump-in adhesion or friction was switched on "
-                     "between runs; contact history was reset");
+      error->warning(FLERR, "pair gran/luding: jump-in adhesion, friction, rolling or twisting "
+                     "resistance was switched on between runs; contact history was reset");
   }
 
   Fix *fix = modify->get_fix_by_id(id);
@@ -793,9 +874,17 @@ void PairGranLuding::reinit()
         if (name == "fa" || name == "kca")
           error->all(FLERR, "{}: {} of types {} {} cannot change during a run: it sets the "
                      "adhesion range and so the neighbour cutoff", command, name, i, j);
-        if (!c.tangential && (name == "kt" || name == "mu" || name == "gamma_t"))
-          error->all(FLERR, "{}: types {} {} have no tangential friction, so no {} to adapt",
-                     command, i, j, name);
+        const struct {
+          int on;
+          const char *what, *names[3];
+        } optional[] = {{c.tangential, "tangential friction", {"kt", "mu", "gamma_t"}},
+                        {c.rolling, "rolling resistance", {"kr", "mu_r", "gamma_r"}},
+                        {c.twisting, "twisting resistance", {"ko", "mu_o", "gamma_o"}}};
+        for (const auto &term : optional)
+          for (const char *param : term.names)
+            if (!term.on && name == param)
+              error->all(FLERR, "{}: types {} {} have no {}, so no {} to adapt", command, i, j,
+                         term.what, name);
         c.*FIELDS[k].member = value;
         changed = true;
       }
@@ -857,7 +946,8 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
   // the pair's history sits with i (j in i's list) or with j
   History h;
   h.dmax = h.touched = 0.0;
-  Vec3 xi = {0.0, 0.0, 0.0};
+  Vec3 xi = {0.0, 0.0, 0.0}, xi_r = {0.0, 0.0, 0.0};
+  double xi_o = 0.0;
   int owner = i, jj = history_index(i, j);
   if (jj < 0 && j < atom->nlocal) {
     owner = j;
@@ -871,6 +961,9 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
       const double sign = (owner == i) ? 1.0 : -1.0;    // xi is stored as seen by its owner
       xi = sign * row(&history[layout.xi]);
     }
+    // the rolling and twisting springs are the same seen from either grain
+    if (layout.roll >= 0) xi_r = row(&history[layout.roll]);
+    if (layout.twist >= 0) xi_o = history[layout.twist];
   }
 
   const Result res =
@@ -890,6 +983,22 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
     store(&svector[4], t.f);
     store(&svector[7], t.xi);
     energy += t.energy;
+
+    // rolling torque on i (3) and twisting torque on i along n (1)
+    const double arm = radi * radj / radsum;
+    const Vec3 w = row(omega[i]) - row(omega[j]);
+    if (c.rolling) {
+      const PlaneSpring rs =
+          rolling_resistance<true>(c, n, arm * cross(w, n), xi_r, res.load, update->dt, false);
+      store(&svector[10], arm * cross(n, rs.f));
+      energy += rs.energy;
+    }
+    if (c.twisting) {
+      const Twist ts = twisting_resistance<true>(c, arm * dot(n, w), xi_o, res.load, update->dt,
+                                                 false);
+      svector[13] = arm * ts.f;
+      energy += ts.energy;
+    }
   }
   return energy;
 }
@@ -897,7 +1006,8 @@ double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
 /* ----------------------------------------------------------------------
    fix neigh/history hands a pair's history to the partner atom: dmax and
    touched are symmetric and copied; the tangential spring is seen from the
-   other grain, so it changes sign
+   other grain, so it changes sign; the rolling and twisting springs are the
+   same from either grain (luding_contact.h), so they are copied
 ------------------------------------------------------------------------- */
 
 void PairGranLuding::transfer_history(double *source, double *target, int, int)
@@ -905,6 +1015,12 @@ void PairGranLuding::transfer_history(double *source, double *target, int, int)
   for (int k = 0; k < layout.size; k++) target[k] = source[k];
   if (layout.xi >= 0)
     for (int k = layout.xi; k < layout.xi + 3; k++) target[k] = -source[k];
+}
+
+void PairGranLuding::clear_resistance_springs(double *history) const
+{
+  if (layout.roll >= 0) history[layout.roll] = history[layout.roll + 1] = history[layout.roll + 2] = 0.0;
+  if (layout.twist >= 0) history[layout.twist] = 0.0;
 }
 
 /* ----------------------------------------------------------------------
@@ -932,16 +1048,18 @@ void PairGranLuding::prepare_history_for_restart()
 
 void PairGranLuding::write_restart(FILE *fp)
 {
-  const int stored[3] = {layout.size, layout.touched, layout.xi};
-  fwrite(stored, sizeof(int), 3, fp);
+  const int stored[7] = {RESTART_MARK_V2, NFIELDS,     layout.size, layout.touched,
+                         layout.xi,       layout.roll, layout.twist};
+  fwrite(stored, sizeof(int), 7, fp);
   for (int i = 1; i <= atom->ntypes; i++) {
     for (int j = i; j <= atom->ntypes; j++) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
       if (setflag[i][j]) {
-        const Coeffs &c = given[i * stride + j];
+        Coeffs c = given[i * stride + j];
         double values[NFIELDS];
+        int modes[NMODES];
         for (int k = 0; k < NFIELDS; k++) values[k] = c.*FIELDS[k].member;
-        const int modes[NMODES] = {c.unloading, c.adhesion, c.tangential};
+        for (int k = 0; k < NMODES; k++) modes[k] = *mode_slot(c, k);
         fwrite(values, sizeof(double), NFIELDS, fp);
         fwrite(modes, sizeof(int), NMODES, fp);
       }
@@ -953,29 +1071,43 @@ void PairGranLuding::read_restart(FILE *fp)
 {
   allocate();
   const int me = comm->me;
-  int stored[3] = {0, -1, -1};
-  if (me == 0) utils::sfread(FLERR, stored, sizeof(int), 3, fp, nullptr, error);
-  MPI_Bcast(stored, 3, MPI_INT, 0, world);
-  layout_restart = {stored[0], stored[1], stored[2]};
+  // [mark, nfields, layout (5)] or, in files before rolling and twisting,
+  // the layout's first three values
+  int stored[7] = {0, 0, 0, -1, -1, -1, -1};
+  if (me == 0) {
+    utils::sfread(FLERR, stored, sizeof(int), 3, fp, nullptr, error);
+    if (stored[0] == RESTART_MARK_V2) utils::sfread(FLERR, &stored[3], sizeof(int), 4, fp, nullptr, error);
+  }
+  MPI_Bcast(stored, 7, MPI_INT, 0, world);
+  int nfields = NFIELDS_V1, nmodes = NMODES_V1;
+  if (stored[0] == RESTART_MARK_V2) {
+    if (stored[1] != NFIELDS)
+      error->all(FLERR, "pair gran/luding: the restart file keeps {} coefficients per type pair, "
+                 "this version {}: it was written by another version of mesocontact",
+                 stored[1], NFIELDS);
+    nfields = NFIELDS;
+    nmodes = NMODES;
+    layout_restart = {stored[2], stored[3], stored[4], stored[5], stored[6]};
+  } else {
+    layout_restart = {stored[0], stored[1], stored[2], -1, -1};
+  }
 
   for (int i = 1; i <= atom->ntypes; i++) {
     for (int j = i; j <= atom->ntypes; j++) {
       if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
       MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
       if (!setflag[i][j]) continue;
-      double values[NFIELDS];
-      int modes[NMODES];
+      double values[NFIELDS] = {0.0};
+      int modes[NMODES] = {0};
       if (me == 0) {
-        utils::sfread(FLERR, values, sizeof(double), NFIELDS, fp, nullptr, error);
-        utils::sfread(FLERR, modes, sizeof(int), NMODES, fp, nullptr, error);
+        utils::sfread(FLERR, values, sizeof(double), nfields, fp, nullptr, error);
+        utils::sfread(FLERR, modes, sizeof(int), nmodes, fp, nullptr, error);
       }
       MPI_Bcast(values, NFIELDS, MPI_DOUBLE, 0, world);
       MPI_Bcast(modes, NMODES, MPI_INT, 0, world);
       Coeffs &c = given[i * stride + j];
       for (int k = 0; k < NFIELDS; k++) c.*FIELDS[k].member = values[k];
-      c.unloading = modes[0];
-      c.adhesion = modes[1];
-      c.tangential = modes[2];
+      for (int k = 0; k < NMODES; k++) *mode_slot(c, k) = modes[k];
     }
   }
 }

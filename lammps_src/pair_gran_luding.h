@@ -58,13 +58,13 @@ class PairGranLuding : public Pair {
   const Luding::Coeffs &coeffs(int itype, int jtype) const { return table[itype * stride + jtype]; }
 
   // what the current run needs, decided at init
-  int any_adhesion, any_jumpin, any_damping, any_tangential;
+  int any_adhesion, any_jumpin, any_damping, any_tangential, any_rolling, any_twisting;
   int uniform;    // every type pair has the same coefficients
 
   // where each contact's values sit in fix neigh/history: dmax always at 0,
   // jump-in's touched flag and the tangential spring xi[3] only when used
   struct HistoryLayout {
-    int size, touched, xi;    // slot offsets, -1 if absent
+    int size, touched, xi, roll, twist;    // slot offsets, -1 if absent
   };
   HistoryLayout layout;
   HistoryLayout layout_restart;    // from a restart file (size 0 if none)
@@ -89,7 +89,7 @@ class PairGranLuding : public Pair {
   // what interact() needs of the current step, set once per eval()
   struct Step {
     bool update_history;
-    int hs, touched_slot, xi_slot, nlocal, newton_pair, deep_overlap;
+    int hs, touched_slot, xi_slot, roll_slot, twist_slot, nlocal, newton_pair, deep_overlap;
     double dt;
     // per-atom arrays as flat rows of 3 (LAMMPS allocates them contiguously):
     // atom i at [3 i], one dependent load less than v[i][k]
@@ -101,6 +101,7 @@ class PairGranLuding : public Pair {
                 double delx, double dely, double delz, double rsq, double *history);
   template <int UNLOAD, int ADH, int DAMP, int TANG> void select_kernel();
   void choose_kernel();
+  void clear_resistance_springs(double *history) const;
 
   int overlap_warned, deep_seen, dt_warned;
   int freeze_group_bit;    // grains held by fix freeze
