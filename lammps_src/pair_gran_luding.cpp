@@ -739,8 +739,11 @@ void PairGranLuding::create_history_fix()
     modify->replace_fix(history_id + "_DUMMY", cmd, 0);
     layout = need;
   } else if (missing_slot(layout, need)) {
-    // pair_coeff switched jump-in or friction on between runs: the layout grows
-    modify->replace_fix(id, cmd, 0);
+    // pair_coeff switched jump-in or friction on between runs: the layout
+    // grows.  LAMMPS replaces a fix only under a new ID: go through a
+    // placeholder so that the history fix keeps its ID and its place
+    modify->replace_fix(id, id + "_DUMMY all DUMMY", 0);
+    modify->replace_fix(id + "_DUMMY", cmd, 0);
     layout = need;
     if (comm->me == 0)
       error->warning(FLERR, "pair gran/luding: jump-in adhesion, friction, rolling or twisting "
