@@ -61,9 +61,11 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import law
-from ..params import Params
+from ._arrays import check_array, cross_rows
 from .neighbours import (find_pairs, history_arrays, history_to, history_view, xi_arrays,
                          xi_to, xi_view)
+from .type_tables import pair_groups, type_tables
+from .walls import WallContacts, WallHistory, WallSet
 
 __all__ = ["Evaluation", "ReferenceEngine"]
 
@@ -100,8 +102,8 @@ class Evaluation(NamedTuple):
         Law energy and un/reloading stiffness of each pair (the energy
         includes ``0.5 kt |xi|^2`` with friction).
     torques : ndarray (N, 3) or None
-        With friction: total torque on each atom as the integrator sees it
-        (frozen atoms zeroed); None without friction.
+        With friction (of pairs or walls): total torque on each atom as the
+        integrator sees it (frozen atoms zeroed); None without friction.
     pair_torques : ndarray (N, 3) or None
         With friction: torques from the pairs only (no freeze).
     ft : ndarray (M, 3) or None
@@ -114,6 +116,12 @@ class Evaluation(NamedTuple):
     xi_new : dict or None
         With friction: ``{(id_i, id_j): xi}`` of all non-zero springs after
         the evaluation (the given ones, re-oriented, if ``update`` is False).
+    walls : WallContacts or None
+        With walls: each grain's contact with each wall (the fix's
+        ``contacts`` array), the force on each wall (its global vector), the
+        wall energies and the wall history after the evaluation. ``forces``,
+        ``torques`` and ``pe`` include the walls; ``pair_forces`` and
+        ``pair_torques`` do not.
     """
 
     forces: np.ndarray
@@ -135,6 +143,7 @@ class Evaluation(NamedTuple):
     xi: np.ndarray | None = None
     slip: np.ndarray | None = None
     xi_new: dict | None = None
+    walls: WallContacts | None = None
 
 
 class _Tangential(NamedTuple):
@@ -146,13 +155,6 @@ class _Tangential(NamedTuple):
     slip: np.ndarray     # (M,) bool
 
 
-class _Group(NamedTuple):
-    """Candidate pairs that share one (unloading, adhesion) mode."""
-
-    sel: np.ndarray | None   # positions in the candidate list (None: all)
-    coeffs: law.Coeffs
-
-
 class _Candidates(NamedTuple):
     """A neighbour list: candidate pairs sorted by key, with static per-pair data."""
 
@@ -162,28 +164,8 @@ class _Candidates(NamedTuple):
     radsum: np.ndarray   # a_i + a_j
     a12: np.ndarray      # 2 a_i a_j / (a_i + a_j)
     da: np.ndarray       # delta_a of the pair's type pair (0 without adhesion)
-    groups: tuple        # of _Group
+    groups: tuple        # of type_tables.Group
     tang: law.TangentialCoeffs | None = None   # friction coefficients (None: off)
-
-
-def _cross(a, b):
-    """Row-wise cross product of (M, 3) arrays (np.cross is slow for small M)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
-
-
-def _check_array(name, a, shape=None, positive=False):
-    a = np.array(a, dtype=float)
-    if shape is not None and a.shape != shape:
-        raise ValueError(f"{name}: shape {a.shape} expected {shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name}: all entries must be finite")
-    if positive and not np.all(a > 0.0):
-        raise ValueError(f"{name}: all entries must be > 0")
-    return a
 
 
 class ReferenceEngine:
@@ -221,7 +203,14 @@ class ReferenceEngine:
         Neighbour skin (performance only); default 0.2 * median radius.
     omega : array_like (N, 3), optional
         Initial angular velocities (1/time); default 0. Only integrated when
-        some type pair has friction (then dim must be 3); frozen atoms get 0.
+        some type pair or wall has friction (then dim must be 3); frozen
+        atoms get 0.
+    walls : sequence of PlaneWall, optional
+        Plane walls (``fix wall/gran/luding``, :mod:`mesocontact.engines.walls`)
+        acting on every atom, in this order, after the pair forces and before
+        gravity and freeze (the LAMMPS input must define the fixes in that
+        order); their energy joins ``pe`` (``fix_modify ID energy yes``).
+        A moving wall is placed by the step number :attr:`ntimestep`.
 
     Attributes
     ----------
@@ -235,16 +224,19 @@ class ReferenceEngine:
     omega, torque : ndarray (N, 3)
         Angular velocities and torques (as the integrator sees them); with
         friction only (``ke_rot`` is the rotational kinetic energy).
+    wall_forces : ndarray (nw, dim)
+        Force the grains exert on each wall in the last evaluation (the
+        fix's global vector); ``wall_history`` the per-grain wall history.
     """
 
     def __init__(self, x, v, radius, mass, params, dt, *, ids=None, types=None,
-                 box=None, frozen=None, gravity=None, skin=None, omega=None):
-        self.x = _check_array("x", x)
+                 box=None, frozen=None, gravity=None, skin=None, omega=None, walls=None):
+        self.x = check_array("x", x)
         if self.x.ndim != 2 or self.x.shape[1] not in (2, 3):
             raise ValueError(f"x: shape {self.x.shape}, expected (N, 2) or (N, 3)")
         n, dim = self.x.shape
-        self.v = _check_array("v", v, (n, dim))
-        self.radius = _check_array("radius", radius, (n,), positive=True)
+        self.v = check_array("v", v, (n, dim))
+        self.radius = check_array("radius", radius, (n,), positive=True)
         self.frozen = np.zeros(n, bool) if frozen is None else np.array(frozen, bool)
         if self.frozen.shape != (n,):
             raise ValueError(f"frozen: shape {self.frozen.shape} expected ({n},)")
@@ -262,7 +254,7 @@ class ReferenceEngine:
         self.types = np.ones(n, np.int64) if types is None else np.array(types, np.int64)
         if self.types.shape != (n,):
             raise ValueError(f"types: shape {self.types.shape} expected ({n},)")
-        self.gravity = None if gravity is None else _check_array("gravity", gravity, (dim,))
+        self.gravity = None if gravity is None else check_array("gravity", gravity, (dim,))
         self._setup_box(box, dim)
         self._setup_types(params)
         self.skin = 0.2 * float(np.median(self.radius)) if skin is None else float(skin)
@@ -272,7 +264,12 @@ class ReferenceEngine:
         self._check_box()
         if self._friction and dim != 3:
             raise ValueError("friction (kt, mu, gamma_t) needs 3-d positions: rotation is 3-d")
-        self.omega = np.zeros((n, 3)) if omega is None else _check_array("omega", omega, (n, 3))
+        # no walls: none of the wall code runs
+        self._walls = WallSet(walls, n, dim, self._periodic) if walls else None
+        self._wall_hist = self._walls.empty_history() if self._walls else None
+        self.wall_forces = np.zeros((len(self._walls) if self._walls else 0, dim))
+        self._rotate = self._friction or bool(self._walls and self._walls.friction)
+        self.omega = np.zeros((n, 3)) if omega is None else check_array("omega", omega, (n, 3))
         self.omega[self.frozen] = 0.0
         self.torque = np.zeros((n, 3))
 
@@ -338,68 +335,11 @@ class ReferenceEngine:
         self._pax = np.flatnonzero(self._periodic)
 
     def _setup_types(self, params):
-        utypes = np.unique(self.types)
-        nt = len(utypes)
-        self._tidx = np.searchsorted(utypes, self.types)
-        if isinstance(params, Params):
-            table = {(a, b): params for a in range(nt) for b in range(a, nt)}
-        elif isinstance(params, dict):
-            given = {}
-            for key, p in params.items():
-                ti, tj = (int(t) for t in key)
-                if not isinstance(p, Params):
-                    raise ValueError(f"params[{key}]: expected a Params, got {type(p).__name__}")
-                k = (min(ti, tj), max(ti, tj))
-                if k in given and given[k] != p:
-                    raise ValueError(f"params: pair {k} given twice with different values")
-                given[k] = p
-            table = {}
-            for a in range(nt):
-                for b in range(a, nt):
-                    ta, tb = int(utypes[a]), int(utypes[b])
-                    if (ta, tb) in given:
-                        table[a, b] = given[ta, tb]
-                        continue
-                    if (ta, ta) not in given or (tb, tb) not in given:
-                        raise ValueError(
-                            f"params: no coefficients for type pair ({ta}, {tb}); "
-                            f"set it, or set both ({ta}, {ta}) and ({tb}, {tb}) to mix")
-                    try:
-                        table[a, b] = given[ta, ta].mixed(given[tb, tb])
-                    except ValueError as err:
-                        raise ValueError(
-                            f"params: type pair ({ta}, {tb}) cannot be mixed: {err}") from None
-        else:
-            raise ValueError(f"params: expected Params or dict, got {type(params).__name__}")
-        self.pair_params = {(int(utypes[a]), int(utypes[b])): p for (a, b), p in table.items()}
-        # flat type-pair index tp = a * nt + b (symmetric); one law group per mode pair
-        plist = [None] * (nt * nt)
-        for (a, b), p in table.items():
-            plist[a * nt + b] = plist[b * nt + a] = p
-        self._ntypes = nt
-        self._tp_da = np.array([p.delta_a for p in plist])
-        self._da_max = float(np.max(np.abs(self._tp_da)))
-        self._damped = any(p.damping != 0.0 for p in plist)
-        self._friction = any(p.kt is not None for p in plist)
-        self._tang_table = None
-        if self._friction:
-            if all(p.tangential == plist[0].tangential for p in plist):
-                self._tang_coeffs = law.tangential_coeffs(plist[0])
-            else:                           # per type pair; frictionless pairs get zeros
-                self._tang_coeffs = None
-                self._tang_table = plist
-        modes = sorted({(p.unloading, p.adhesion) for p in plist})
-        self._tp_group = np.array([modes.index((p.unloading, p.adhesion)) for p in plist])
-        # per group: scalar coefficients if all its type pairs agree, else a
-        # type-pair table (other groups' rows filled in, never gathered)
-        self._group_tables = []
-        for m in modes:
-            rows = [p for p in plist if (p.unloading, p.adhesion) == m]
-            if all(p == rows[0] for p in rows):
-                self._group_tables.append((law.coeffs(rows[0]), None))
-            else:
-                table_g = [p if (p.unloading, p.adhesion) == m else rows[0] for p in plist]
-                self._group_tables.append((None, table_g))
+        tt = type_tables(self.types, params)
+        self._tt = tt
+        self.pair_params = tt.pair_params
+        self._tidx, self._ntypes, self._tp_da = tt.tidx, tt.ntypes, tt.tp_da
+        self._da_max, self._damped, self._friction = tt.da_max, tt.damped, tt.friction
 
     def _check_box(self):
         if self._pax.size:
@@ -421,19 +361,9 @@ class ReferenceEngine:
         i, j, key = i[order], j[order], key[order]
         ri, rj = self.radius[i], self.radius[j]
         tp = self._tidx[i] * self._ntypes + self._tidx[j]
-        grp = self._tp_group[tp]
-        groups = []
-        for g, (c, table_g) in enumerate(self._group_tables):
-            sel = None if len(self._group_tables) == 1 else np.flatnonzero(grp == g)
-            if table_g is not None:
-                c = law.coeffs(table_g, tp if sel is None else tp[sel])
-            groups.append(_Group(sel, c))
-        tang = None
-        if self._friction:
-            tang = self._tang_coeffs if self._tang_table is None else \
-                law.tangential_coeffs(self._tang_table, tp)
+        groups, tang = pair_groups(self._tt, tp)
         return _Candidates(i, j, key, ri + rj, 2.0 * ri * rj / (ri + rj),
-                           self._tp_da[tp], tuple(groups), tang)
+                           self._tp_da[tp], groups, tang)
 
     def _reneighbor(self):
         """Wrap positions into the box and rebuild the list, carrying the history."""
@@ -552,7 +482,7 @@ class ReferenceEngine:
         wr = ai[:, None] * w.take(ic, axis=0) + aj[:, None] * w.take(jc, axis=0)
         # velocity of i relative to j at the contact point (i's at -a_i n, j's at +a_j n),
         # tangential part: v_r - (v_r.n) n + n x (a_i w_i + a_j w_j)
-        vt = vr - np.einsum("ij,ij->i", vr, nrm)[:, None] * nrm + _cross(nrm, wr)
+        vt = vr - np.einsum("ij,ij->i", vr, nrm)[:, None] * nrm + cross_rows(nrm, wr)
         tc = cand.tang
         tc_c = law.TangentialCoeffs(*(a if np.ndim(a) == 0 else a[c] for a in tc))
         xi_old = hx.take(c, axis=0) if hx is not None and len(hx) else np.zeros((len(c), 3))
@@ -569,7 +499,7 @@ class ReferenceEngine:
         else:
             xi = np.zeros((m, 3)) if hx is None else hx.copy()
         en = en + np.bincount(c, res.energy, m) if len(c) else en
-        tor = _cross(nrm, res.force)                                     # n x f_t
+        tor = cross_rows(nrm, res.force)                                     # n x f_t
         # f_t on i, -f_t on j; torques -a_i n x f_t on i, -a_j n x f_t on j
         slots = (3 * np.concatenate([ic, jc])[:, None] + np.arange(3)).ravel()
         F += np.bincount(slots, np.concatenate([res.force, -res.force]).ravel(),
@@ -602,14 +532,30 @@ class ReferenceEngine:
             self._hd, self._ht = dm, tn
             if tang is not None:
                 self._hx = tang.xi
-        if tang is not None:
-            self.torque = self._post_torque(tang.torque)
         self._pair_f = F
+        T = None if tang is None else tang.torque
+        pe = float(np.sum(en))
+        if self._walls is not None:
+            F, T = self._with_walls(F, T)
+            e_w, hist, self.wall_forces, _ = self._walls.compute(
+                self.x, self.v, self.omega, self.radius, self._dt, self.ntimestep,
+                self._wall_hist, update, F, T)
+            pe += e_w
+            if update:
+                self._wall_hist = hist
+        if T is not None:
+            self.torque = self._post_torque(T)
         self.f = self._post_force(F)
-        self.pe = float(np.sum(en))
+        self.pe = pe
         self.ncontacts = int(np.count_nonzero(delta > self._cand.da))
         self.nevaluations += self.ncontacts
         self._forces_ready = True
+
+    def _with_walls(self, F, T):
+        """Copies of the pair forces and torques for the walls to add to."""
+        if self._walls.friction:
+            T = np.zeros((len(F), 3)) if T is None else T.copy()
+        return F.copy(), T
 
     # ------------------------------------------------------------ time steps
     def setup(self):
@@ -629,7 +575,7 @@ class ReferenceEngine:
         dtfm = self._dtfm[:, None]
         self.v += dtfm * self.f
         self.x += self._dt * self.v
-        if self._friction:
+        if self._rotate:
             self.omega += self._dtirot[:, None] * self.torque
         self.ntimestep += 1
         self.time += self.dt
@@ -637,7 +583,7 @@ class ReferenceEngine:
             self._reneighbor()
         self._force(update=True)
         self.v += dtfm * self.f
-        if self._friction:
+        if self._rotate:
             self.omega += self._dtirot[:, None] * self.torque
 
     def run(self, nsteps):
@@ -722,7 +668,8 @@ class ReferenceEngine:
             self._hd, self._ht = history_to(self._cand.key, keys, hd, ht)
 
     # ------------------------------------------------------ pure evaluation
-    def evaluate(self, x, v, history, update=True, *, omega=None, xi=None) -> Evaluation:
+    def evaluate(self, x, v, history, update=True, *, omega=None, xi=None, step=None,
+                 wall_history=None) -> Evaluation:
         """One force evaluation from a given state, without touching the engine.
 
         Parameters
@@ -734,33 +681,40 @@ class ReferenceEngine:
         update : bool
             Real step (True) or LAMMPS setup / ``run 0`` (False: history kept).
         omega : array_like (N, 3), optional
-            Angular velocities (friction only); default 0.
+            Angular velocities (friction of pairs or walls only); default 0.
         xi : dict, optional
             Tangential springs ``{(a, b): xi seen from atom a}`` (friction
             only; a > b is negated into the orientation of the lower ID, so
             LAMMPS's (owner, partner) springs can be passed as they are).
+        step : int, optional
+            LAMMPS time step of the evaluation, which places moving walls;
+            default :attr:`ntimestep`.
+        wall_history : WallHistory, optional
+            Wall contact history before the evaluation (walls only); default
+            none.
 
         Returns
         -------
         Evaluation
         """
-        x = _check_array("x", x, self.x.shape)
-        v = _check_array("v", v, self.x.shape)
+        x = check_array("x", x, self.x.shape)
+        v = check_array("v", v, self.x.shape)
         v[self.frozen] = 0.0
         cand = self._candidates(x, self._da_max)
         keys, hd0, ht0 = history_arrays(history, self._key_base)
         hd, ht = history_to(cand.key, keys, hd0, ht0)
-        hx = None
-        if self._friction:
-            w = np.zeros((len(x), 3)) if omega is None else _check_array("omega", omega,
+        hx, w = None, None
+        if self._rotate:
+            w = np.zeros((len(x), 3)) if omega is None else check_array("omega", omega,
                                                                          (len(x), 3))
             w[self.frozen] = 0.0
+        elif omega is not None:
+            raise ValueError("omega given, but no type pair or wall has friction")
+        if self._friction:
             xkeys, xv = xi_arrays(xi, self._key_base)
             hx = xi_to(cand.key, xkeys, xv)
-        elif omega is not None or xi:
-            raise ValueError("omega / xi given, but no type pair has friction")
-        else:
-            w = None
+        elif xi:
+            raise ValueError("xi given, but no type pair has friction")
         F, delta, fpair, dm, tn, en, br, k2, tang = self._compute(x, v, cand, hd, ht, update,
                                                                   w, hx)
         if update:
@@ -772,16 +726,51 @@ class ReferenceEngine:
         sel = delta > cand.da
         extra = {}
         if tang is not None:
-            extra = dict(torques=self._post_torque(tang.torque), pair_torques=tang.torque,
-                         ft=tang.ft[sel], xi=tang.xi[sel], slip=tang.slip[sel],
+            extra = dict(pair_torques=tang.torque, ft=tang.ft[sel], xi=tang.xi[sel],
+                         slip=tang.slip[sel],
                          xi_new=xi_view(cand.key, tang.xi, self._key_base) if update
                          else xi_view(xkeys, xv, self._key_base))
+        Ft, T, pe = F, None if tang is None else tang.torque, float(np.sum(en))
+        if self._walls is not None:
+            if wall_history is not None and not isinstance(wall_history, WallHistory):
+                raise ValueError("wall_history: expected a WallHistory")
+            whist = self._walls.check_history(wall_history)
+            Ft, T = self._with_walls(F, T)
+            e_w, _, _, extra["walls"] = self._walls.compute(
+                x, v, w, self.radius, self._dt, self.ntimestep if step is None else int(step),
+                whist, update, Ft, T, details=True)
+            pe += e_w
+        elif wall_history is not None:
+            raise ValueError("wall_history given, but the engine has no walls")
+        if T is not None:
+            extra["torques"] = self._post_torque(T)
         return Evaluation(
-            forces=self._post_force(F), history_new=hist_new, pe=float(np.sum(en)),
+            forces=self._post_force(Ft), history_new=hist_new, pe=pe,
             pairs=np.stack([self.ids[cand.i[sel]], self.ids[cand.j[sel]]], axis=1),
             delta=delta[sel], f=fpair[sel], dmax=dm[sel], branch=br[sel], pair_forces=F,
             index=np.stack([cand.i[sel], cand.j[sel]], axis=1), touched=tn[sel],
             energy=en[sel], k2=np.asarray(k2)[sel], **extra)
+
+    # ----------------------------------------------------------------- walls
+    @property
+    def walls(self):
+        """The engine's walls (a tuple of PlaneWall; empty without walls)."""
+        return () if self._walls is None else self._walls.walls
+
+    @property
+    def wall_history(self):
+        """Per-grain wall history (a WallHistory, rows = walls), or None without walls.
+
+        Assign a WallHistory of the same shapes to set it (e.g. LAMMPS's).
+        """
+        return self._wall_hist
+
+    @wall_history.setter
+    def wall_history(self, hist):
+        if self._walls is None:
+            raise ValueError("wall_history: the engine has no walls")
+        self._wall_hist = self._walls.check_history(hist)
+
 
 class _ReferenceTwoGrain:
     """The collision of a :class:`mesocontact.engines.lammps.TwoGrainSetup` in the
