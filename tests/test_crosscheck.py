@@ -191,3 +191,88 @@ def test_format_report_mentions_both_modes(packing):
     text = format_report(packing)
     assert "(a) synchronised" in text and "(b) free-running" in text
     assert text.splitlines()[-1].startswith("max relative force difference:")
+
+
+# ------------------------------------------------------------------ walls
+@pytest.fixture(scope="module")
+def box():
+    # 120 spinning grains between 4 walls (one a descending, shearing lid), 200 steps: ~3 s
+    return crosscheck("box", n=120, steps=200, seed=1)
+
+
+def test_box_walls_match_fix_wall_gran_luding_every_step(box):
+    """Plane walls (docs/model.md sec. 11) in both engines: per-atom forces and torques
+    (pairs + walls + gravity) agree every step to 1e-10 of the step's largest normal
+    (tangential) force (measured 3.7e-14 and 3.9e-14: the pairs' periodic-image
+    round-off dominates); each wall fix's per-grain contacts array agrees to
+    round-off (measured: fn 5.1e-16 of the largest normal force, dmax 2.5e-16
+    delta_p, k2 4.4e-16 relative, delta bit-identical), as do its global vector
+    (the force on each wall, 4.2e-16 of the sum of the forces on it) and its
+    energy (6.5e-16); the same grains touch the same walls with the same counts,
+    and every wall contact is on the same branch in both (the fix reports the
+    branch of the step itself).  At 300 grains and 500 steps (the CLI default)
+    the same numbers are 6.1e-14, 4.5e-14, 8.4e-16, 5.4e-16, 1.3e-15."""
+    r = box
+    assert r.passed, r.failures
+    assert r.max_rel_force <= 1e-10 and r.max_rel_torque <= 1e-10
+    w = r.walls
+    assert w.nwalls == 4
+    assert w.max_fn_rel <= 1e-10 and w.max_force_rel <= 1e-10 and w.max_energy_rel <= 1e-10
+    assert w.max_dmax_rel <= 1e-10 and w.max_k2_rel <= 1e-10
+    assert w.max_delta_diff <= 1e-12 * 1e-3          # 1e-12 of a grain radius
+    assert w.contact_mismatch == 0 and w.ncontact_mismatch == 0 and w.branch_mismatch == {}
+    assert np.max(r.free_dx_rel[:10]) <= r.tol_free
+
+
+def test_box_wall_contacts_visit_every_branch_stick_and_slide(box):
+    """Wall contacts load, unload on k2, go tensile, hold by adhesion beyond contact
+    and pass the kp limit (docs/model.md secs. 4-5, 11), each in many distinct
+    (wall, grain) contacts, in LAMMPS and in the reference alike; they both stick
+    and slide (sec. 10)."""
+    w = box.walls
+    for code, name in BRANCH_NAMES.items():
+        assert w.branch_lammps[code] == w.branch_reference[code] > 0, name
+        assert w.branch_grains[code] >= 5, name
+    assert w.stick > 500 and w.slip > 500
+    text = format_report(box)
+    assert "walls (4, fix wall/gran/luding)" in text and "wall branch visits" in text
+
+
+def test_box_with_jumpin_walls_matches_lammps():
+    """Jump-in adhesion at the walls: the reference carries each grain's touched flag
+    from its own previous evaluation (LAMMPS does not output it) and still agrees
+    with the fix every step (measured fn 5.3e-16, forces 4.4e-14), with the same
+    branches."""
+    r = crosscheck("box", n=60, steps=150, seed=2, adhesion="jumpin", require_branches=False)
+    assert r.passed, r.failures
+    assert r.walls.max_fn_rel <= 1e-10 and r.walls.branch_mismatch == {}
+    assert r.walls.branch_lammps[4] > 0              # non-contact adhesion after touching
+
+
+def test_crosscheck_detects_a_wall_coefficient_error(monkeypatch):
+    """k1 of the moving lid perturbed by 1e-8 (relative) in the reference only must
+    fail the wall comparison: the lid's first-loading force k1 delta is then off by
+    1e-8 of itself (measured: fn 4.0e-9 of the largest normal force, the force on
+    the lid 8.0e-9 of its sum; round-off is 1e-15)."""
+    from mesocontact.engines import walls as walls_mod
+
+    real_init = walls_mod.WallSet.__init__
+
+    def init(self, *args, **kwargs):
+        real_init(self, *args, **kwargs)
+        lid = self._laws[3]
+        self._laws[3] = lid._replace(coeffs=lid.coeffs._replace(k1=lid.coeffs.k1 * (1 + 1e-8)))
+
+    monkeypatch.setattr(walls_mod.WallSet, "__init__", init)
+    r = crosscheck("box", n=60, steps=80, seed=1, require_branches=False)
+    assert not r.passed
+    assert 1e-10 < r.walls.max_fn_rel < 1e-7
+    assert any("walls: max relative normal force" in f for f in r.failures)
+
+
+def test_cli_box_scene(capsys):
+    assert cli.main(["crosscheck", "--scene", "box", "--n", "40", "--steps", "60"]) == 0
+    out = capsys.readouterr().out
+    assert "crosscheck box: 40 grains" in out and "walls (4" in out
+    assert cli.main(["crosscheck", "--scene", "box", "--adhesion", "none"]) == 2
+    assert "box" in capsys.readouterr().err

@@ -27,6 +27,8 @@ def _crosscheck_main(args) -> int:
     kw = dict(friction=True) if args.friction else {}
     if args.scene == "packing":
         kw.update(agitation=args.agitation, unloading=args.unloading)
+    elif args.scene == "box":
+        kw.update(agitation=args.agitation, unloading=args.unloading, adhesion=args.adhesion)
     else:
         kw.update(chi=args.chi, adhesion=args.adhesion, frozen=args.frozen,
                   unloading=args.unloading)
@@ -47,11 +49,14 @@ def _register_crosscheck(subparsers) -> None:
         description=crosscheck.__doc__.split("\n\n")[0] + " Prints a table; the last line is "
         "'max relative force difference: X' (or one JSON object with --json). Exits non-zero "
         "when a check fails.")
-    p.add_argument("--scene", choices=crosscheck.SCENES, default="packing", help="default packing")
-    p.add_argument("--n", type=int, default=None, help="grains in the packing (default 300)")
+    p.add_argument("--scene", choices=crosscheck.SCENES, default="packing",
+                   help="packing (periodic, two species), impact (two grains head-on) or box "
+                        "(grains between plane walls, fix wall/gran/luding, under a moving "
+                        "lid); default packing")
+    p.add_argument("--n", type=int, default=None, help="grains in the packing or box (default 300)")
     p.add_argument("--steps", type=int, default=None,
-                   help="steps (default 500 packing, 300 impact)")
-    p.add_argument("--seed", type=int, default=1, help="packing seed (default 1)")
+                   help="steps (default 500 packing and box, 300 impact)")
+    p.add_argument("--seed", type=int, default=1, help="packing or box seed (default 1)")
     tol, free_steps = crosscheck.DEFAULT_TOL, crosscheck.FREE_STEPS
     p.add_argument("--tol", type=float, default=tol,
                    help=f"mode (a) bound on the max relative force difference (default {tol:g})")
@@ -63,13 +68,14 @@ def _register_crosscheck(subparsers) -> None:
     p.add_argument("--unloading", choices=("linear", "sqrt"), default="linear",
                    help="k2 rule (default linear)")
     p.add_argument("--agitation", type=float, default=2.0,
-                   help="packing: rms grain speed in units of v_p (default 2)")
+                   help="packing, box: rms grain speed in units of v_p (default 2)")
     p.add_argument("--friction", action="store_true",
                    help="packing: tangential friction, spinning grains; torques are compared "
-                        "too")
+                        "too (the box always has friction)")
     p.add_argument("--chi", type=float, default=2.0, help="impact: approach speed / v_p (default 2)")
     p.add_argument("--adhesion", choices=("reversible", "jumpin", "none"), default="reversible",
-                   help="impact: adhesion mode (default reversible)")
+                   help="impact: adhesion mode; box: the walls' mode, reversible or jumpin "
+                        "(default reversible)")
     p.add_argument("--frozen", action="store_true", help="impact: grain 2 held fixed")
     p.add_argument("--radius2", type=float, default=None, help="impact: radius of grain 2 in m (default 0.8e-3)")
     p.add_argument("--keep", metavar="DIR", default=None, help="keep data file and dumps here")

@@ -3,7 +3,9 @@
 - :mod:`~mesocontact.engines.lammps`     LAMMPS itself (``pair_style gran/luding``):
   :func:`open_lammps`, and a two-grain collision run in chunks (``LammpsTwoGrain``)
 - :mod:`~mesocontact.engines.reference`  the NumPy engine that replicates LAMMPS
-  step by step (``ReferenceEngine``), with :mod:`mesocontact.law` as its force
+  step by step (``ReferenceEngine``), with :mod:`mesocontact.law` as its force;
+  its plane walls (``fix wall/gran/luding``) are :mod:`~mesocontact.engines.walls`
+  (``PlaneWall``)
 - :mod:`~mesocontact.engines.exact`      the event-driven exact solver of one
   normal collision (``collide``), no time step
 

@@ -262,7 +262,9 @@ class WallContacts(NamedTuple):
     ``energy`` (nw,) the recoverable energy of its contacts (the fix's
     scalar); ``ncontact`` (nw,) the number of contacts with ``delta > 0``.
     ``history`` is the wall history after the evaluation (the given one,
-    unchanged, if it was not a real step).
+    unchanged, if it was not a real step).  With friction on some wall,
+    ``ft`` (nw, N, 3) is the tangential force on each grain and ``slip``
+    (nw, N) says where it sits on the Coulomb limit (None otherwise).
     """
 
     delta: np.ndarray
@@ -275,6 +277,8 @@ class WallContacts(NamedTuple):
     energy: np.ndarray
     ncontact: np.ndarray
     history: WallHistory
+    ft: np.ndarray | None = None
+    slip: np.ndarray | None = None
 
 
 class _WallLaw(NamedTuple):
@@ -407,6 +411,8 @@ class WallSet:
             branch = np.zeros((nw, n), np.int8)
             reach_all = np.zeros((nw, n), bool)
             ncontact = np.zeros(nw, np.int64)
+            ft_all = np.zeros((nw, n, 3)) if self.friction else None
+            slip_all = np.zeros((nw, n), bool) if self.friction else None
         for k, (w, wl) in enumerate(zip(self.walls, self._laws)):
             axis, sgn = w.axis, w.sign
             pos = w.position_at(step, dt)
@@ -438,8 +444,12 @@ class WallSet:
             if fric:
                 c = np.flatnonzero(delta > 0.0)
                 if c.size:
-                    e_k += self._friction(k, w, wl, near[c], a[c], vr[c], vn[c], res.load[c], omega,
-                                          dt, hist, new, update, fw, c, T)
+                    rt = self._friction(k, w, wl, near[c], a[c], vr[c], vn[c], res.load[c], omega,
+                                        dt, hist, new, update, fw, c, T)
+                    e_k += float(np.sum(rt.energy))
+                    if details:
+                        ft_all[k, near[c]] = rt.force
+                        slip_all[k, near[c]] = rt.slip
             F[near] += fw
             on_wall[k] = -np.sum(fw, axis=0)
             energy[k] = e_k
@@ -455,12 +465,13 @@ class WallSet:
         contacts = None
         if details:
             contacts = WallContacts(out["delta"], out["dmax"], out["k2"], branch, out["fn"],
-                                    reach_all, on_wall, energy, ncontact, new)
+                                    reach_all, on_wall, energy, ncontact, new, ft_all, slip_all)
         return float(np.sum(energy)), new, on_wall, contacts
 
     @staticmethod
     def _friction(k, w, wl, idx, a, vr, vn, load, omega, dt, hist, new, update, fw, c, T):
-        """Tangential force and torque of wall k's contacts idx (adds to fw[c], T)."""
+        """Tangential force and torque of wall k's contacts idx (adds to fw[c], T);
+        returns the law's TangentialResult."""
         m = idx.size
         nrm = np.zeros((m, 3))
         nrm[:, w.axis] = w.sign
@@ -472,4 +483,4 @@ class WallSet:
             new.xi[k, idx] = res.xi
         fw[c] += res.force
         T[idx] -= a[:, None] * cross_rows(nrm, res.force)
-        return float(np.sum(res.energy))
+        return res

@@ -1,6 +1,6 @@
 """LAMMPS (``pair_style gran/luding``) against the NumPy reference engine, step by step.
 
-``crosscheck(scene="impact" | "packing", ...)`` runs one scene in LAMMPS and in
+``crosscheck(scene="impact" | "packing" | "box", ...)`` runs one scene in LAMMPS and in
 :class:`mesocontact.engines.reference.ReferenceEngine` from bit-identical initial states
 and compares them in two ways:
 
@@ -58,6 +58,15 @@ Scenes (SI units; built in :mod:`mesocontact.scenes.crosscheck_scenes`):
 * ``impact``: two grains (types 1 and 2, unequal radii by default; optionally a
   frozen partner) collide head-on with adhesion and damping at chi = 2, through
   every branch.
+* ``box``: the two frictional species of the packing, spinning and agitated,
+  poured (with gravity) onto a floor between two side walls (periodic along
+  the third axis) under a slowly descending, shearing lid: four
+  ``fix wall/gran/luding`` planes (sticky, plastic, damped, frictional, with
+  adhesion beyond contact; reversible or jump-in).  Besides forces and torques,
+  each wall fix's per-grain ``contacts`` array (delta, dmax, k2, branch, fn) and
+  its global vector (the force on the wall) and energy are compared every step
+  (:mod:`mesocontact.scenes.crosscheck_walls`), and wall contacts must visit
+  every branch too.
 
 The pass criterion of mode (a) is ``max relative force difference <= tol``
 (default 1e-10): per step, the largest difference of a per-atom force vector
@@ -93,11 +102,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .crosscheck_scenes import Scene, _run_lammps, impact_scene, packing_scene
+from .crosscheck_scenes import Scene, _run_lammps, box_scene, impact_scene, packing_scene
+from .crosscheck_walls import WallCheck, WallTally
+from .crosscheck_walls import relative as _relative
 
 __all__ = ["CrosscheckReport", "crosscheck", "format_report"]
 
-SCENES = ("impact", "packing")
+SCENES = ("impact", "packing", "box")
 BRANCH_NAMES = {1: "loading", 2: "k2", 3: "tensile", 4: "non-contact", 5: "dmax>delta_p"}
 LIMIT = 5                      # pseudo branch code: dmax beyond delta_p (kp limit branch)
 DEFAULT_TOL = 1e-10            # mode (a) pass criterion, relative force difference
@@ -113,7 +124,8 @@ def _reference(scene, run):
                            ids=scene.ids, types=scene.types,
                            box=periodic if any(scene.periodic) else None,
                            frozen=scene.frozen, skin=scene.skin,
-                           omega=run.omega[0] if scene.friction else None)
+                           omega=run.omega[0] if scene.friction else None,
+                           walls=scene.walls, gravity=scene.gravity)
 
 
 def _min_image(d, scene):
@@ -159,6 +171,7 @@ class _Sync:
     rel_torque: np.ndarray | None = None
     stick: int = 0
     slip: int = 0
+    walls: WallCheck | None = None
 
 
 def _synchronised(scene, run, steps):
@@ -199,25 +212,38 @@ def _synchronised(scene, run, steps):
     # evaluation (pair/local's p8-p10 are re-evaluated at the end of the step,
     # with the full-step velocity in the damped Coulomb limit: not the stored xi)
     xi = {}
+    walls = WallTally(scene, run, S) if scene.walls else None
+    wkw = {}
     for n in range(S):
         vh = run.v[n] + dtfm[:, None] * run.f[n]
         vh[scene.frozen] = 0.0
         x1 = run.x[n + 1]
         out["rec"][n] = np.max(np.abs(_min_image(x1 - (run.x[n] + scene.dt * vh), scene)))
+        if walls is not None:
+            # the evaluation of step n+1 places moving walls at step n+1
+            wkw = dict(step=n + 1, wall_history=walls.history())
         if fric:
             wh = run.omega[n] + dtirot[:, None] * run.torque[n]
             wh[scene.frozen] = 0.0
-            ev = ref.evaluate(x1, vh, hist, update=True, omega=wh, xi=xi)
+            ev = ref.evaluate(x1, vh, hist, update=True, omega=wh,
+                              xi=xi, **wkw)
             dT = np.sqrt(np.max(np.sum((ev.torques - run.torque[n + 1]) ** 2, axis=1)))
-            ts = float(np.max(np.linalg.norm(ev.ft, axis=1), initial=0.0)) * float(run.radius.max())
+            ft = [np.linalg.norm(ev.ft, axis=1)] if ev.ft is not None else []
+            if ev.walls is not None and ev.walls.ft is not None:
+                ft.append(np.linalg.norm(ev.walls.ft, axis=2).ravel())
+            ts = max(float(np.max(f, initial=0.0)) for f in ft) * float(run.radius.max())
             out["trel"][n] = _relative(dT, ts)
-            contact = ev.delta > 0.0
-            slip += int(np.count_nonzero(ev.slip & contact))
-            stick += int(np.count_nonzero(~ev.slip & contact))
+            if ev.slip is not None:
+                contact = ev.delta > 0.0
+                slip += int(np.count_nonzero(ev.slip & contact))
+                stick += int(np.count_nonzero(~ev.slip & contact))
         else:
-            ev = ref.evaluate(x1, vh, hist, update=True)
+            ev = ref.evaluate(x1, vh, hist, update=True, **wkw)
         dF = np.sqrt(np.max(np.sum((ev.forces - run.f[n + 1]) ** 2, axis=1)))
         fs = float(np.max(np.abs(ev.f), initial=0.0))
+        if walls is not None:
+            fs = max(fs, float(np.max(np.abs(ev.walls.fn), initial=0.0)))
+            walls.add(n, ev, fs)
         out["abs"][n], out["fs"][n] = dF, fs
         out["rel"][n] = _relative(dF, fs)
         near += int(np.count_nonzero(np.abs(ev.delta) < 1e-12 * rad[ev.pairs[:, 0]]))
@@ -272,19 +298,13 @@ def _synchronised(scene, run, steps):
         for k, t in touched.items():
             if k not in hist:
                 hist[k] = (0.0, t)
-        if fric:
+        if fric and ev.xi_new is not None:
             xi = ev.xi_new
     return _Sync(out["rel"], out["abs"], out["fs"], out["dma"], out["dmr"], out["dla"], out["k2r"],
                  out["rec"], contacts, mismatch, blmp, bref, {k: len(v) for k, v in bpairs.items()},
                  bmis, near, time.perf_counter() - t0,
-                 out["trel"] if fric else None, stick, slip)
-
-
-def _relative(diff, scale):
-    """diff / scale, 0 when both vanish, inf for a difference where nothing acts."""
-    if scale > 0.0:
-        return diff / scale
-    return 0.0 if diff == 0.0 else math.inf
+                 out["trel"] if fric else None, stick, slip,
+                 walls.result() if walls is not None else None)
 
 
 @dataclass
@@ -324,6 +344,7 @@ def _free_bound(scene, run, sync, nsteps, tol):
     m = float(run.rmass[mob].min())
     kp = max(p.kp for p in (scene.pair_params(a, b) for a in np.unique(scene.types).tolist()
                             for b in np.unique(scene.types).tolist()))
+    kp = max([kp] + [w.params.kp for w in scene.walls])
     fmax = float(np.max(sync.fscale[:k], initial=0.0))
     fatom = float(np.max(np.abs(run.f[:k + 1]), initial=0.0))
     e = tol * fmax + 4.0 * eps * fatom
@@ -344,7 +365,9 @@ class CrosscheckReport:
     branch name), ``branch_pairs`` (distinct pairs per branch); with friction
     ``max_rel_torque`` (a pass criterion: torque difference over the largest
     tangential force times the largest radius) and the contact pair-steps that
-    ``stick`` and ``slip`` (None, 0, 0 without friction). Mode (b):
+    ``stick`` and ``slip`` (None, 0, 0 without friction); with walls
+    ``walls``, the :class:`~mesocontact.scenes.crosscheck_walls.WallCheck`
+    (None without walls). Mode (b):
     ``free_dx`` / ``free_dv`` per step and ``free_dx_rel`` (over the smallest
     radius) / ``free_dv_rel`` (over the initial largest speed).
     ``failures`` lists what failed; ``passed`` is ``not failures``.
@@ -378,6 +401,7 @@ class CrosscheckReport:
     stick: int = 0
     slip: int = 0
     rel_torque: np.ndarray | None = field(default=None, repr=False)
+    walls: WallCheck | None = None
     length_scale: float = 1.0
     speed_scale: float = 1.0
     seconds: dict = field(default_factory=dict)
@@ -416,6 +440,7 @@ class CrosscheckReport:
             branch_mismatch={f"ref{a}->lammps{b}": c for (a, b), c in self.branch_mismatch.items()},
             max_rel_torque=self.max_rel_torque,
             stick=self.stick, slip=self.slip,
+            walls=None if self.walls is None else self.walls.to_dict(BRANCH_NAMES),
             free_dx_rel={str(s): float(self.free_dx_rel[s - 1]) for s in marks},
             free_dv_rel={str(s): float(self.free_dv_rel[s - 1]) for s in marks},
             free_max_dx_rel_first=float(np.max(self.free_dx_rel[:FREE_STEPS], initial=0.0)),
@@ -435,25 +460,29 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
 
     Parameters
     ----------
-    scene : {"packing", "impact"} or Scene
+    scene : {"packing", "impact", "box"} or Scene
     n : int, optional
-        Number of grains of the packing (default 300; ignored for impact).
+        Number of grains of the packing or the box (default 300; ignored for
+        impact).
     steps : int, optional
-        Steps of the single LAMMPS run (default 500 packing, 300 impact).
+        Steps of the single LAMMPS run (default 500 packing and box, 300
+        impact).
     seed : int
-        Packing seed.
+        Packing (box) seed.
     tol : float
         Mode (a) tolerance on the max relative force difference.
     tol_free : float, optional
         Mode (b) bound on max |dx| / a_min over the first 10 steps; default: the
         bound implied by ``tol`` (see :func:`_free_bound`; ~1e-12 for the scenes).
     require_branches : bool, optional
-        Fail if a branch (1-4 or dmax > delta_p) was never visited in LAMMPS;
-        default True for the packing, False for the impact.
+        Fail if a branch (1-4 or dmax > delta_p) was never visited in LAMMPS
+        (by pairs, and with walls by wall contacts); default True for the
+        packing and the box, False for the impact.
     keep : str, optional
         Directory in which to keep the LAMMPS data file and dumps.
     **scene_kw
-        Passed to :func:`packing_scene` or :func:`impact_scene`.
+        Passed to :func:`packing_scene`, :func:`impact_scene` or
+        :func:`box_scene` (which always has friction).
 
     Returns
     -------
@@ -469,13 +498,18 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
             raise ValueError("friction applies to the packing scene (the impact is head-on: "
                              "no tangential motion)")
         sc = impact_scene(**scene_kw)
+    elif scene == "box":
+        if not scene_kw.pop("friction", True):
+            raise ValueError("friction=False: the box scene always has friction (its grains "
+                             "and walls are frictional)")
+        sc = box_scene(300 if n is None else n, seed, **scene_kw)
     else:
         raise ValueError(f"scene must be one of {SCENES} or a Scene, got {scene!r}")
-    steps = (500 if sc.name == "packing" else 300) if steps is None else int(steps)
+    steps = (300 if sc.name == "impact" else 500) if steps is None else int(steps)
     if steps < 1:
         raise ValueError(f"steps ({steps}) must be >= 1")
     if require_branches is None:
-        require_branches = sc.name == "packing"
+        require_branches = sc.name in ("packing", "box")
 
     if keep:
         os.makedirs(keep, exist_ok=True)
@@ -491,7 +525,8 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
     names = BRANCH_NAMES
     speed = float(np.max(np.linalg.norm(run.v[0], axis=1)))
     rep = CrosscheckReport(
-        scene=sc.name, n=sc.n, steps=steps, dt=sc.dt, seed=seed if sc.name == "packing" else None,
+        scene=sc.name, n=sc.n, steps=steps, dt=sc.dt,
+        seed=seed if sc.name in ("packing", "box") else None,
         tol=tol, tol_free=tol_free, max_rel_force=float(np.max(sync.rel_force)),
         max_dmax_diff=float(np.max(sync.dmax_abs)), max_dmax_rel=float(np.max(sync.dmax_rel)),
         max_delta_diff=float(np.max(sync.delta_abs)), max_k2_rel=float(np.max(sync.k2_rel)),
@@ -503,7 +538,7 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
         branch_mismatch=sync.branch_mismatch, rel_force=sync.rel_force,
         dmax_diff=sync.dmax_abs, contacts=sync.contacts, free_dx=free.dx, free_dv=free.dv,
         max_rel_torque=None if sync.rel_torque is None else float(np.max(sync.rel_torque)),
-        stick=sync.stick, slip=sync.slip, rel_torque=sync.rel_torque,
+        stick=sync.stick, slip=sync.slip, rel_torque=sync.rel_torque, walls=sync.walls,
         length_scale=float(run.radius.min()), speed_scale=speed if speed > 0 else 1.0,
         seconds=dict(lammps=run.seconds, synchronised=sync.seconds, free=free.seconds),
         info=dict(sc.info))
@@ -524,6 +559,8 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
             missing = [names[k] for k, c in counts.items() if c == 0]
             if missing:
                 rep.failures.append(f"branches never visited ({who}): " + ", ".join(missing))
+    if rep.walls is not None:
+        rep.failures += rep.walls.failures(tol, require_branches, BRANCH_NAMES)
     rep.seconds["total"] = time.perf_counter() - t_all
     return rep
 
@@ -566,6 +603,8 @@ def format_report(rep: CrosscheckReport) -> str:
     if rep.branch_mismatch:
         mm = ", ".join(f"ref {a} / LAMMPS {b}: {c}" for (a, b), c in sorted(rep.branch_mismatch.items()))
         lines.append(f"  branch code differences (pair/local re-evaluates at the end of the step): {mm}")
+    if rep.walls is not None:
+        lines += [""] + rep.walls.format_lines(BRANCH_NAMES)
     lines += [
         "",
         "(b) free-running: both integrate alone; max |dx|/a_min and max |dv|/v_max(0)",

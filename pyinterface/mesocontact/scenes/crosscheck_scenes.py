@@ -2,13 +2,17 @@
 
 A :class:`Scene` is the initial state and the parameters (SI units) that LAMMPS
 and the reference engine both start from: :func:`packing_scene` (an agitated,
-sticky, periodic packing of two species) or :func:`impact_scene` (two grains
-head-on); what they are built to exercise is told in
+sticky, periodic packing of two species), :func:`impact_scene` (two grains
+head-on) or :func:`box_scene` (grains between plane walls under a moving lid,
+with gravity); what they are built to exercise is told in
 :mod:`mesocontact.scenes.crosscheck`, which compares the engines.
 :func:`_run_lammps` writes the scene as a data file, runs it in LAMMPS in a single
 ``run S`` and reads back the per-step dumps (``%.17g`` round-trips a double):
-per atom ``x v f`` (with friction ``omega`` and torque too), per pair the
-``compute pair/local p1 p2 p3 p4`` values with ``property/local patom1 patom2``.
+per atom ``x v f`` (with friction ``omega`` and torque too; with walls each
+wall fix's ``contacts`` array), per pair the ``compute pair/local p1 p2 p3 p4``
+values with ``property/local patom1 patom2``, and with walls each wall fix's
+global vector and energy (``fix print``).  The fixes are defined in the order in
+which the reference engine applies them: walls, then gravity, then freeze.
 """
 
 from __future__ import annotations
@@ -20,9 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..engines.walls import PlaneWall
 from ..params import Params, reduced_mass, reduced_radius, sphere_mass
 
-__all__ = ["Scene", "packing_params", "packing_scene", "impact_params", "impact_scene"]
+__all__ = ["Scene", "box_params", "box_scene", "packing_params", "packing_scene",
+           "impact_params", "impact_scene"]
 
 
 # ----------------------------------------------------------------------------- scenes
@@ -33,7 +39,9 @@ class Scene:
     ``params`` maps type pairs to :class:`Params` (unset I != J pairs are mixed
     by both engines); ``box`` is ``(lo, hi)`` per axis and ``periodic`` says which
     axes wrap (non-periodic axes are shrink-wrapped in LAMMPS, open in the
-    reference).
+    reference).  ``walls`` are :class:`PlaneWall` (LAMMPS ``fix
+    wall/gran/luding``, one fix per wall, in this order), ``gravity`` an
+    acceleration vector (``fix gravity``) or None.
     """
 
     name: str
@@ -51,6 +59,8 @@ class Scene:
     skin: float
     info: dict = field(default_factory=dict)
     omega: np.ndarray | None = None     # initial angular velocities (None: at rest)
+    walls: tuple = ()
+    gravity: np.ndarray | None = None
 
     @property
     def n(self):
@@ -58,8 +68,9 @@ class Scene:
 
     @property
     def friction(self):
-        """True when some type pair has tangential friction (then rotation is compared)."""
-        return any(p.tangential is not None for p in self.params.values())
+        """True when some type pair or wall has tangential friction (then rotation is compared)."""
+        return (any(p.tangential is not None for p in self.params.values())
+                or any(w.friction for w in self.walls))
 
     def pair_params(self, ti, tj):
         """Parameters of type pair (ti, tj), mixed if not set (interfaces.md rule)."""
@@ -198,6 +209,76 @@ def impact_scene(chi=2.0, *, adhesion="reversible", damping=5e-3, unloading="lin
                                               frozen=bool(frozen)))
 
 
+def box_params(unloading="linear", adhesion="reversible"):
+    """The grain-wall coefficients of the box scene: sticky, plastic, damped, frictional.
+
+    Stiffer and more adhesive than the grains' own (k1 = 120, kp = 600, kc = 100
+    N/m, phi_f = 0.05, gamma_n = 4e-3 kg/s), with adhesion beyond contact of
+    range fa/kca = 1.5e-5 m (fa = 1.5e-4 N, kca = 10 N/m: several steps on that
+    branch when a grain leaves a wall) and friction kt = 50 N/m, mu = 0.35,
+    gamma_t = 1.5e-3 kg/s; ``adhesion`` "reversible" or "jumpin".
+    """
+    if adhesion not in ("reversible", "jumpin"):
+        raise ValueError(f"adhesion ({adhesion!r}) must be 'reversible' or 'jumpin' for the box "
+                         "scene (its walls adhere beyond contact)")
+    return Params(k1=120.0, kp=600.0, kc=100.0, phi_f=0.05, damping=4e-3, unloading=unloading,
+                  adhesion=adhesion, fa=1.5e-4, kca=10.0, kt=50.0, mu=0.35, gamma_t=1.5e-3)
+
+
+def box_scene(n=300, seed=1, *, agitation=2.0, pour=0.5, lid_speed=0.05, shear=0.5,
+              gravity=9.81, dt_factor=1.0, unloading="linear", adhesion="reversible"):
+    """Grains poured onto a floor between side walls under a descending, shearing lid.
+
+    The two sticky, frictional species of :func:`packing_params` fill n random
+    sites of an m x m x m simple cubic lattice (spacing 2 a0, a0 = 1 mm, m =
+    ceil(n^(1/3)) >= 3), periodic along y; plane walls (:func:`box_params`)
+    close it: ``x`` lo and hi at 0 and m 2 a0 (side walls), ``z`` lo at 0 (the
+    floor) and ``z`` hi at m 2 a0 (the lid), each touching the outer layer of
+    sites.  The lid descends at ``lid_speed`` v_p and moves along y at
+    ``shear`` v_p (v_p of two type-1 grains of radius a0).  The grains fall
+    (mean speed ``pour`` v_p downwards, plus ``gravity`` in m/s^2 along -z),
+    agitated (rms ``agitation`` v_p) and spinning (rms ``agitation`` v_p / a0
+    per axis), so that wall contacts load, unload, go tensile, hold by
+    adhesion beyond contact, stick and slide within a few hundred steps.  dt
+    is ``dt_factor`` times the smallest ``recommended_dt`` of the type pairs and
+    of the wall with the lightest grain (mr = m).
+    """
+    n = int(n)
+    if n < 8:
+        raise ValueError(f"n ({n}) must be >= 8 for the box scene")
+    rng = np.random.default_rng(seed)
+    params = packing_params(unloading, friction=True)
+    wall_p = box_params(unloading, adhesion)
+    a0 = 1.0e-3
+    m = max(3, int(math.ceil(n ** (1.0 / 3.0) - 1e-9)))
+    spacing = 2.0 * a0
+    sites = np.array([(i, j, k) for i in range(m) for j in range(m) for k in range(m)], float)
+    sites = sites[rng.permutation(len(sites))[:n]]
+    sites = sites[np.lexsort(sites.T[::-1])]
+    types = np.where(rng.random(n) < 0.3, 2, 1).astype(np.int64)
+    radius = np.where(types == 1, a0 * rng.uniform(0.975, 1.025, n), a0 * rng.uniform(0.85, 0.95, n))
+    x = (sites + 0.5) * spacing + rng.uniform(-0.01, 0.01, (n, 3)) * a0
+    density = np.full(n, 2000.0)
+    vp = params[1, 1].v_p(0.5 * sphere_mass(a0, 2000.0), a0)
+    v = rng.normal(0.0, agitation * vp / math.sqrt(3.0), (n, 3))
+    v[:, 2] -= pour * vp
+    omega = rng.normal(0.0, agitation * vp / a0, (n, 3))
+    mass_min = float(sphere_mass(radius, density).min())
+    dt = dt_factor * min(_lightest_pair_dt(params, types, radius, density),
+                         wall_p.recommended_dt(mass_min))
+    L = m * spacing
+    walls = (PlaneWall(wall_p, 0, 0.0, "lo"), PlaneWall(wall_p, 0, L, "hi"),
+             PlaneWall(wall_p, 2, 0.0, "lo"),
+             PlaneWall(wall_p, 2, L, "hi", velocity=-lid_speed * vp, shear=(0.0, shear * vp, 0.0)))
+    g = None if gravity == 0.0 else np.array([0.0, 0.0, -float(gravity)])
+    return Scene("box", np.arange(1, n + 1, dtype=np.int64), types, x, v, radius, density,
+                 params, dt, np.array([[0.0, L]] * 3), (False, True, False), np.zeros(n, bool),
+                 0.2 * a0, info=dict(seed=seed, agitation=agitation, pour=pour, v_p=vp, lattice=m,
+                                     lid_speed=lid_speed * vp, shear=shear * vp, gravity=gravity,
+                                     wall_adhesion=adhesion),
+                 omega=omega, walls=walls, gravity=g)
+
+
 # ------------------------------------------------------------------------------ LAMMPS
 def _r(x):
     return repr(float(x))
@@ -227,7 +308,11 @@ def _write_data(scene, path):
         fh.write("\n".join(lines) + "\n")
 
 
-def _lammps_input(scene, steps, data, atoms, local):
+def _wall_id(k):
+    return f"mc_wall{k}"
+
+
+def _lammps_input(scene, steps, data, atoms, local, walls_out=None):
     bnd = " ".join("p" if p else "m" for p in scene.periodic)
     cmds = [
         "units si", "atom_style sphere", "atom_modify map array", "dimension 3",
@@ -238,11 +323,28 @@ def _lammps_input(scene, steps, data, atoms, local):
     for (ti, tj), p in sorted(scene.params.items()):
         cmds.append(f"pair_coeff {ti} {tj} {p.pair_coeff()}")
     cmds += [f"timestep {_r(scene.dt)}", "fix mc_integrate all nve/sphere"]
+    # post_force fixes in the reference engine's order: walls, gravity, freeze
+    for k, w in enumerate(scene.walls):
+        cmds += w.lammps_commands(_wall_id(k), scene.dt, contacts=True)
+    if scene.gravity is not None:
+        g = float(np.linalg.norm(scene.gravity))
+        cmds.append(f"fix mc_gravity all gravity {_r(g)} vector "
+                    + " ".join(_r(c / g) for c in scene.gravity))
     if scene.frozen.any():
         cmds += ["group mc_frozen id " + " ".join(str(i) for i in scene.ids[scene.frozen]),
                  "fix mc_hold mc_frozen freeze"]
     # with friction also the rotation (omega, torque)
     rot = " omegax omegay omegaz tqx tqy tqz" if scene.friction else ""
+    # each wall's contacts array: delta dmax k2 branch fn per grain
+    rot += "".join(f" f_{_wall_id(k)}[{c}]" for k in range(len(scene.walls)) for c in range(1, 6))
+    if scene.walls:
+        # per wall: the force on it (f_ID[1..3] lo, [4..6] hi), its energy, its contacts
+        vals = ["$(step)"]
+        for k, w in enumerate(scene.walls):
+            sl, wid = w.lammps_vector_slice(), _wall_id(k)
+            vals += [f"$(f_{wid}[{c + 1}]:%.17g)" for c in range(sl.start, sl.stop)]
+            vals += [f"$(f_{wid}:%.17g)", f"$(f_{wid}[7])"]
+        cmds.append(f'fix mc_wprint all print 1 "{" ".join(vals)}" file {walls_out} screen no')
     cmds += [
         "compute mc_pl all pair/local p1 p2 p3 p4",
         "compute mc_pp all property/local patom1 patom2",
@@ -293,6 +395,10 @@ class _LammpsRun:
     seconds: float
     omega: np.ndarray | None = None     # (S+1, N, 3), with friction only
     torque: np.ndarray | None = None
+    # with walls: (S+1, nw, N, 5) each wall fix's contacts array (delta dmax k2
+    # branch fn) and (S+1, nw, 5) its force on the wall (3), energy, contacts
+    wall_contacts: np.ndarray | None = None
+    wall_vector: np.ndarray | None = None
 
 
 def _run_lammps(scene, steps, workdir):
@@ -301,11 +407,12 @@ def _run_lammps(scene, steps, workdir):
     data = os.path.join(workdir, "scene.data")
     atoms = os.path.join(workdir, "atoms.dump")
     local = os.path.join(workdir, "local.dump")
+    walls_out = os.path.join(workdir, "walls.txt")
     _write_data(scene, data)
     t0 = time.perf_counter()
     lmp = open_lammps()
     try:
-        lmp.commands_list(_lammps_input(scene, steps, data, atoms, local))
+        lmp.commands_list(_lammps_input(scene, steps, data, atoms, local, walls_out))
         ids = np.array(lmp.numpy.extract_atom("id"), dtype=np.int64)[:scene.n]
         order = np.argsort(ids)
         radius = np.array(lmp.numpy.extract_atom("radius"))[:scene.n][order]
@@ -313,7 +420,9 @@ def _run_lammps(scene, steps, workdir):
     finally:
         lmp.close()
     t_run = time.perf_counter() - t0
-    snaps = _read_dump(atoms, 16 if scene.friction else 10)
+    nw = len(scene.walls)
+    ncol = (16 if scene.friction else 10) + 5 * nw
+    snaps = _read_dump(atoms, ncol)
     if len(snaps) != steps + 1:
         raise RuntimeError(f"crosscheck: LAMMPS dumped {len(snaps)} snapshots, expected {steps + 1}")
     arr = np.stack([s[1] for s in snaps])
@@ -321,5 +430,22 @@ def _run_lammps(scene, steps, workdir):
         raise RuntimeError("crosscheck: LAMMPS atom IDs differ from the scene's")
     loc = [s[1] for s in _read_dump(local, 6)]
     rot = (arr[:, :, 10:13], arr[:, :, 13:16]) if scene.friction else (None, None)
+    wc = wv = None
+    if nw:
+        c0 = ncol - 5 * nw
+        wc = arr[:, :, c0:].reshape(steps + 1, scene.n, nw, 5).transpose(0, 2, 1, 3)
+        wv = _read_wall_vectors(walls_out, steps, nw)
     return _LammpsRun(arr[:, :, 1:4], arr[:, :, 4:7], arr[:, :, 7:10], loc, radius, rmass, t_run,
-                      *rot)
+                      *rot, wc, wv)
+
+
+def _read_wall_vectors(path, steps, nw):
+    """fix print's lines (step, then per wall fx fy fz energy ncontact) by step 0..steps."""
+    rows = np.loadtxt(path, comments="#", ndmin=2)
+    out = np.full((steps + 1, nw, 5), np.nan)
+    step = rows[:, 0].astype(np.int64)
+    ok = (step >= 0) & (step <= steps)
+    out[step[ok]] = rows[ok, 1:].reshape(-1, nw, 5)
+    if np.isnan(out[1:]).any():
+        raise RuntimeError(f"crosscheck: fix print wrote no wall forces for some steps ({path})")
+    return out
