@@ -114,6 +114,32 @@ def test_elastic_wall_conserves_energy_to_order_dt2():
     assert devs[1] < 1e-3
 
 
+@pytest.mark.parametrize("spin, shear", [(30.0, 0.0), (0.0, 0.03)], ids=["spinning", "sheared"])
+def test_sliding_grain_ends_rolling_with_two_sevenths_of_its_slip(spin, shear):
+    """A grain resting on a frictional wall (docs/model.md secs. 10-11) either spins
+    (w0 about y) or sits on a wall sheared at U along x.  Friction at the contact
+    point (slip velocity v - v_w + n x a w, torque -a n x f_t) is the only horizontal
+    force, and the angular momentum about the contact line, (2/5) a w + (v - v_w)
+    per m a, is conserved (exactly by velocity Verlet: a linear invariant), so the
+    grain ends rolling on the wall, v - v_w = a w = (2/7) a w0 - (5/7) U for a solid
+    sphere (I = 2/5 m a^2): v = 2/7 a w0 when spinning, v = 2/7 U and w = -5/7 U/a
+    when sheared.  After 1800 steps (slip ends near step 700 and the damped
+    tangential spring settles) this holds to 1e-10 (measured 1e-14 and 2e-15)."""
+    p = Params(k1=1000.0, kp=1000.0, kc=0.0, phi_f=0.05, damping=math.sqrt(1000.0 * M),
+               kt=400.0, mu=0.5, gamma_t=2.0 * math.sqrt(400.0 * M / 3.5))
+    g = 9.81
+    wall = PlaneWall(p, 2, 0.0, "lo", shear=(shear, 0.0, 0.0))
+    eng = ReferenceEngine([[0.0, 0.0, A - M * g / p.k1]], [[0.0, 0.0, 0.0]], [A], [M], p,
+                          p.recommended_dt(M), gravity=[0.0, 0.0, -g], omega=[[0.0, spin, 0.0]],
+                          walls=[wall])
+    eng.run(1800)
+    rolling = 2.0 / 7.0 * A * spin - 5.0 / 7.0 * shear
+    scale = A * spin + shear
+    assert abs((eng.v[0, 0] - shear) - rolling) < 1e-10 * scale
+    assert abs(A * eng.omega[0, 1] - rolling) < 1e-10 * scale
+    assert abs(eng.v[0, 1]) < 1e-15 and abs(eng.omega[0, 0]) < 1e-12
+
+
 # -------------------------------------------------------- engine semantics
 def test_setup_evaluations_do_not_write_wall_history():
     """LAMMPS's setup (run 0, the start of every run) computes the wall force but

@@ -20,8 +20,33 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["find_pairs", "min_image", "history_to", "xi_to", "history_arrays", "xi_arrays",
+__all__ = ["periodic_box", "find_pairs", "min_image", "history_to", "xi_to", "history_arrays", "xi_arrays",
            "history_view", "xi_view"]
+
+
+def periodic_box(box, dim):
+    """``(lo, length)`` per axis from the engine's ``box`` argument (length 0: not periodic).
+
+    ``box``: None (nothing periodic) or, per axis, None, a length L (periodic
+    on [0, L)) or a pair (lo, hi).
+    """
+    lo_ = np.zeros(dim)
+    len_ = np.zeros(dim)
+    if box is not None:
+        box = list(box)
+        if len(box) != dim:
+            raise ValueError(f"box: {len(box)} axes given, expected {dim}")
+        for k, b in enumerate(box):
+            if b is None:
+                continue
+            if np.ndim(b) == 0:
+                lo, hi = 0.0, float(b)
+            else:
+                lo, hi = (float(t) for t in b)
+            if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+                raise ValueError(f"box axis {k}: ({lo}, {hi}) needs finite hi > lo")
+            lo_[k], len_[k] = lo, hi - lo
+    return lo_, len_
 
 
 def find_pairs(x, radius, margin, box_lo, box_len):

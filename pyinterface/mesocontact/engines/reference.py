@@ -14,8 +14,9 @@ against it trajectory by trajectory:
 * contact history (``dmax``, jump-in ``touched``) is keyed by the atom-ID pair
   (min id, max id) and dropped when the pair leaves its interaction range
   (``delta <= 0``, or ``delta <= delta_a`` for jump-in), in real steps only;
-* ``fix gravity`` (``m g`` added each evaluation) then ``fix freeze`` (force of
-  frozen atoms zeroed; they never move);
+* after the pair forces, plane walls (``fix wall/gran/luding``,
+  :mod:`mesocontact.engines.walls`), then ``fix gravity`` (``m g`` added each
+  evaluation), then ``fix freeze`` (force of frozen atoms zeroed; they never move);
 * orthogonal periodic boxes (any subset of axes), minimum image.
 
 Units are any consistent set (SI in the examples).
@@ -62,8 +63,8 @@ import numpy as np
 
 from .. import law
 from ._arrays import check_array, cross_rows
-from .neighbours import (find_pairs, history_arrays, history_to, history_view, xi_arrays,
-                         xi_to, xi_view)
+from .neighbours import (find_pairs, history_arrays, history_to, history_view, periodic_box,
+                         xi_arrays, xi_to, xi_view)
 from .type_tables import pair_groups, type_tables
 from .walls import WallContacts, WallHistory, WallSet
 
@@ -315,22 +316,7 @@ class ReferenceEngine:
 
     # ----------------------------------------------------------- construction
     def _setup_box(self, box, dim):
-        self._lo = np.zeros(dim)
-        self._len = np.zeros(dim)                 # 0 on non-periodic axes
-        if box is not None:
-            box = list(box)
-            if len(box) != dim:
-                raise ValueError(f"box: {len(box)} axes given, expected {dim}")
-            for k, b in enumerate(box):
-                if b is None:
-                    continue
-                if np.ndim(b) == 0:
-                    lo, hi = 0.0, float(b)
-                else:
-                    lo, hi = (float(t) for t in b)
-                if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
-                    raise ValueError(f"box axis {k}: ({lo}, {hi}) needs finite hi > lo")
-                self._lo[k], self._len[k] = lo, hi - lo
+        self._lo, self._len = periodic_box(box, dim)   # _len 0 on non-periodic axes
         self._periodic = self._len > 0.0
         self._pax = np.flatnonzero(self._periodic)
 
@@ -416,6 +402,8 @@ class ReferenceEngine:
         """
         fric = cand.tang is not None
         i, j = cand.i, cand.j
+        if not len(i):                  # no candidate pairs: no law call
+            return self._no_pairs(x, fric, want_branch)
         # component-wise (structure of arrays): contiguous gathers are 5x faster
         xt, dim = np.ascontiguousarray(x.T), x.shape[1]
         dx = [xt[k].take(i) - xt[k].take(j) for k in range(dim)]
@@ -467,6 +455,15 @@ class ReferenceEngine:
             tang, en = self._friction_forces(x, v, omega, cand, dx, r, delta, load, hx, update,
                                              F, en)
         return F, delta, fpair, dm, tn, en, br, k2, tang
+
+    @staticmethod
+    def _no_pairs(x, fric, want_branch):
+        """What :meth:`_compute` returns for an empty candidate list."""
+        z, n = np.zeros(0), len(x)
+        tang = _Tangential(np.zeros((n, 3)), np.zeros((0, 3)), np.zeros((0, 3)),
+                           np.zeros(0, bool)) if fric else None
+        return (np.zeros(x.shape), z, z, z, np.zeros(0, np.int8), z,
+                np.zeros(0, np.int8) if want_branch else None, z, tang)
 
     def _friction_forces(self, x, v, omega, cand, dx, r, delta, load, hx, update, F, en):
         """Tangential forces and torques of the contacts (adds to F and en in place)."""

@@ -114,6 +114,26 @@ def packing_params(unloading="linear", friction=False):
     return {(1, 1): p1, (2, 2): p2}
 
 
+def _lattice_grains(n, rng):
+    """n grains of two species on random sites of an m^3 simple cubic lattice.
+
+    Spacing 2 a0 (a0 = 1 mm), m = ceil(n^(1/3)) >= 3, 30% of type 2, jitter
+    0.01 a0, density 2000 kg/m^3.  Returns a0, m, types, radius, x, density.
+    """
+    a0 = 1.0e-3
+    m = max(3, int(math.ceil(n ** (1.0 / 3.0) - 1e-9)))
+    spacing = 2.0 * a0
+    sites = np.array([(i, j, k) for i in range(m) for j in range(m) for k in range(m)], float)
+    sites = sites[rng.permutation(len(sites))[:n]]
+    sites = sites[np.lexsort(sites.T[::-1])]
+    types = np.where(rng.random(n) < 0.3, 2, 1).astype(np.int64)
+    # type 1: a in [0.975, 1.025] a0 (1-1 overlaps up to ~delta_p at the start);
+    # type 2: smaller, a in [0.85, 0.95] a0 (gaps closed by the agitation)
+    radius = np.where(types == 1, a0 * rng.uniform(0.975, 1.025, n), a0 * rng.uniform(0.85, 0.95, n))
+    x = (sites + 0.5) * spacing + rng.uniform(-0.01, 0.01, (n, 3)) * a0
+    return a0, m, types, radius, x, np.full(n, 2000.0)
+
+
 def packing_scene(n=300, seed=1, *, agitation=2.0, dt_factor=1.0, unloading="linear",
                   friction=False):
     """A touching, agitated, periodic packing of two species (see crosscheck).
@@ -140,18 +160,8 @@ def packing_scene(n=300, seed=1, *, agitation=2.0, dt_factor=1.0, unloading="lin
         raise ValueError(f"n ({n}) must be >= 8 for the packing scene")
     rng = np.random.default_rng(seed)
     params = packing_params(unloading, friction)
-    a0 = 1.0e-3
-    m = max(3, int(math.ceil(n ** (1.0 / 3.0) - 1e-9)))
+    a0, m, types, radius, x, density = _lattice_grains(n, rng)
     spacing = 2.0 * a0
-    sites = np.array([(i, j, k) for i in range(m) for j in range(m) for k in range(m)], float)
-    sites = sites[rng.permutation(len(sites))[:n]]
-    sites = sites[np.lexsort(sites.T[::-1])]
-    types = np.where(rng.random(n) < 0.3, 2, 1).astype(np.int64)
-    # type 1: a in [0.975, 1.025] a0 (1-1 overlaps up to ~delta_p at the start);
-    # type 2: smaller, a in [0.85, 0.95] a0 (gaps closed by the agitation)
-    radius = np.where(types == 1, a0 * rng.uniform(0.975, 1.025, n), a0 * rng.uniform(0.85, 0.95, n))
-    x = (sites + 0.5) * spacing + rng.uniform(-0.01, 0.01, (n, 3)) * a0
-    density = np.full(n, 2000.0)
     mass = sphere_mass(radius, density)
     mr0 = 0.5 * sphere_mass(a0, 2000.0)
     vp = params[1, 1].v_p(mr0, a0)
@@ -249,16 +259,8 @@ def box_scene(n=300, seed=1, *, agitation=2.0, pour=0.5, lid_speed=0.05, shear=0
     rng = np.random.default_rng(seed)
     params = packing_params(unloading, friction=True)
     wall_p = box_params(unloading, adhesion)
-    a0 = 1.0e-3
-    m = max(3, int(math.ceil(n ** (1.0 / 3.0) - 1e-9)))
+    a0, m, types, radius, x, density = _lattice_grains(n, rng)
     spacing = 2.0 * a0
-    sites = np.array([(i, j, k) for i in range(m) for j in range(m) for k in range(m)], float)
-    sites = sites[rng.permutation(len(sites))[:n]]
-    sites = sites[np.lexsort(sites.T[::-1])]
-    types = np.where(rng.random(n) < 0.3, 2, 1).astype(np.int64)
-    radius = np.where(types == 1, a0 * rng.uniform(0.975, 1.025, n), a0 * rng.uniform(0.85, 0.95, n))
-    x = (sites + 0.5) * spacing + rng.uniform(-0.01, 0.01, (n, 3)) * a0
-    density = np.full(n, 2000.0)
     vp = params[1, 1].v_p(0.5 * sphere_mass(a0, 2000.0), a0)
     v = rng.normal(0.0, agitation * vp / math.sqrt(3.0), (n, 3))
     v[:, 2] -= pour * vp
