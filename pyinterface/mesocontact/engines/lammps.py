@@ -1,18 +1,21 @@
-"""Drive LAMMPS (``pair_style gran/luding``) through the ``lammps`` Python module.
+"""Drive LAMMPS (``pair_style gran/luding``, ``fix wall/gran/luding``) from Python.
 
 Everything here talks to a real LAMMPS instance; nothing re-implements the
 law.  :func:`open_lammps` starts an instance with the plugin available (the
 ``lammps.plugins`` entry point of this package has already made that so);
-:class:`LammpsTwoGrain` runs a head-on collision of two grains and returns
-the per-step overlap, normal speed, normal force and potential energy,
-stepping with ``run N pre no post no`` so the caller can stop as soon as the
-outcome is known.
+:class:`LammpsTwoGrain` runs a head-on collision of two grains,
+:class:`LammpsWall` one grain against a plane wall (docs/model.md sec. 11).
+Both return the per-step overlap, normal speed, normal force and potential
+energy, stepping with ``run N pre no post no`` so the caller can stop as soon
+as the outcome is known, and pass LAMMPS's warnings on as Python warnings.
 """
 
 from __future__ import annotations
 
 import os
+import sys
 import tempfile
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +38,14 @@ def open_lammps(*, log: str | None = None, screen: bool = False):
         raise RuntimeError(
             f"mesocontact needs LAMMPS {LAMMPS_VERSION}, found {lmp.version()}")
     return lmp
+
+
+def _start_gap(params: Params, v_inf: float, dt: float) -> float:
+    """Surface gap at the start of an impact: one step of travel outside the
+    interaction range ``|delta_a|`` (outside contact for jump-in adhesion,
+    which pulls only once touched)."""
+    reach = 0.0 if params.adhesion == "jumpin" else -params.delta_a
+    return reach + v_inf * dt
 
 
 @dataclass
@@ -61,8 +72,7 @@ class TwoGrainSetup:
         the interaction range (outside contact for jump-in adhesion, which
         pulls only once touched), velocities are split so the centre of mass
         rests (grain 2 rests if frozen)."""
-        reach = 0.0 if self.params.adhesion == "jumpin" else self.reach
-        gap = reach + 1.0 * self.v_inf * self.dt
+        gap = _start_gap(self.params, self.v_inf, self.dt)
         x1 = -(self.radius1 + 0.5 * gap)
         x2 = self.radius2 + 0.5 * gap
         if self.frozen2:
@@ -72,6 +82,36 @@ class TwoGrainSetup:
             v1 = self.v_inf * self.mass2 / mtot
             v2 = -self.v_inf * self.mass1 / mtot
         return (x1, x2), (v1, v2)
+
+
+@dataclass
+class WallSetup:
+    """Geometry and kinematics of a head-on impact of one grain on a plane wall.
+
+    The wall is the plane ``x = wall_x`` (``fix wall/gran/luding ... xplane
+    wall_x NULL``); the grain starts on its ``+x`` side and moves towards it
+    at ``v_inf``.  The contact has ``mr = mass`` and ``a12 = 2 radius``
+    (docs/model.md sec. 11).
+    """
+
+    params: Params
+    radius: float
+    mass: float
+    v_inf: float          # approach speed outside the interaction range
+    dt: float
+    units: str = "si"
+    wall_x: float = 0.0
+
+    @property
+    def reach(self) -> float:
+        """Distance beyond contact over which grain and wall interact: |delta_a|."""
+        return -self.params.delta_a
+
+    def initial_state(self):
+        """Position and velocity (x components) of the grain: the gap starts
+        one step of travel outside the interaction range, as for two grains."""
+        gap = _start_gap(self.params, self.v_inf, self.dt)
+        return self.wall_x + self.radius + gap, -self.v_inf
 
 
 def _lammps_input(setup: TwoGrainSetup) -> str:
@@ -107,11 +147,6 @@ def _lammps_input(setup: TwoGrainSetup) -> str:
     return "\n".join(lines)
 
 
-def _set_velocities(lmp, setup: TwoGrainSetup) -> None:
-    _, (v1, v2) = setup.initial_state()
-    lmp.commands_list([f"set atom 1 vx {v1!r}", f"set atom 2 vx {v2!r}"])
-
-
 def _record_commands(setup: TwoGrainSetup, path: str) -> list[str]:
     """One line per step (step delta vn fn pe) from LAMMPS's end-of-step state.
 
@@ -130,27 +165,57 @@ def _record_commands(setup: TwoGrainSetup, path: str) -> list[str]:
     ]
 
 
-class LammpsTwoGrain:
-    """A two-grain collision inside a live LAMMPS instance, advanced in chunks.
+_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-    ``advance(n)`` issues ``run n pre no post no`` and returns the new rows of
-    (delta, vn, fn, pe), one per step.  With ``pre no`` LAMMPS skips the setup
-    (no force re-evaluation between chunks, see src/run.cpp), so the chunks
-    join into exactly one long run; only the first ``run 0`` has a setup.
+
+def _warn_caller(message: str) -> None:
+    """``warnings.warn`` attributed to the first caller outside this package."""
+    frame, level = sys._getframe(0), 1
+    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(message, RuntimeWarning, stacklevel=level)
+
+
+class _ChunkedRun:
+    """A LAMMPS instance advanced in chunks of ``run n pre no post no``.
+
+    Subclasses give the input (:meth:`_commands`), which must end with a
+    ``fix print`` of ``step`` and four more columns into ``path``.
+    ``advance(n)`` returns the new rows, one per step.  With ``pre no`` LAMMPS
+    skips the setup (no force re-evaluation between chunks, see src/run.cpp),
+    so the chunks join into exactly one long run; only the first ``run 0`` has
+    a setup.  Every ``WARNING`` LAMMPS writes to its log is raised as a Python
+    :class:`RuntimeWarning` (the screen is off).
     """
 
-    def __init__(self, setup: TwoGrainSetup, *, log: str | None = None):
+    def __init__(self, setup, *, log: str | None = None):
         self.setup = setup
         self._dir = tempfile.TemporaryDirectory(prefix="mesocontact-")
         self._path = os.path.join(self._dir.name, "series.txt")
-        self.lmp = open_lammps(log=log)
-        self.lmp.commands_string(_lammps_input(setup))
-        _set_velocities(self.lmp, setup)
-        self.lmp.commands_list(_record_commands(setup, self._path))
-        self.lmp.command("run 0 post no")  # builds lists and history once, prints step 0
+        self._log = log or os.path.join(self._dir.name, "log.lammps")
+        self._log_offset = 0
+        self.lmp = open_lammps(log=self._log)
+        try:
+            self.lmp.commands_list(self._commands(self._path))
+            self.lmp.command("run 0 post no")  # builds lists and history once, prints step 0
+        finally:
+            self._forward_warnings()
         self._offset = 0
         self._last_step = -1
         self._read_new()
+
+    def _commands(self, path: str) -> list[str]:
+        raise NotImplementedError
+
+    def _forward_warnings(self) -> None:
+        self.lmp.flush_buffers()
+        with open(self._log, errors="replace") as fh:
+            fh.seek(self._log_offset)
+            text = fh.read()
+            self._log_offset = fh.tell()
+        for line in text.splitlines():
+            if line.startswith("WARNING"):
+                _warn_caller(f"LAMMPS: {line}")
 
     def _read_new(self) -> np.ndarray:
         with open(self._path) as fh:
@@ -165,7 +230,10 @@ class LammpsTwoGrain:
         return data[:, 1:]
 
     def advance(self, nsteps: int) -> np.ndarray:
-        self.lmp.command(f"run {int(nsteps)} pre no post no")
+        try:
+            self.lmp.command(f"run {int(nsteps)} pre no post no")
+        finally:
+            self._forward_warnings()
         rows = self._read_new()
         if rows.shape[0] != nsteps:
             raise RuntimeError(f"expected {nsteps} recorded steps from LAMMPS, got {rows.shape[0]}")
@@ -182,3 +250,64 @@ class LammpsTwoGrain:
 
     def __exit__(self, *exc):
         self.close()
+
+
+class LammpsTwoGrain(_ChunkedRun):
+    """A two-grain collision (:class:`TwoGrainSetup`) inside a live LAMMPS instance.
+
+    ``advance(n)`` issues ``run n pre no post no`` and returns the new rows of
+    (delta, vn, fn, pe), one per step (see :class:`_ChunkedRun`).
+    """
+
+    def _commands(self, path: str) -> list[str]:
+        _, (v1, v2) = self.setup.initial_state()
+        return (_lammps_input(self.setup).splitlines()
+                + [f"set atom 1 vx {v1!r}", f"set atom 2 vx {v2!r}"]
+                + _record_commands(self.setup, path))
+
+
+def _wall_commands(setup: WallSetup, path: str) -> list[str]:
+    """One grain and ``fix wall/gran/luding ... xplane wall_x NULL``; no pair style
+    (one grain has no pairs, and the fix needs no neighbour list), the wall's
+    energy in ``pe`` (``fix_modify energy yes``).  Without a pair cutoff LAMMPS
+    would warn that it cannot sort atoms and that the ghost cutoff is 0 (both
+    harmless for one grain): ``atom_modify sort 0`` and ``comm_modify cutoff``
+    say so explicitly.
+
+    Recorded each step: ``delta = a - (x - wall_x)``, ``vn = -vx`` (the wall is
+    at rest), ``fn = fx`` (the force on the grain along the wall normal +x) and
+    ``pe`` (the wall contact's recoverable energy, docs/model.md sec. 7)."""
+    x0, v0 = setup.initial_state()
+    a, xw = setup.radius, setup.wall_x
+    half = 4.0 * a + setup.reach
+    return [
+        f"units {setup.units}",
+        "atom_style sphere",
+        "atom_modify map array sort 0 0.0",
+        "dimension 3",
+        "boundary m m m",
+        f"comm_modify cutoff {2 * a + setup.reach!r}",
+        f"region box block {xw - a!r} {xw + 2 * half!r} {-2 * a!r} {2 * a!r} {-2 * a!r} {2 * a!r}",
+        "create_box 1 box",
+        f"create_atoms 1 single {x0!r} 0 0 units box",
+        f"set atom 1 diameter {2 * a!r}",
+        f"set atom 1 mass {setup.mass!r}",
+        f"set atom 1 vx {v0!r}",
+        f"timestep {setup.dt!r}",
+        "fix integrate all nve/sphere",
+        f"fix wall all wall/gran/luding {setup.params.pair_coeff()} xplane {xw!r} NULL",
+        "fix_modify wall energy yes",
+        f"variable mc_delta equal {a!r}-(x[1]-({xw!r}))",
+        "variable mc_vn equal -vx[1]",
+        "variable mc_fn equal fx[1]",
+        'fix mc_rec all print 1 "$(step) $(v_mc_delta:%.17g) $(v_mc_vn:%.17g) '
+        f'$(v_mc_fn:%.17g) $(pe:%.17g)" file {path} screen no',
+    ]
+
+
+class LammpsWall(_ChunkedRun):
+    """One grain hitting a plane wall (:class:`WallSetup`) inside a live LAMMPS instance,
+    through ``fix wall/gran/luding``; ``advance(n)`` returns rows of (delta, vn, fn, pe)."""
+
+    def _commands(self, path: str) -> list[str]:
+        return _wall_commands(self.setup, path)
