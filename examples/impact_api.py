@@ -1,4 +1,5 @@
-"""One two-grain impact through the Python API, with each of the three engines.
+"""One two-grain impact through the Python API, with each of the three engines (and one
+grain on a plane wall).
 
 The paper's reference parameters (Singh, Magnanimo & Luding, figs. 5, 7, 9):
 k1 = 100 N/m, kp = 500 N/m, kc = 100 N/m, phi_f = 0.05, radius 1.1 mm,
@@ -38,3 +39,9 @@ pd = Params.reference(damping=5e-3)
 lam = mesocontact.impact(pd, radius, density, v, dt=dt)
 ex = mesocontact.impact(pd, radius, density, v, engine="exact")
 print(f"damping 5e-3 kg/s: e = {lam.e:.5f} (lammps), {ex.e:.5f} (exact solver)")
+
+# the same grain on a plane wall (fix wall/gran/luding in LAMMPS): mr = m, a12 = 2 radius
+# (docs/model.md sec. 11), so the same chi gives the same e_n of eq. 27
+vw = chi * p.v_p(m, 2.0 * radius)
+w = mesocontact.impact(p, radius, density, vw, wall=True, dt=p.contact_time(m, "kp") / 100)
+print(f"plane wall (lammps): chi = {w.chi:.4f}, e = {w.e:.6f}, partner = {w.partner}")

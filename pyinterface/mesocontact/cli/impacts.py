@@ -45,6 +45,11 @@ def _add_params(p):
                         "stiffness KCA (N/m); KCA 'kc' means kca = kc")
 
 
+#: what --wall means, for every subcommand that has it
+WALL = ("a plane of infinite mass and radius, LAMMPS fix wall/gran/luding with the same "
+        "coefficients (docs/model.md sec. 11: mr = m1, a12 = 2 a1, so chi = v_i / v_p(m1, 2 a1))")
+
+
 def _add_grains(p, frozen=True):
     g = p.add_argument_group("grains")
     g.add_argument("--radius", type=positive_number, default=1.1e-3, help="radius of grain 1, m")
@@ -54,6 +59,9 @@ def _add_grains(p, frozen=True):
     if frozen:
         g.add_argument("--frozen", action="store_true",
                        help="hold grain 2 fixed (a substrate grain): mr = m1")
+    g.add_argument("--wall", action="store_true",
+                   help=f"grain 1 hits a flat wall instead of grain 2: {WALL}; not with "
+                        "--radius2, --density2, --frozen")
 
 
 def _add_step(p, default_note="t_c(kp)/100"):
@@ -86,7 +94,16 @@ def _grains(args):
     from ..scenes.sweeps import Grains  # noqa: PLC0415
 
     return Grains(args.radius, args.density, args.radius2, args.density2,
-                  getattr(args, "frozen", False))
+                  getattr(args, "frozen", False), getattr(args, "wall", False))
+
+
+def _describe(g):
+    """One line naming what collides, with mr and a12."""
+    if g.wall:
+        what = f"grain a = {g.radius:g} m on a plane wall"
+    else:
+        what = f"grains: a1 = {g.radius:g} m, a2 = {g.r2:g} m{' (frozen)' if g.frozen else ''}"
+    return f"{what}, mr = {g.mr:.6g} kg, a12 = {g.a12:.6g} m"
 
 
 def _outpath(args, name):
@@ -158,8 +175,7 @@ def cmd_impact(args):
     e_n_th, e_th = float(th["e_n"][0]), float(th["e"][0])
     dp = p.delta_p(g.a12)
     print(f"pair_coeff * * {p.pair_coeff()}")
-    print(f"grains: a1 = {g.radius:g} m, a2 = {g.r2:g} m{' (frozen)' if g.frozen else ''}, "
-          f"mr = {g.mr:.6g} kg, a12 = {g.a12:.6g} m; v_p = "
+    print(f"{_describe(g)}; v_p = "
           f"{_fmt(p.v_p(g.mr, g.a12) if not p.elastic else math.nan, '.6g')} m/s")
     print(f"engine {r.engine}" + (f", dt = {r.dt:.4g} s, {r.steps} steps" if r.dt else ""))
     print(f"v_inf = {v:.6g} m/s   chi = {_fmt(r.chi, '.6g')}")
@@ -169,9 +185,10 @@ def cmd_impact(args):
     print(f"dmax  = {r.dmax:.6g} m" + (f" ({r.dmax / dp:.4f} delta_p)" if math.isfinite(dp) else ""))
     if p.damping > 0 and not p.elastic:
         print("(closed forms assume no damping: compare with --engine exact)")
-    out = dict(command="impact", engine=r.engine, dt=r.dt, steps=r.steps, v_inf=v, chi=r.chi,
-               e=r.e, e_n=r.e_n, stuck=bool(r.stuck), dmax=r.dmax, e_theory=e_th,
-               e_n_theory=e_n_th, pair_coeff=p.pair_coeff())
+    out = dict(command="impact", engine=r.engine, partner=r.partner, mr=g.mr, a12=g.a12,
+               dt=r.dt, steps=r.steps, v_inf=v, chi=r.chi, e=r.e, e_n=r.e_n,
+               stuck=bool(r.stuck), dmax=r.dmax, e_theory=e_th, e_n_theory=e_n_th,
+               pair_coeff=p.pair_coeff())
     if args.plot:
         tc1 = math.pi * math.sqrt(g.mr / p.k1)
         lam = sweeps.trajectory(p, g, v, engine=args.engine, dt=dt,
@@ -240,6 +257,7 @@ def cmd_sweep(args):
     refname = "exact" if use_exact else "theory"
     print(f"pair_coeff * * {p.pair_coeff()}; engine {args.engine}"
           + (f", dt = {s['dt']:.4g} s" if s["dt"] else ""))
+    print(_describe(g))
     print(f"{name:>12} {key + ' ' + args.engine:>14} {key + ' ' + refname:>14} {'difference':>12} stuck")
     rows = []
     for i, x in enumerate(xs):
@@ -254,7 +272,8 @@ def cmd_sweep(args):
         print(f"max |{key} - {refname}| = {max(diffs):.2e}")
     print(f"wrote {path}")
     if args.json:
-        emit_json(dict(command="sweep", engine=args.engine, dt=s["dt"], quantity=key,
+        emit_json(dict(command="sweep", engine=args.engine, partner=g.partner, mr=g.mr,
+                       a12=g.a12, dt=s["dt"], quantity=key,
                        reference=refname, table=rows,
                        max_abs_diff=max(diffs) if diffs else None, figure=path))
     return 0
@@ -318,12 +337,17 @@ def cmd_substrate(args):
     p = Params(k1=args.k1, kp=args.kp, kc=args.kc, phi_f=args.phi_f, damping=args.damping,
                unloading=args.unloading, adhesion=args.mode, fa=args.fa,
                kca=None if args.kca is None else args.kca)
-    d = substrate(p, radius=args.radius, density=args.density, ratio=args.ratio,
+    if args.wall and args.ratio is not None:
+        raise ValueError(f"--ratio {args.ratio:g} sizes a substrate grain; --wall is a flat "
+                         "substrate without a radius: give one of them")
+    d = substrate(p, radius=args.radius, density=args.density,
+                  ratio=50.0 if args.ratio is None else args.ratio, wall=args.wall,
                   n=args.points, vmin=args.vmin, vmax=args.vmax, engine=args.engine,
                   dt=args.dt, steps_per_tc=args.steps_per_tc, progress=not args.quiet)
     g = d["grains"]
     lo, hi = d["v_window"]
-    print(f"grain a = {g.radius:g} m on a frozen grain a2 = {g.r2:g} m (mr = m1 = {g.mr:.4g} kg, "
+    on = "a plane wall" if g.wall else f"a frozen grain a2 = {g.r2:g} m"
+    print(f"grain a = {g.radius:g} m on {on} (mr = m1 = {g.mr:.4g} kg, "
           f"a12 = {g.a12:.4g} m); pair_coeff * * {p.pair_coeff()}")
     print(f"engine {d['engine']}" + (f", dt = {d['dt']:.4g} s" if d["dt"] else ""))
     print(f"v_f^a = fa/sqrt(mr kca) = {d['v_fa']:.4g} m/s (eq. 20); "
@@ -344,7 +368,8 @@ def cmd_substrate(args):
     path = plot_substrate(d, _outpath(args, args.output))
     print(f"wrote {path}")
     if args.json:
-        emit_json(dict(command="substrate", engine=d["engine"], dt=d["dt"], v_fa=d["v_fa"],
+        emit_json(dict(command="substrate", engine=d["engine"], partner=g.partner, mr=g.mr,
+                       a12=g.a12, dt=d["dt"], v_fa=d["v_fa"],
                        v_window=list(d["v_window"]), regimes=d["regimes"],
                        regime_kinds=regimes, regimes_exact=d["regimes_exact"],
                        both_regimes=both, table=rows, figure=path))
@@ -388,8 +413,10 @@ def register(subparsers):
     p.set_defaults(func=guarded(cmd_demo))
 
     p = subparsers.add_parser(
-        "impact", formatter_class=fmt, help="one two-grain impact with your parameters",
-        description="One head-on impact; prints e (eq. 16a), e_n, stuck, dmax, chi and the "
+        "impact", formatter_class=fmt,
+        help="one two-grain (or grain-wall, --wall) impact with your parameters",
+        description="One head-on impact of two grains, or with --wall of a grain on a flat "
+                    "wall; prints e (eq. 16a), e_n, stuck, dmax, chi and the "
                     "closed forms. --plot writes the force-overlap loop and the energies "
                     "(paper figs. 9 and 16) with the exact solver as the line.")
     _add_params(p)
@@ -409,7 +436,8 @@ def register(subparsers):
 
     p = subparsers.add_parser(
         "sweep", formatter_class=fmt, help="restitution vs chi or velocity for your parameters",
-        description="Impacts over a range of chi (e_n) or of approach speed (e), with the "
+        description="Impacts (two grains, or a grain on a flat wall with --wall) over a range "
+                    "of chi (e_n) or of approach speed (e), with the "
                     "closed forms as the line and, when damping or adhesion make them "
                     "inexact, the exact solver too. Writes sweep.png.")
     _add_params(p)
@@ -450,8 +478,9 @@ def register(subparsers):
 
     p = subparsers.add_parser(
         "substrate", formatter_class=fmt,
-        help="cold spray: a grain on a large frozen grain, deposition vs velocity",
-        description="A grain hits a frozen grain RATIO times larger (a substrate). With "
+        help="cold spray: a grain on a large frozen grain or a wall, deposition vs velocity",
+        description="A grain hits a frozen grain RATIO times larger (a substrate), or with "
+                    "--wall a flat wall (fix wall/gran/luding). With "
                     "non-contact adhesion it sticks at low speed (it leaves contact slower "
                     "than v_f^a, eq. 20) and again in the plastic window [chi_c1, chi_c2] "
                     "(eqs. 31, 35); it rebounds in between and above. Writes substrate.png.")
@@ -470,7 +499,10 @@ def register(subparsers):
     g = p.add_argument_group("grains and speeds")
     g.add_argument("--radius", type=positive_number, default=1.1e-3, help="radius of the grain, m")
     g.add_argument("--density", type=positive_number, default=2000.0, help="kg/m^3 (both grains)")
-    g.add_argument("--ratio", type=positive_number, default=50.0, help="substrate radius / grain radius")
+    g.add_argument("--ratio", type=positive_number, default=None,
+                   help="substrate radius / grain radius (default 50)")
+    g.add_argument("--wall", action="store_true",
+                   help=f"a flat substrate instead of a frozen grain: {WALL}; not with --ratio")
     g.add_argument("--vmin", type=positive_number, default=1e-6, help="slowest impact, m/s")
     g.add_argument("--vmax", type=positive_number, default=2.0, help="fastest impact, m/s")
     g.add_argument("--points", type=int, default=24, help="number of impacts")

@@ -1,9 +1,11 @@
-"""Two-grain head-on impacts with any of the three engines.
+"""Head-on impacts (two grains, or a grain on a plane wall) with any of the three engines.
 
 ``impact(params, radius, density, velocity, engine=...)`` collides two grains
 approaching at ``velocity`` (their relative speed outside the interaction
-range, the paper's v_i^inf) and reports the coefficients of restitution of
-the paper's eq. (16):
+range, the paper's v_i^inf), or with ``wall=True`` one grain and a plane wall
+of infinite mass (``fix wall/gran/luding`` in LAMMPS; docs/model.md sec. 11:
+mr = m, a12 = 2a), and reports the coefficients of restitution of the
+paper's eq. (16):
 
 - ``e``   = separation speed at infinity / approach speed at infinity (16a),
   0 when the pair stays bound;
@@ -23,10 +25,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..engines.lammps import LammpsTwoGrain, TwoGrainSetup
+from ..engines.lammps import TwoGrainSetup, WallSetup
+from ..engines.runners import impact_runner
 from ..params import Params, reduced_mass, reduced_radius, sphere_mass
 
 ENGINES = ("lammps", "reference", "exact")
+#: what the grain hits: ImpactResult.partner
+PARTNERS = ("grain", "frozen grain", "wall")
 
 
 @dataclass
@@ -43,6 +48,7 @@ class ImpactResult:
     dt: float | None
     steps: int = 0
     series: dict = field(default_factory=dict, repr=False)  # t, delta, vn, fn, pe (record=True)
+    partner: str = "grain"   # what grain 1 hit: "grain", "frozen grain" or "wall" (PARTNERS)
 
 
 def _noncontact_potential(params: Params, delta):
@@ -106,18 +112,12 @@ def _outcome(params: Params, mr: float, v_inf: float, delta: np.ndarray, vn: np.
     if turned.size and (gone.size == 0 or turned[0] < gone[0]):
         return _Outcome(True, 0.0, e_n if left.size and left[0] < turned[0] else 0.0, True)
     if gone.size:
-        return _Outcome(True, -v[gone[0]] / v_inf, e_n, False)
+        return _Outcome(True, float(-v[gone[0]] / v_inf), e_n, False)
     return _Outcome(False)
 
 
-def _time_series(engine: str, setup: TwoGrainSetup, mr: float, chunk: int, max_steps: int,
-                 log: str | None):
-    if engine == "lammps":
-        runner = LammpsTwoGrain(setup, log=log)
-    else:
-        from ..engines.reference import _ReferenceTwoGrain  # noqa: PLC0415
-
-        runner = _ReferenceTwoGrain(setup)
+def _time_series(engine: str, setup, mr: float, chunk: int, max_steps: int, log: str | None):
+    runner = impact_runner(engine, setup, log=log)
     try:
         parts, steps = [], 0
         while True:
@@ -135,16 +135,55 @@ def _time_series(engine: str, setup: TwoGrainSetup, mr: float, chunk: int, max_s
         runner.close()
 
 
+def impact_geometry(radius: float, density: float, radius2: float | None = None,
+                    density2: float | None = None, *, frozen: bool = False,
+                    wall: bool = False) -> tuple[float, float, float, float]:
+    """Masses and contact geometry of a head-on impact: ``(m1, m2, mr, a12)``.
+
+    Two grains: ``mr = m1 m2/(m1 + m2)`` (``m1`` if grain 2 is ``frozen``),
+    ``a12 = 2 a1 a2/(a1 + a2)`` (docs/model.md sec. 1).  A plane wall
+    (``wall=True``, sec. 11): ``m2 = inf``, ``mr = m1``, ``a12 = 2 a1``; a second
+    grain (``radius2``, ``density2``, ``frozen``) is then an error.
+    """
+    if wall:
+        given = [f"{k}={v!r}" for k, v in (("radius2", radius2), ("density2", density2),
+                                           ("frozen", frozen or None)) if v is not None]
+        if given:
+            raise ValueError(
+                "wall=True: the grain hits a plane wall, which has no radius, density or "
+                f"freezing of its own; leave out {', '.join(given)}")
+        m1 = sphere_mass(radius, density)
+        return m1, math.inf, m1, reduced_radius(radius, math.inf)
+    radius2 = radius if radius2 is None else float(radius2)
+    density2 = density if density2 is None else float(density2)
+    m1, m2 = sphere_mass(radius, density), sphere_mass(radius2, density2)
+    return m1, m2, reduced_mass(m1, math.inf if frozen else m2), reduced_radius(radius, radius2)
+
+
+def impact_setup(params: Params, radius: float, density: float, velocity: float, dt: float,
+                 radius2: float | None = None, density2: float | None = None, *,
+                 frozen: bool = False, wall: bool = False, units: str = "si"):
+    """The start of a head-on impact for a time-stepping engine
+    (:func:`mesocontact.engines.runners.impact_runner`): a
+    :class:`~mesocontact.engines.lammps.WallSetup` with ``wall``, else a
+    :class:`~mesocontact.engines.lammps.TwoGrainSetup`."""
+    m1, m2, _, _ = impact_geometry(radius, density, radius2, density2, frozen=frozen, wall=wall)
+    if wall:
+        return WallSetup(params, radius, m1, velocity, dt, units=units)
+    radius2 = radius if radius2 is None else float(radius2)
+    return TwoGrainSetup(params, radius, radius2, m1, m2, velocity, dt, frozen2=frozen, units=units)
+
+
 def impact(params: Params, radius: float, density: float, velocity: float, engine: str = "lammps",
            dt: float | None = None, radius2: float | None = None, density2: float | None = None,
-           *, frozen: bool = False, record: bool = False, t_max: float | None = None,
-           units: str = "si", log: str | None = None) -> ImpactResult:
-    """Collide two grains head-on and measure the coefficient of restitution.
+           *, frozen: bool = False, wall: bool = False, record: bool = False,
+           t_max: float | None = None, units: str = "si", log: str | None = None) -> ImpactResult:
+    """Collide two grains, or a grain and a plane wall, head-on and measure the restitution.
 
     Parameters
     ----------
     params : Params
-        Contact parameters (the same for the pair).
+        Contact parameters (the same for the pair, or for grain and wall).
     radius, density : float
         Grain 1 (m, kg/m^3 in SI). ``radius2``/``density2`` default to grain 1.
     velocity : float
@@ -155,6 +194,12 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
     frozen : bool
         Hold grain 2 fixed (``fix freeze``), e.g. a large substrate grain;
         then mr = m_1.
+    wall : bool
+        Grain 1 hits a plane wall of infinite mass instead of a second grain
+        (docs/model.md sec. 11): mr = m_1, a12 = 2 radius, chi = v_i /
+        ``params.v_p(m_1, 2 radius)``. In LAMMPS the wall is ``fix
+        wall/gran/luding ... xplane``; ``radius2``, ``density2`` and
+        ``frozen`` must not be given. ``result.partner`` is ``"wall"``.
     record : bool
         Keep the per-step series (t, delta, vn, fn, pe) in ``result.series``.
     t_max : float, optional
@@ -162,6 +207,9 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
         2000 contact times of the k1 branch.
     units : str
         LAMMPS unit style for the ``lammps`` engine (numbers are passed as given).
+    log : str, optional
+        LAMMPS log file (``lammps`` engine); LAMMPS warnings are raised as
+        Python warnings either way.
     """
     # plain floats: numpy scalars would print as np.float64(...) in LAMMPS input
     radius, density, velocity = float(radius), float(density), float(velocity)
@@ -169,11 +217,8 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
     if not (velocity > 0.0 and math.isfinite(velocity)):
         raise ValueError(f"velocity must be a finite speed > 0, got {velocity!r}")
-    radius2 = radius if radius2 is None else float(radius2)
-    density2 = density if density2 is None else float(density2)
-    m1, m2 = sphere_mass(radius, density), sphere_mass(radius2, density2)
-    mr = reduced_mass(m1, math.inf if frozen else m2)
-    a12 = reduced_radius(radius, radius2)
+    _, _, mr, a12 = impact_geometry(radius, density, radius2, density2, frozen=frozen, wall=wall)
+    partner = "wall" if wall else "frozen grain" if frozen else "grain"
     v_i = _speed_at_contact(params, mr, velocity)
     chi = v_i / params.v_p(mr, a12) if not params.elastic else 0.0
 
@@ -186,12 +231,13 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
             t = np.linspace(0.0, min(1.2 * c.t_last, c.t_end), 2001)  # t_end is inf once free
             series = dict(zip(("delta", "vn", "fn"), c.sample(t)), t=t)
         return ImpactResult(c.e, c.e_n, bool(c.stuck), c.dmax, velocity, chi, engine, None,
-                            series=series)
+                            series=series, partner=partner)
 
     dt = params.recommended_dt(mr) if dt is None else float(dt)
     if not (dt > 0.0 and math.isfinite(dt)):
         raise ValueError(f"dt must be a finite time step > 0, got {dt!r}")
-    setup = TwoGrainSetup(params, radius, radius2, m1, m2, velocity, dt, frozen2=frozen, units=units)
+    setup = impact_setup(params, radius, density, velocity, dt, radius2, density2, frozen=frozen,
+                         wall=wall, units=units)
     t_c = math.pi * math.sqrt(mr / params.k1)  # undamped: the damped t_c diverges at critical damping
     t_max = 2000.0 * t_c if t_max is None else t_max
     chunk = max(64, int(math.ceil(t_c / dt)))
@@ -202,4 +248,4 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
         series = dict(t=dt * np.arange(1, rows.shape[0] + 1), delta=rows[:, 0], vn=rows[:, 1],
                       fn=rows[:, 2], pe=rows[:, 3])
     return ImpactResult(out.e, out.e_n, out.stuck, float(rows[:, 0].max()), velocity, chi,
-                        engine, dt, steps, series)
+                        engine, dt, steps, series, partner)

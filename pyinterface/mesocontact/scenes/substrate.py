@@ -1,9 +1,10 @@
-"""Cold spray: a grain hitting a large frozen grain, deposition against impact velocity.
+"""Cold spray: a grain hitting a large frozen grain or a plane wall, deposition against
+impact velocity.
 
 Two sticking regimes are expected: adhesion sticking at low speed, below about
 v_f^a = fa/sqrt(mr kca) (eq. 20), and the plastic window chi_c1 <= chi <= chi_c2
 (eqs. 31, 35) at high speed. The impacts are
-:func:`mesocontact.scenes.sweeps.restitution_sweep` with a frozen partner.
+:func:`mesocontact.scenes.sweeps.restitution_sweep` with a frozen partner (or a wall).
 """
 
 from __future__ import annotations
@@ -33,13 +34,15 @@ def sticking_intervals(x, stuck):
 
 
 def substrate(params: Params | None = None, *, radius=REFERENCE_RADIUS, density=REFERENCE_DENSITY,
-              ratio=50.0, velocities=None, n=24, vmin=1e-6, vmax=2.0, engine="lammps",
+              ratio=50.0, wall=False, velocities=None, n=24, vmin=1e-6, vmax=2.0, engine="lammps",
               dt=None, steps_per_tc=None, progress=False, exact_points=300) -> dict:
     """A grain hitting a large frozen grain (cold spray): deposition vs impact velocity.
 
     ``params`` defaults to the reference set with jump-in adhesion fa = 5e-7 N
     (the paper's Fig. 5 material). The substrate grain has ``ratio`` times the
-    radius and is frozen (mr = m1, a12 = 2 a ratio/(1 + ratio)).
+    radius and is frozen (mr = m1, a12 = 2 a ratio/(1 + ratio)); with ``wall=True``
+    it is a plane wall instead (``ratio`` unused; mr = m1, a12 = 2 a, docs/model.md
+    sec. 11).
 
     Two sticking regimes are expected: adhesion sticking below about
     v_f^a = fa/sqrt(mr kca) (eq. 20; the grain leaves contact too slowly to
@@ -56,7 +59,8 @@ def substrate(params: Params | None = None, *, radius=REFERENCE_RADIUS, density=
     """
     if params is None:
         params = Params.reference(adhesion="jumpin", fa=5e-7)
-    g = Grains(radius, density, radius2=ratio * radius, frozen=True)
+    g = Grains(radius, density, wall=True) if wall else \
+        Grains(radius, density, radius2=ratio * radius, frozen=True)
     if velocities is None:
         velocities = _substrate_velocities(params, g, n, vmin, vmax)
     velocities = np.sort(np.asarray(velocities, dtype=float))

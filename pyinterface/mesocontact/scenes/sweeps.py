@@ -31,6 +31,7 @@ import numpy as np
 from .. import theory
 from ..params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
                      sphere_mass)
+from .impacts import impact, impact_geometry, impact_setup
 
 __all__ = [
     "Grains", "DEFAULT_STEPS_PER_TC", "time_step", "velocity_for_chi", "chi_for_velocity",
@@ -59,10 +60,13 @@ def _progress(iterable, *, total, desc, progress):
 # ------------------------------------------------------------------ grains
 @dataclass(frozen=True)
 class Grains:
-    """The two grains of a head-on impact (SI in the examples).
+    """What collides in a head-on impact: two grains, or a grain and a plane wall (SI in
+    the examples).
 
     ``radius2``/``density2`` default to grain 1; ``frozen`` holds grain 2 fixed
-    (a substrate grain), then mr = m1.
+    (a substrate grain), then mr = m1; ``wall`` replaces grain 2 by a plane wall
+    of infinite mass (docs/model.md sec. 11: mr = m1, a12 = 2 a1), and then
+    ``radius2``, ``density2`` and ``frozen`` must be left out.
     """
 
     radius: float = REFERENCE_RADIUS
@@ -70,9 +74,17 @@ class Grains:
     radius2: float | None = None
     density2: float | None = None
     frozen: bool = False
+    wall: bool = False
+
+    def __post_init__(self):
+        impact_geometry(self.radius, self.density, self.radius2, self.density2,
+                        frozen=self.frozen, wall=self.wall)   # raises for a wall with grain 2
 
     @property
     def r2(self) -> float:
+        """Radius of the partner (inf for a wall)."""
+        if self.wall:
+            return math.inf
         return self.radius if self.radius2 is None else self.radius2
 
     @property
@@ -85,19 +97,27 @@ class Grains:
 
     @property
     def m2(self) -> float:
-        return sphere_mass(self.r2, self.rho2)
+        """Mass of the partner (inf for a wall)."""
+        return math.inf if self.wall else sphere_mass(self.r2, self.rho2)
 
     @property
     def mr(self) -> float:
-        """Reduced mass (m1 when grain 2 is frozen)."""
-        return reduced_mass(self.m1, math.inf if self.frozen else self.m2)
+        """Reduced mass (m1 when grain 2 is frozen or a wall)."""
+        return reduced_mass(self.m1, math.inf if self.frozen or self.wall else self.m2)
 
     @property
     def a12(self) -> float:
-        """Reduced radius 2 a1 a2 / (a1 + a2)."""
+        """Reduced radius 2 a1 a2 / (a1 + a2) (2 a1 on a wall)."""
         return reduced_radius(self.radius, self.r2)
 
+    @property
+    def partner(self) -> str:
+        """What grain 1 hits, as :attr:`mesocontact.ImpactResult.partner`."""
+        return "wall" if self.wall else "frozen grain" if self.frozen else "grain"
+
     def impact_kwargs(self) -> dict:
+        if self.wall:
+            return dict(radius=self.radius, density=self.density, wall=True)
         return dict(radius=self.radius, density=self.density, radius2=self.radius2,
                     density2=self.density2, frozen=self.frozen)
 
@@ -203,8 +223,6 @@ def restitution_sweep(params: Params, grains: Grains | None = None, *, chi=None,
         ``chi``, ``velocity`` (v_i^inf), ``e`` (eq. 16a), ``e_n``, ``stuck``,
         ``dmax``; plus ``dt`` (None for the exact engine) and ``engine``.
     """
-    from .impacts import impact  # noqa: PLC0415
-
     grains = grains or Grains()
     _, velocity = _chi_and_velocity(params, grains, chi, velocity)
     step = None if engine == "exact" else time_step(params, grains, dt=dt, steps_per_tc=steps_per_tc)
@@ -341,19 +359,11 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
         step = None
         t_sep = next((ev[0] for ev in c.events if ev[1] == "separation"), math.inf)
     else:
-        from ..engines.lammps import LammpsTwoGrain, TwoGrainSetup  # noqa: PLC0415
+        from ..engines.runners import impact_runner  # noqa: PLC0415
 
         step = time_step(params, grains, dt=dt, steps_per_tc=steps_per_tc)
-        setup = TwoGrainSetup(params, grains.radius, grains.r2, grains.m1, grains.m2, velocity,
-                              step, frozen2=grains.frozen)
-        if engine == "lammps":
-            runner = LammpsTwoGrain(setup)
-        elif engine == "reference":
-            from ..engines.reference import _ReferenceTwoGrain  # noqa: PLC0415
-
-            runner = _ReferenceTwoGrain(setup)
-        else:
-            raise ValueError(f"engine ({engine!r}) must be 'lammps', 'reference' or 'exact'")
+        runner = impact_runner(engine, impact_setup(params, velocity=velocity, dt=step,
+                                                    **grains.impact_kwargs()))
         try:
             rows = runner.advance(int(math.ceil(duration / step)) + 1)
         finally:
