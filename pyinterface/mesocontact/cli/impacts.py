@@ -196,7 +196,8 @@ def cmd_impact(args):
         ex = None if args.engine == "exact" else sweeps.trajectory(
             p, g, v, engine="exact", duration=lam["t"][-1])
         path = plot_impact(lam, _outpath(args, args.output), exact=ex, params=p,
-                           a12=g.a12, title=f"chi = {_fmt(r.chi, '.4g')}, e = {r.e:.4f}")
+                           a12=g.a12, title=f"chi = {_fmt(r.chi, '.4g')}, e = {r.e:.4f}"
+                           + (" (grain on a plane wall)" if g.wall else ""))
         print(f"wrote {path}")
         out["figure"] = path
     if args.json:
