@@ -113,6 +113,14 @@ class WallSetup:
         gap = _start_gap(self.params, self.v_inf, self.dt)
         return self.wall_x + self.radius + gap, -self.v_inf
 
+    def plane(self):
+        """The wall as a :class:`~mesocontact.engines.walls.PlaneWall` (``lo`` side of
+        ``x = wall_x``): LAMMPS's fix commands and the reference engine's wall both
+        come from it."""
+        from .walls import PlaneWall  # noqa: PLC0415
+
+        return PlaneWall(self.params, axis=0, position=self.wall_x, side="lo")
+
 
 def _lammps_input(setup: TwoGrainSetup) -> str:
     (x1, x2), _ = setup.initial_state()
@@ -295,8 +303,7 @@ def _wall_commands(setup: WallSetup, path: str) -> list[str]:
         f"set atom 1 vx {v0!r}",
         f"timestep {setup.dt!r}",
         "fix integrate all nve/sphere",
-        f"fix wall all wall/gran/luding {setup.params.pair_coeff()} xplane {xw!r} NULL",
-        "fix_modify wall energy yes",
+        *setup.plane().lammps_commands("wall"),
         f"variable mc_delta equal {a!r}-(x[1]-({xw!r}))",
         "variable mc_vn equal -vx[1]",
         "variable mc_fn equal fx[1]",

@@ -50,14 +50,13 @@ class _ReferenceWall:
 
     def __init__(self, setup: WallSetup):
         from .reference import ReferenceEngine  # noqa: PLC0415
-        from .walls import PlaneWall  # noqa: PLC0415
 
         x0, v0 = setup.initial_state()
         self.engine = ReferenceEngine(
             x=np.array([[x0, 0.0, 0.0]]), v=np.array([[v0, 0.0, 0.0]]),
             radius=np.array([setup.radius]), mass=np.array([setup.mass]),
             params=setup.params, dt=setup.dt,
-            walls=[PlaneWall(setup.params, axis=0, position=setup.wall_x, side="lo")])
+            walls=[setup.plane()])
         self.radius, self.wall_x = setup.radius, setup.wall_x
 
     def advance(self, nsteps: int):
