@@ -162,3 +162,77 @@ def test_limit_branch_fraction_rises_with_density(compaction):
     assert lim[0] < 0.05
     assert lim[-1] > 0.8
     assert np.all(np.diff(lim) > -0.03), lim
+
+
+# ----------------------------------------------------------------- the box
+BOX = dict(n=300, floor_cells=6)
+
+
+@pytest.fixture(scope="module")
+def box_dry_cli():
+    """`mesocontact pack --box --n 300 --floor 6 --json`: a dry bed in a box, seed 1."""
+    return _cli_json(["pack", "--box", "--n", str(BOX["n"]), "--floor", str(BOX["floor_cells"]),
+                      "--json", "--quiet"])
+
+
+@pytest.fixture(scope="module")
+def box_sticky():
+    return packing.pack(box=True, bond=BOND, **BOX)
+
+
+def test_window_volume_fraction_is_exact_for_spheres_cut_by_the_box():
+    """A sphere inside the box counts fully, one centred on an edge of the box by a
+    quarter, one centred on a corner by an eighth; a sphere cut by one face only
+    agrees with the segment formula of slab_volume_fraction."""
+    r = np.ones(3)
+    x = np.array([[5.0, 5.0, 5.0], [0.0, 0.0, 5.0], [10.0, 10.0, 10.0]])
+    phi = packing.window_volume_fraction(x, r, (0, 0, 0), (10, 10, 10))
+    assert phi * 1000 == pytest.approx(4 / 3 * math.pi * (1 + 0.25 + 0.125), rel=1e-12)
+    z = np.array([[5.0, 5.0, 2.3]])
+    assert packing.window_volume_fraction(z, [1.0], (0, 0, 2), (10, 10, 8)) == pytest.approx(
+        packing.slab_volume_fraction([2.3], [1.0], 2, 8, 100.0), rel=1e-12)
+
+
+def test_window_volume_fraction_agrees_with_a_fine_grid():
+    """A sphere cut by five faces at once: the exact integral against a 300^3 midpoint
+    grid of the box (grid error ~1e-5)."""
+    lo, hi = np.array([-0.7, -0.2, -1.2]), np.array([0.4, 1.3, 0.6])
+    axes = [lo[k] + (np.arange(300) + 0.5) * (hi[k] - lo[k]) / 300 for k in range(3)]
+    X, Y, Z = np.meshgrid(*axes, indexing="ij")
+    grid = float(np.mean(X ** 2 + Y ** 2 + Z ** 2 < 1.0))
+    exact = packing.window_volume_fraction(np.zeros((1, 3)), [1.0], lo, hi)
+    assert exact == pytest.approx(grid, abs=5e-5)
+
+
+def test_box_floor_carries_the_weight_at_rest(box_dry_cli, box_sticky):
+    """Frictionless side walls push horizontally only, so at rest the floor carries the
+    whole weight M g. Averaged over the window T after settling, momentum leaves
+    F_floor + M g = -M (v_cm(end) - v_cm(start))/T, and |v_cm| <= sqrt(2 KE/M)
+    (Cauchy-Schwarz) with the translational KE measured at both ends; so
+    |F_floor/(M g) - 1| <= (sqrt(2 KE_start/M) + sqrt(2 KE_end/M))/(g T) (+ 1/N for
+    the Verlet half-steps). That bound is below 2 % here (measured deviations
+    < 1e-3): a floor that missed grains or the weight would fail."""
+    _, data = box_dry_cli
+    walls = [data["walls"], box_sticky.walls.summary()]
+    for w in walls:
+        c = box_sticky.config
+        mass = w["weight"] / packing.GRAVITY
+        ke = lambda per: per * c.n * c.weight_energy   # noqa: E731
+        bound = (math.sqrt(2 * ke(w["ke_start"]) / mass) + math.sqrt(2 * ke(w["ke_end"]) / mass)) \
+            / (packing.GRAVITY * w["window"]) + 1.0 / c.measure_steps
+        assert bound < 0.02, bound
+        assert abs(w["floor_ratio"] - 1.0) <= bound, (w["floor_ratio"], bound)
+        assert w["side_z"] == 0.0
+
+
+def test_adhesion_loosens_the_box_bed_as_in_the_periodic_cell(box_dry_cli, box_sticky):
+    """Bo = 10 captures grains where they first touch (see the periodic scene), in the
+    box too. The 2 d x 2 d measurement window scatters between seeds (measured, dry:
+    0.566, 0.589, 0.617 for seeds 1-3; Bo = 10: 0.422, 0.499); required: the sticky
+    bed looser by more than twice that scatter (0.05), measured 0.14."""
+    _, data = box_dry_cli
+    assert data["settled"] and box_sticky.settled
+    assert data["box"] and data["window_d"] == pytest.approx([2.0, 4.0])
+    assert box_sticky.packing_fraction < data["packing_fraction"] - 0.05, \
+        (data["packing_fraction"], box_sticky.packing_fraction)
+    assert 0.5 < data["packing_fraction"] < 0.66

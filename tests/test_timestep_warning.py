@@ -144,3 +144,43 @@ def test_impact_driver_warns_once_in_its_log(tmp_path):
     log2 = tmp_path / "impact_safe.log"
     impact(REF, REFERENCE_RADIUS, REFERENCE_DENSITY, v, engine="lammps", log=str(log2))
     assert warnings(log2.read_text()) == []
+
+
+def _input(dt):
+    a = REFERENCE_RADIUS
+    return INPUT.format(x1=-a - 1e-7, x2=a + 1e-7, d1=2 * a, d2=2 * a, rho=REFERENCE_DENSITY,
+                        coeff=REF.pair_coeff(), dt=dt)
+
+
+def test_scene_sessions_hand_lammps_warnings_to_python():
+    """The many-grain scenes run LAMMPS with its screen off (lammps_session): each
+    distinct warning of the run reaches the caller once as a LammpsWarning, with the
+    number of times LAMMPS printed it (here once per run with init: 2)."""
+    from mesocontact.engines.lammps import LammpsWarning, lammps_session
+
+    with pytest.warns(LammpsWarning) as record:
+        with lammps_session() as lmp:
+            lmp.commands_string(_input(TC_KP / 10))
+    messages = [str(w.message) for w in record if issubclass(w.category, LammpsWarning)]
+    assert len(messages) == 1, messages
+    assert messages[0].startswith("LAMMPS: pair gran/luding: timestep")
+    assert f"(printed {RUNS_WITH_INIT} times)" in messages[0]
+    assert ".cpp:" not in messages[0]      # LAMMPS's source location is dropped
+
+
+def test_scene_sessions_forward_warnings_also_when_lammps_fails(tmp_path):
+    """A run that warns and then fails: the error propagates and the warning still
+    arrives; a safe time step is silent."""
+    from mesocontact.engines.lammps import LammpsWarning, lammps_session
+
+    with pytest.warns(LammpsWarning, match="exceeds 1/20"), pytest.raises(Exception,
+                                                                          match="Unknown"):
+        with lammps_session(log=str(tmp_path / "log.lammps")) as lmp:
+            lmp.commands_string(_input(TC_KP / 10))
+            lmp.command("no_such_command")
+    import warnings as _w
+
+    with _w.catch_warnings():
+        _w.simplefilter("error", LammpsWarning)
+        with lammps_session() as lmp:
+            lmp.commands_string(_input(REF.recommended_dt(REFERENCE_MR)))

@@ -1,4 +1,4 @@
-"""``mesocontact pack | compact``: many-grain scenes.
+"""``mesocontact pack | compact``: many-grain scenes (the die: :mod:`mesocontact.cli.die`).
 
 Thin command-line layer over :mod:`mesocontact.scenes.packing` and
 :mod:`mesocontact.scenes.compaction` (which build and run the LAMMPS scenes) and
@@ -60,12 +60,20 @@ def cmd_pack(args):
     cfg = packing.PackConfig(
         n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
         floor_cells=args.floor, drag_speed=args.drag_speed or None, ke_tol=args.ke_tol,
-        max_time=args.max_time, steps_per_tc=args.steps_per_tc)
+        max_time=args.max_time, steps_per_tc=args.steps_per_tc, box=args.box,
+        side_mu=args.side_mu)
     c = cfg
+    where = (f"into a box with flat walls ({c.width * 1e3:.2f} mm = {c.floor_cells} d wide, "
+             "non-periodic)" if c.box else
+             f"onto a rough floor of {c.floor_cells}x{c.floor_cells} frozen grains "
+             f"(periodic x, y; box {c.width * 1e3:.2f} mm wide)")
     print(f"pour: {c.n} grains, radius {c.radius:g} m (+-{100 * c.polydispersity:g} %), density "
-          f"{c.density:g} kg/m^3, onto a rough floor of {c.floor_cells}x{c.floor_cells} frozen "
-          f"grains (periodic x, y; box {c.width * 1e3:.2f} mm wide)")
+          f"{c.density:g} kg/m^3, {where}")
     print(f"pair_coeff * * {c.params.pair_coeff()}")
+    if c.box:
+        print(f"floor:      fix wall/gran/luding {c.floor_params.pair_coeff()} zplane 0 NULL")
+        print(f"side walls: fix wall/gran/luding {c.side_params.pair_coeff()} xplane|yplane "
+              f"0 {c.width:g}")
     adh = f"fa = {c.fa:.4g} N, kca = {c.kca:.4g} N/m (range {c.adhesion_range:g} a)" \
         if c.bond > 0 else "no adhesion"
     drag = f"drag: terminal speed {c.drag_speed:g} m/s" if c.drag_speed else "no drag (free fall)"
@@ -75,12 +83,22 @@ def cmd_pack(args):
     d0 = 2 * c.radius
     print(f"{'settled' if r.settled else 'NOT settled (time cap)'} after {r.sim_time:.3f} s "
           f"({r.steps} steps): KE per grain = {r.ke_ratio:.2e} m0 g d0")
+    window = (f", {s['window_d'][0]:.0f} .. {s['window_d'][1]:.0f} d in x and y"
+              if c.box else "")
     print(f"bed height {s['bed_height_d']:.2f} d; slab {s['slab_d'][0]:.2f} .. "
-          f"{s['slab_d'][1]:.2f} d above the floor ({r.n_slab} grains)")
+          f"{s['slab_d'][1]:.2f} d above the floor{window} ({r.n_slab} grains)")
     print(f"packing fraction  {r.packing_fraction:.4f}")
     print(f"coordination      {r.coordination:.3f} (rattlers excluded; "
           f"{r.coordination_all:.3f} with them; rattlers {100 * r.rattler_fraction:.1f} %)")
-    print(f"floor grains moved at most {r.floor_displacement / d0:.2e} d")
+    if c.box:
+        wl = r.walls
+        print(f"floor force {-wl.floor[2]:.6g} N = {wl.floor_ratio:.5f} x weight M g = "
+              f"{wl.weight:.6g} N (average over {1e3 * wl.window:.3g} ms at rest; grains' "
+              f"mean acceleration accounts for {wl.inertia:+.2g} N)")
+        print(f"side walls carry {-wl.side_z:.4g} N vertically (friction side_mu = "
+              f"{c.side_mu:g}); {wl.floor_contacts:.0f} grains touch the floor")
+    else:
+        print(f"floor grains moved at most {r.floor_displacement / d0:.2e} d")
     print(f"wall time {r.wall_time:.1f} s")
     if args.plot:
         path = plot_pack(r, _outpath(args))
@@ -148,7 +166,7 @@ def register(subparsers):
     pk = PackConfig()
     p = subparsers.add_parser(
         "pack", formatter_class=fmt,
-        help="pour grains onto a rough floor; packing fraction and coordination",
+        help="pour grains onto a rough floor (or into a box); packing fraction, coordination",
         description="Pours N grains (radius 1.1 mm +- 10 %, 2000 kg/m^3, k1 = 100, kp = 500 "
                     "N/m, phi_f = 0.05, gamma_n = 0.01 kg/s, friction kt = 2/7 k1) under "
                     "gravity, through a drag that caps the falling speed (gentle "
@@ -157,13 +175,21 @@ def register(subparsers):
                     "the packing fraction in a slab 2 d above the floor and 2 d below the "
                     "free surface, and the contacts per grain there. Adhesion as a Bond "
                     "number Bo = fa/(m0 g), reversible, range fa/kca = 0.05 a. "
+                    "--box pours into a box with flat walls (fix wall/gran/luding, the "
+                    "grains' law) instead, measures 2 d away from the side walls too and "
+                    "reports the wall forces (the floor carries the weight). "
                     "The default (N = 400) takes about 10-20 s.")
     p.set_defaults(n=pk.n, beta=pk.beta)
     p.add_argument("--bond", type=_nonneg, default=0.0, metavar="BO",
                    help="Bond number fa/(m0 g); 0 = dry")
     p.add_argument("--mu", type=_nonneg, default=pk.mu, help="Coulomb friction coefficient")
     p.add_argument("--floor", type=_count, default=pk.floor_cells, metavar="CELLS",
-                   help="floor grains per side (box width CELLS x 2a)")
+                   help="box width CELLS x 2a (rough floor: CELLS floor grains per side)")
+    p.add_argument("--box", action="store_true",
+                   help="pour into a box with flat walls (floor and four side walls)")
+    p.add_argument("--side-mu", type=_nonneg, default=pk.side_mu, metavar="MU",
+                   help="friction of the box's side walls (with --box; 0: they carry no "
+                        "weight)")
     p.add_argument("--drag-speed", type=_nonneg, default=pk.drag_speed, metavar="V_T",
                    help="terminal falling speed set by the drag (fix viscous), m/s; "
                         "0 = no drag (free fall)")

@@ -6,13 +6,18 @@ law.  :func:`open_lammps` starts an instance with the plugin available (the
 :class:`LammpsTwoGrain` runs a head-on collision of two grains and returns
 the per-step overlap, normal speed, normal force and potential energy,
 stepping with ``run N pre no post no`` so the caller can stop as soon as the
-outcome is known.
+outcome is known. :func:`lammps_session` is :func:`open_lammps` for the scenes
+that drive LAMMPS themselves: it closes the instance and hands LAMMPS's warnings
+(time step, deep overlaps) to the caller as Python warnings.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import re
 import tempfile
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +40,53 @@ def open_lammps(*, log: str | None = None, screen: bool = False):
         raise RuntimeError(
             f"mesocontact needs LAMMPS {LAMMPS_VERSION}, found {lmp.version()}")
     return lmp
+
+
+class LammpsWarning(UserWarning):
+    """A warning LAMMPS printed in a run that mesocontact drove (its screen is off)."""
+
+
+_WARNING_LINE = re.compile(r"^WARNING: (.*?)(?: \([^()]*:\d+\))?\s*$")
+
+
+def lammps_warnings(text: str) -> list[tuple[str, int]]:
+    """The distinct ``WARNING:`` lines of a LAMMPS log, in order, with their counts.
+
+    The source location LAMMPS appends (``(src/file.cpp:123)``) is dropped."""
+    counts: dict[str, int] = {}
+    for line in text.splitlines():
+        m = _WARNING_LINE.match(line)
+        if m:
+            counts[m.group(1)] = counts.get(m.group(1), 0) + 1
+    return list(counts.items())
+
+
+def warn_lammps(text: str, *, stacklevel: int = 2) -> None:
+    """Issue each distinct LAMMPS warning of ``text`` once as a :class:`LammpsWarning`."""
+    for message, count in lammps_warnings(text):
+        again = f" (printed {count} times)" if count > 1 else ""
+        warnings.warn(f"LAMMPS: {message}{again}", LammpsWarning, stacklevel=stacklevel + 1)
+
+
+@contextlib.contextmanager
+def lammps_session(*, log: str | None = None):
+    """:func:`open_lammps` as a context: closed on exit, its warnings forwarded.
+
+    LAMMPS writes its log to ``log`` (or to a temporary file); on exit, also
+    after an error, the instance is closed and every distinct ``WARNING`` line
+    of the log becomes one Python warning (:class:`LammpsWarning`), since the
+    caller never sees LAMMPS's screen.
+    """
+    with tempfile.TemporaryDirectory(prefix="mesocontact-") as tmp:
+        path = log or os.path.join(tmp, "log.lammps")
+        lmp = open_lammps(log=path)
+        try:
+            yield lmp
+        finally:
+            lmp.close()
+            if os.path.exists(path):
+                with open(path, errors="replace") as fh:
+                    warn_lammps(fh.read(), stacklevel=3)
 
 
 @dataclass

@@ -25,7 +25,8 @@ def _figure(ncols, size):
 
 
 def plot_pack(result, path):
-    """Side view of the bed (grains coloured by contact number) and phi(z), slab marked."""
+    """Side view of the bed (grains coloured by contact number) and phi(z), slab marked
+    (in the box also its walls and the lateral bounds of the measurement window)."""
     c = result.config
     d0 = 2 * c.radius
     z0 = result.floor_top
@@ -35,6 +36,11 @@ def plot_pack(result, path):
     x, r = result.x, result.r
     order = np.argsort(x[:, 1] % c.width)
     xs = (x[order, 0] % c.width) / d0
+    if c.box:
+        for xw in (0.0, c.width / d0):
+            ax.axvline(xw, color="0.3", lw=2)
+        for xw in result.window:
+            ax.axvline(xw / d0, color="tab:red", ls=":", lw=1)
     zs = (x[order, 2] - z0) / d0
     patches = [Circle((xi, zi), ri / d0) for xi, zi, ri in zip(xs, zs, r[order])]
     col = PatchCollection(patches, cmap="viridis", edgecolor="k", linewidth=0.3)
@@ -50,7 +56,8 @@ def plot_pack(result, path):
     ax.set_aspect("equal")
     ax.set_xlabel("x / d")
     ax.set_ylabel("height above the floor / d")
-    ax.set_title(f"N = {c.n}, Bo = {c.bond:g}, mu = {c.mu:g}")
+    where = "box, flat walls" if c.box else "rough floor, periodic"
+    ax.set_title(f"N = {c.n}, Bo = {c.bond:g}, mu = {c.mu:g} ({where})")
 
     zp = (result.profile_z - z0) / d0
     bx.plot(result.profile_phi, zp, color="tab:blue", lw=1)
@@ -105,3 +112,4 @@ def plot_compaction(result, path):
     cx.legend(fontsize=8, loc="upper left")
     fig.savefig(path, dpi=120)
     return str(path)
+

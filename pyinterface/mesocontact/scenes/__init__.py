@@ -10,7 +10,7 @@ Two grains:
 
 Many grains, in LAMMPS (:mod:`~mesocontact.scenes.many_grains`: what they share):
 
-- :mod:`~mesocontact.scenes.packing`      a bed poured onto a rough floor
+- :mod:`~mesocontact.scenes.packing`      a bed poured onto a rough floor, or into a box
 - :mod:`~mesocontact.scenes.compaction`   a sticky packing compressed and unloaded
 
 Checks of the engines:

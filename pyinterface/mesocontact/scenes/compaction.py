@@ -52,12 +52,6 @@ class CompactConfig(_Grains):
         if not (self.deform_time > 0 and self.relax_time > 0):
             raise ValueError("deform_time and relax_time must be > 0")
 
-    @property
-    def solid_volume(self) -> float:
-        """Expected total grain volume (radii uniform in a0 (1 +- p)), m^3."""
-        p = self.polydispersity
-        return self.n * float(_sphere_volume(self.radius)) * (1 + p ** 2)
-
     def box_length(self, phi) -> float:
         return (self.solid_volume / phi) ** (1.0 / 3.0)
 
@@ -195,7 +189,7 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
     compacted packing stops carrying load at ``phi_residual > phi_onset``; below
     ``phi_zero`` (pressure through 0) it is held in tension by adhesion.
     """
-    from ..engines.lammps import open_lammps  # noqa: PLC0415
+    from ..engines.lammps import lammps_session  # noqa: PLC0415
 
     if cfg is None:
         cfg = CompactConfig(**overrides)
@@ -213,10 +207,9 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
     n_def = half * max(1, int(math.ceil(cfg.deform_time / cfg.dt / half)))
     n_gas = half * max(1, int(math.ceil(20 * cfg.deform_time / cfg.dt / half)))
     p = cfg.params
-    lmp = open_lammps(log=log)
     phis, press, lim, coord, ovl = [], [], [], [], []
     steps = 0
-    try:
+    with lammps_session(log=log) as lmp:
         lmp.commands_string(compact_input(cfg))
         if lmp.get_natoms() != cfg.n:
             raise ValueError(f"random insertion created {lmp.get_natoms()} of {cfg.n} grains; "
@@ -245,7 +238,8 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
             vol = float(lmp.get_thermo("vol"))
             phis.append(solid / vol)
             press.append(float(lmp.extract_fix("mc_pavg", 0, 0)))
-            pair_ids, delta, dmax = _pairs(lmp)
+            pair_ids, vals = _pairs(lmp)
+            delta, dmax = vals[:, 0], vals[:, 1]
             if delta.size:
                 ri = radius_of[pair_ids[:, 0] - 1]
                 rj = radius_of[pair_ids[:, 1] - 1]
@@ -260,8 +254,6 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
                 bar.set_postfix_str(f"phi = {phis[-1]:.3f}, P = {press[-1]:.3g} Pa")
         if bar is not None:
             bar.close()
-    finally:
-        lmp.close()
     phi = np.array(phis)
     pressure = np.array(press)
     coordination_ = np.array(coord)
