@@ -1,6 +1,7 @@
 """Every example runs: ``lmp -in examples/in.X -var quick 1`` (the venv's lmp, no
 ``plugin load`` line) and ``python examples/X.py``, and what they print agrees with
-the closed forms (eqs. 27, 28) or the exact solver."""
+the closed forms (eqs. 27, 28), the exact solver or a conservation law (the wall
+forces of in.die and in.pour_box against the weight)."""
 
 import glob
 import math
@@ -35,15 +36,81 @@ def run_lammps(path, cwd):
     return out.stdout
 
 
+@pytest.fixture(scope="module")
+def quick_output(tmp_path_factory):
+    """stdout of ``lmp -in examples/NAME -var quick 1``, each input run once."""
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            cache[name] = run_lammps(os.path.join(EXAMPLES, name),
+                                     tmp_path_factory.mktemp(name.replace(".", "_")))
+        return cache[name]
+    return get
+
+
 def test_there_are_examples():
     names = [os.path.basename(p) for p in LAMMPS_INPUTS + PY_SCRIPTS]
-    for name in ("in.impact", "in.substrate", "impact_api.py", "sweep_api.py"):
+    for name in ("in.impact", "in.substrate", "in.die", "in.pour_box", "impact_api.py",
+                 "sweep_api.py"):
         assert name in names
 
 
 @pytest.mark.parametrize("path", LAMMPS_INPUTS, ids=os.path.basename)
-def test_lammps_example_runs_quick(path, tmp_path):
-    run_lammps(path, tmp_path)
+def test_lammps_example_runs_quick(path, quick_output):
+    quick_output(os.path.basename(path))
+
+
+def test_in_die_peak_balances_floor_piston_and_weight(quick_output):
+    """At the quasi-static peak F_floor + F_piston + F_side + M g = -M dv_cm/dt ~ 0
+    (momentum of the grains; docs in in.die). Measured in quick mode: 0.7 % of the
+    load F_piston + M g; required: 2 %, while the weight alone is 5 % of the load, so
+    a missing weight or wall force fails. Frictionless walls: F_side = 0 exactly. The
+    piston stress passes the 3 kPa target and the unloaded bed keeps a strain
+    between 0 and the peak strain (plastic contacts, eqs. 8-10)."""
+    out = quick_output("in.die")
+    m = re.search(r"DIE peak strain (\S+) stress (\S+) floor (\S+) piston (\S+) side (\S+) "
+                  r"weight (\S+) balance (\S+)", out)
+    strain, stress, floor, piston, side, weight, balance = (float(g) for g in m.groups())
+    assert stress >= 3000.0
+    assert side == 0.0
+    assert weight > 0.04 * (piston + weight)
+    assert balance == pytest.approx(floor + piston + side + weight, abs=1e-5)  # printed sum
+    assert abs(balance) < 0.02 * (piston + weight), (balance, piston, weight)
+    irreversible = float(re.search(r"DIE irreversible strain (\S+)", out).group(1))
+    assert 0.05 < irreversible < strain
+    unload = [float(s) for s in re.findall(r"DIE unload \S+ (\S+)", out)]
+    assert unload[-1] < 0.01 * stress   # the piston left the bed
+
+
+def test_in_pour_box_floor_carries_the_weight(quick_output):
+    """Frictionless side walls push horizontally only: at rest the floor carries the
+    whole weight. Averaged over the window T, momentum leaves F_floor + M g =
+    -M (v_cm(end) - v_cm(start))/T, and |v_cm| <= sqrt(2 KE/M) (Cauchy-Schwarz) with
+    the translational KE printed at both ends of the window, so
+    |F_floor/(M g) - 1| <= (sqrt(2 KE_start/M) + sqrt(2 KE_end/M))/(g T), plus 1/N for
+    the half-steps of velocity Verlet. Measured 1e-4; the bound (~2 % in quick mode)
+    still fails a floor that missed the weight or many grains."""
+    out = quick_output("in.pour_box")
+    m = re.search(r"BOX floor force / weight = (\S+) \(floor (\S+) N, weight (\S+) N, "
+                  r"side walls (\S+) N\)", out)
+    ratio, floor, weight, side = (float(g) for g in m.groups())
+    ke0 = float(re.search(r"BOX window starts: KE per grain (\S+)", out).group(1))
+    T, ke1 = (float(g) for g in re.search(r"BOX window ends after (\S+) s: KE per grain (\S+)",
+                                          out).groups())
+    a, rho, g, n = 1.1e-3, 2000.0, 9.81, 250           # the quick mode's grains
+    m0 = 4.0 / 3.0 * math.pi * a ** 3 * rho
+    dt = math.pi * math.sqrt(0.5 * m0 * 0.9 ** 3 / 500.0) / 50   # in.pour_box's dt
+    unit = n * m0 * g * 2 * a                          # KE per grain is in m0 g d
+    mass = weight / g
+    bound = (math.sqrt(2 * ke0 * unit / mass) + math.sqrt(2 * ke1 * unit / mass)) / (g * T) \
+        + dt / T
+    assert bound < 0.05, bound
+    assert ratio == pytest.approx(floor / weight, rel=1e-5)
+    assert abs(ratio - 1.0) <= bound, (ratio, bound)
+    assert side == 0.0
+    phi = float(re.search(r"BOX Bo = 0: packing fraction (\S+)", out).group(1))
+    assert 0.45 < phi < 0.64   # below random close packing; the wall layers are looser
 
 
 def test_in_substrate_outcomes(tmp_path):

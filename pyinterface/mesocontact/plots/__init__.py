@@ -2,7 +2,7 @@
 
 - :mod:`~mesocontact.plots.impacts`      two-grain impacts, sweeps, the substrate and the
   paper's figures 5-16
-- :mod:`~mesocontact.plots.packing`      the poured bed and the compaction cycle
+- :mod:`~mesocontact.plots.packing`      the poured bed, the compaction cycle, the die
 - :mod:`~mesocontact.plots.convergence`  error against run time and time step
 
 Plots take the dicts and results of :mod:`mesocontact.scenes` and import only

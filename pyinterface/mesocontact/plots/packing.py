@@ -1,7 +1,7 @@
-"""Plots of the many-grain scenes (the poured bed, the compaction cycle) as PNG files.
+"""Plots of the many-grain scenes (the poured bed, the compaction cycle, the die) as PNG files.
 
-They take the results of :func:`mesocontact.scenes.packing.pack` and
-:func:`mesocontact.scenes.compaction.compact`.
+They take the results of :func:`mesocontact.scenes.packing.pack`,
+:func:`mesocontact.scenes.compaction.compact` and :func:`mesocontact.scenes.die.die`.
 
 Like :mod:`mesocontact.plots.impacts`: matplotlib's object API on the Agg canvas,
 data in, path out, no simulation here.
@@ -15,7 +15,7 @@ from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
-__all__ = ["plot_pack", "plot_compaction"]
+__all__ = ["plot_pack", "plot_compaction", "plot_die"]
 
 
 def _figure(ncols, size):
@@ -113,3 +113,46 @@ def plot_compaction(result, path):
     fig.savefig(path, dpi=120)
     return str(path)
 
+
+def plot_die(result, path):
+    """The die's stress-strain loop (irreversible strain marked) and the forces on its
+    walls against strain, with the balance F_floor + F_piston + F_side + M g."""
+    c = result.config
+    fig, (ax, bx) = _figure(2, (11.0, 4.6))
+    load = result.loading
+    k = result.peak
+    un = np.concatenate([[k], np.flatnonzero(~load)])
+    ax.plot(result.strain[load], result.stress[load] / 1e3, "-", color="tab:blue", lw=1.2,
+            label="loading")
+    ax.plot(result.strain[un], result.stress[un] / 1e3, "--", color="tab:orange", lw=1.2,
+            label="unloading")
+    ax.plot(result.peak_strain, result.peak_stress / 1e3, "o", color="k", ms=4,
+            label=f"peak {result.peak_stress / 1e3:.3g} kPa, limit branch "
+                  f"{100 * result.limit_fraction:.0f} %")
+    eps = result.irreversible_strain
+    ax.axvline(eps, color="tab:red", ls=":", lw=1.2)
+    ax.annotate(f"irreversible strain\n{eps:.3f}", (eps, 0.55 * result.peak_stress / 1e3),
+                ha="right", va="bottom", fontsize=8, color="tab:red", xytext=(-4, 0),
+                textcoords="offset points")
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.set_xlabel("axial strain (H0 - z_piston) / H0")
+    ax.set_ylabel("piston stress F / (pi R^2)  (kPa)")
+    ax.set_title(f"die: N = {c.n}, Bo = {c.bond:g}, beta = {c.beta:g}, wall mu = {c.wall_mu:g}")
+    ax.legend(fontsize=8, loc="upper left")
+
+    w = result.weight
+    bx.plot(result.strain, result.piston_force, color="tab:blue", lw=1, label="F_piston")
+    bx.plot(result.strain, -result.floor_force, color="tab:green", lw=1, label="-F_floor")
+    if np.any(result.side_force != 0.0):
+        bx.plot(result.strain, -result.side_force, color="tab:purple", lw=1,
+                label="-F_side (wall friction)")
+    bx.plot(result.strain, result.balance, color="tab:red", lw=1,
+            label="F_floor + F_piston + F_side + M g")
+    bx.axhline(w, color="0.4", ls=":", lw=1, label=f"weight M g = {w:.3g} N")
+    bx.axhline(0, color="0.5", lw=0.8)
+    bx.set_xlabel("axial strain")
+    bx.set_ylabel("force on the wall, z  (N)")
+    bx.set_title("forces on the walls (window averages)")
+    bx.legend(fontsize=8, loc="upper left")
+    fig.savefig(path, dpi=120)
+    return str(path)

@@ -12,6 +12,7 @@ Many grains, in LAMMPS (:mod:`~mesocontact.scenes.many_grains`: what they share)
 
 - :mod:`~mesocontact.scenes.packing`      a bed poured onto a rough floor, or into a box
 - :mod:`~mesocontact.scenes.compaction`   a sticky packing compressed and unloaded
+- :mod:`~mesocontact.scenes.die`          sticky grains compacted by a piston in a die
 
 Checks of the engines:
 
