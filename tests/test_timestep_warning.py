@@ -134,12 +134,16 @@ def test_mpi_two_ranks_warn_once_per_run_from_rank_0(tmp_path):
     assert warnings(log + screen) == []
 
 
-def test_impact_driver_warns_once_in_its_log(tmp_path):
-    # mesocontact.impact runs "run 0" then chunks with "pre no": one init, one warning
+def test_impact_driver_warns_once_in_its_log_and_in_python(tmp_path):
+    # mesocontact.impact runs "run 0" then chunks with "pre no": one init, one warning,
+    # which also reaches the caller as a Python warning (LammpsWarning)
+    from mesocontact.engines.lammps import LammpsWarning
+
     log = tmp_path / "impact.log"
     v = 0.34 * REF.v_p(REFERENCE_MR, REFERENCE_RADIUS)
-    impact(REF, REFERENCE_RADIUS, REFERENCE_DENSITY, v, engine="lammps", dt=TC_KP / 10,
-           log=str(log))
+    with pytest.warns(LammpsWarning, match="exceeds 1/20 of the shortest contact time"):
+        impact(REF, REFERENCE_RADIUS, REFERENCE_DENSITY, v, engine="lammps", dt=TC_KP / 10,
+               log=str(log))
     assert len(warnings(log.read_text())) == 1
     log2 = tmp_path / "impact_safe.log"
     impact(REF, REFERENCE_RADIUS, REFERENCE_DENSITY, v, engine="lammps", log=str(log2))
