@@ -51,8 +51,8 @@ def quick_output(tmp_path_factory):
 
 def test_there_are_examples():
     names = [os.path.basename(p) for p in LAMMPS_INPUTS + PY_SCRIPTS]
-    for name in ("in.impact", "in.substrate", "in.die", "in.pour_box", "impact_api.py",
-                 "sweep_api.py"):
+    for name in ("in.impact", "in.substrate", "in.substrate_wall", "in.die", "in.pour_box",
+                 "impact_api.py", "sweep_api.py"):
         assert name in names
 
 
@@ -131,6 +131,36 @@ def test_in_substrate_outcomes(tmp_path):
 
     p = Params.reference(adhesion="jumpin", fa=5e-7)
     slow = impact(p, 1.1e-3, 2000.0, 0.01, engine="exact", radius2=50 * 1.1e-3, frozen=True)
+    assert float(lines[1][3]) == pytest.approx(slow.e, abs=1e-3)
+
+
+def test_in_substrate_wall_outcomes(quick_output):
+    """The same four speeds on a plane wall (docs/model.md sec. 11: mr = m, a12 = 2a,
+    so v_p = sqrt(k1/m) kp/(kp-k1) phi_f 2a = 0.4118 m/s, eq. 13): deposited below
+    v_f^a = fa/sqrt(m kca) = 1.50e-5 m/s (eq. 20), rebound, deposited inside
+    [chi_c1, chi_c2] v_p = [0.206, 0.476] m/s (eqs. 31, 35), rebound; the fast rebound
+    is eq. 28 at chi = 2.429, the slow one the exact solver on a wall. Quick mode:
+    dt = t_c(kp)/50, jump-in error O(dt) measured ~1e-4, budget 1e-3."""
+    from mesocontact import Params, impact, theory
+
+    out = quick_output("in.substrate_wall")
+    lines = re.findall(r"OUTCOME v = (\S+) m/s \(chi = (\S+)\): (deposited|rebound)(?:, e = (\S+))?",
+                       out)
+    assert [(v, kind) for v, _, kind, _ in lines] == [
+        ("1e-5", "deposited"), ("0.01", "rebound"), ("0.3", "deposited"), ("1.0", "rebound")]
+    p = Params.reference(adhesion="jumpin", fa=5e-7)
+    a, rho = 1.1e-3, 2000.0
+    m = 4.0 / 3.0 * math.pi * a ** 3 * rho
+    vp = p.v_p(m, 2 * a)
+    assert p.v_f_a(m) == pytest.approx(1.497e-5, rel=1e-3)
+    assert 1e-5 < p.v_f_a(m) < 0.01
+    c1, c2 = theory.chi_c1(p.eta, p.beta), theory.chi_c2(p.eta, p.beta)
+    assert c1 * vp < 0.3 < c2 * vp and 1.0 > c2 * vp
+    for v, chi, _, _ in lines:
+        assert float(chi) == pytest.approx(float(v) / vp, rel=1e-3)
+    e_fast = math.sqrt(1.0 - (4.0 / 3.0) / (1.0 / vp) ** 2)
+    assert float(lines[3][3]) == pytest.approx(e_fast, abs=1e-3)
+    slow = impact(p, a, rho, 0.01, engine="exact", wall=True)
     assert float(lines[1][3]) == pytest.approx(slow.e, abs=1e-3)
 
 

@@ -8,8 +8,8 @@ as the last line.
 
 from __future__ import annotations
 
-from .common import DefaultsHelp, emit_json, guarded, positive_number
-from .packing import _common, _nonneg, _outpath
+from .common import DefaultsHelp, guarded, positive_number
+from .packing import _common, _finish, _nonneg
 
 
 def cmd_die(args):
@@ -63,13 +63,7 @@ def cmd_die(args):
     print(f"after unloading: floor carries {-r.final_floor_force / r.weight:.4f} x the weight"
           + (f", the side wall {-r.final_side_force / r.weight:.4f}" if c.wall_mu > 0 else ""))
     print(f"wall time {r.wall_time:.1f} s ({r.steps} steps)")
-    if args.plot:
-        path = plot_die(r, _outpath(args))
-        print(f"wrote {path}")
-        s["figure"] = path
-    if args.json:
-        emit_json(s)
-    return 0
+    return _finish(args, s, plot_die, r)
 
 
 def register(subparsers):

@@ -35,6 +35,18 @@ def _outpath(args):
     return os.path.join(args.outdir, args.output)
 
 
+def _finish(args, summary, plot, result):
+    """The end of a subcommand: with --plot write the figure (its path goes into the
+    summary), with --json print the summary as the last line; exit code 0."""
+    if args.plot:
+        path = plot(result, _outpath(args))
+        print(f"wrote {path}")
+        summary["figure"] = path
+    if args.json:
+        emit_json(summary)
+    return 0
+
+
 def _common(p, output):
     p.add_argument("--n", type=_count, default=p.get_default("n"), help="number of grains")
     p.add_argument("--seed", type=_count, default=1, help="random seed (positions, radii)")
@@ -95,18 +107,12 @@ def cmd_pack(args):
         print(f"floor force {-wl.floor[2]:.6g} N = {wl.floor_ratio:.5f} x weight M g = "
               f"{wl.weight:.6g} N (average over {1e3 * wl.window:.3g} ms at rest; grains' "
               f"mean acceleration accounts for {wl.inertia:+.2g} N)")
-        print(f"side walls carry {-wl.side_z:.4g} N vertically (friction side_mu = "
+        print(f"side walls carry {0.0 - wl.side_z:.4g} N vertically (friction side_mu = "
               f"{c.side_mu:g}); {wl.floor_contacts:.0f} grains touch the floor")
     else:
         print(f"floor grains moved at most {r.floor_displacement / d0:.2e} d")
     print(f"wall time {r.wall_time:.1f} s")
-    if args.plot:
-        path = plot_pack(r, _outpath(args))
-        print(f"wrote {path}")
-        s["figure"] = path
-    if args.json:
-        emit_json(s)
-    return 0
+    return _finish(args, s, plot_pack, r)
 
 
 # ---------------------------------------------------------------- compact
@@ -147,13 +153,7 @@ def cmd_compact(args):
           f"contacts at phi = {r.phi[r.loading][-1]:.3f}")
     print(f"wall time {r.wall_time:.1f} s ({r.steps} steps)")
     s = r.summary()
-    if args.plot:
-        path = plot_compaction(r, _outpath(args))
-        print(f"wrote {path}")
-        s["figure"] = path
-    if args.json:
-        emit_json(s)
-    return 0
+    return _finish(args, s, plot_compaction, r)
 
 
 # -------------------------------------------------------------- register

@@ -181,7 +181,8 @@ def plot_substrate(d, path="substrate.png"):
     a.set_ylabel("e")
     a.set_ylim(-0.02, 1.02)
     g = d["grains"]
-    a.set_title(f"grain (a = {g.radius:g} m) on a frozen grain {g.r2 / g.radius:g} times larger")
+    on = "a plane wall" if g.wall else f"a frozen grain {g.r2 / g.radius:g} times larger"
+    a.set_title(f"grain (a = {g.radius:g} m) on {on}")
     a.legend(fontsize=8, loc="center left")
     b.step(ex["velocity"], ex["stuck"].astype(float), "k-", where="mid", lw=1.2,
            label="exact solver")

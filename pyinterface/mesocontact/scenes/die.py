@@ -393,7 +393,7 @@ def die(cfg: DieConfig | None = None, *, progress=False, log=None, **overrides) 
     with np.errstate(divide="ignore", invalid="ignore"):
         ke_ratio = np.where(a["pe"] > 0, (a["ke"] + a["erot"]) / a["pe"], np.inf)
     k = int(np.flatnonzero(load)[-1])
-    ids, vals = peak_pairs
+    _, vals = peak_pairs
     limit = float(np.mean(vals[:, 2] >= cfg.kp * (1 - 1e-9))) if vals.shape[0] else 0.0
     if not reached:
         warnings.warn(f"die: the piston stress reached only {stress[k]:.4g} Pa of "
