@@ -7,12 +7,17 @@ law.  :func:`open_lammps` starts an instance with the plugin available (the
 :class:`LammpsWall` one grain against a plane wall (docs/model.md sec. 11).
 Both return the per-step overlap, normal speed, normal force and potential
 energy, stepping with ``run N pre no post no`` so the caller can stop as soon
-as the outcome is known, and pass LAMMPS's warnings on as Python warnings.
+as the outcome is known. :func:`lammps_session` is :func:`open_lammps` for the
+scenes that drive LAMMPS themselves (the many-grain scenes), closed on exit.
+All of them pass LAMMPS's warnings (time step, deep overlaps) on as Python
+warnings (:class:`LammpsWarning`, :func:`warn_lammps`): the screen is off.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import re
 import sys
 import tempfile
 import warnings
@@ -38,6 +43,67 @@ def open_lammps(*, log: str | None = None, screen: bool = False):
         raise RuntimeError(
             f"mesocontact needs LAMMPS {LAMMPS_VERSION}, found {lmp.version()}")
     return lmp
+
+
+class LammpsWarning(RuntimeWarning):
+    """A warning LAMMPS printed in a run that mesocontact drove (its screen is off)."""
+
+
+_WARNING_LINE = re.compile(r"^WARNING: (.*?)(?: \([^()]*:\d+\))?\s*$")
+
+
+def lammps_warnings(text: str) -> list[tuple[str, int]]:
+    """The distinct ``WARNING:`` lines of a LAMMPS log, in order, with their counts.
+
+    The source location LAMMPS appends (``(src/file.cpp:123)``) is dropped."""
+    counts: dict[str, int] = {}
+    for line in text.splitlines():
+        m = _WARNING_LINE.match(line)
+        if m:
+            counts[m.group(1)] = counts.get(m.group(1), 0) + 1
+    return list(counts.items())
+
+
+_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + os.sep
+
+
+def _warn_caller(message: str) -> None:
+    """``warnings.warn`` attributed to the first caller outside this package (and
+    outside :mod:`contextlib`, whose ``__exit__`` runs :func:`lammps_session`'s end)."""
+    frame, level = sys._getframe(0), 1
+    while frame is not None and (frame.f_code.co_filename.startswith(_PACKAGE)
+                                 or frame.f_code.co_filename == contextlib.__file__):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(message, LammpsWarning, stacklevel=level)
+
+
+def warn_lammps(text: str) -> None:
+    """Issue each distinct LAMMPS warning of ``text`` (log lines) once as a
+    :class:`LammpsWarning`, attributed to the caller outside mesocontact."""
+    for message, count in lammps_warnings(text):
+        again = f" (printed {count} times)" if count > 1 else ""
+        _warn_caller(f"LAMMPS: {message}{again}")
+
+
+@contextlib.contextmanager
+def lammps_session(*, log: str | None = None):
+    """:func:`open_lammps` as a context: closed on exit, its warnings forwarded.
+
+    LAMMPS writes its log to ``log`` (or to a temporary file); on exit, also
+    after an error, the instance is closed and every distinct ``WARNING`` line
+    of the log becomes one Python warning (:class:`LammpsWarning`), since the
+    caller never sees LAMMPS's screen.
+    """
+    with tempfile.TemporaryDirectory(prefix="mesocontact-") as tmp:
+        path = log or os.path.join(tmp, "log.lammps")
+        lmp = open_lammps(log=path)
+        try:
+            yield lmp
+        finally:
+            lmp.close()
+            if os.path.exists(path):
+                with open(path, errors="replace") as fh:
+                    warn_lammps(fh.read())
 
 
 def _start_gap(params: Params, v_inf: float, dt: float) -> float:
@@ -173,17 +239,6 @@ def _record_commands(setup: TwoGrainSetup, path: str) -> list[str]:
     ]
 
 
-_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def _warn_caller(message: str) -> None:
-    """``warnings.warn`` attributed to the first caller outside this package."""
-    frame, level = sys._getframe(0), 1
-    while frame is not None and frame.f_code.co_filename.startswith(_PACKAGE):
-        frame, level = frame.f_back, level + 1
-    warnings.warn(message, RuntimeWarning, stacklevel=level)
-
-
 class _ChunkedRun:
     """A LAMMPS instance advanced in chunks of ``run n pre no post no``.
 
@@ -192,8 +247,8 @@ class _ChunkedRun:
     ``advance(n)`` returns the new rows, one per step.  With ``pre no`` LAMMPS
     skips the setup (no force re-evaluation between chunks, see src/run.cpp),
     so the chunks join into exactly one long run; only the first ``run 0`` has
-    a setup.  Every ``WARNING`` LAMMPS writes to its log is raised as a Python
-    :class:`RuntimeWarning` (the screen is off).
+    a setup.  Each distinct ``WARNING`` LAMMPS writes to its log during a chunk
+    is raised as a :class:`LammpsWarning` (a RuntimeWarning; the screen is off).
     """
 
     def __init__(self, setup, *, log: str | None = None):
@@ -221,9 +276,7 @@ class _ChunkedRun:
             fh.seek(self._log_offset)
             text = fh.read()
             self._log_offset = fh.tell()
-        for line in text.splitlines():
-            if line.startswith("WARNING"):
-                _warn_caller(f"LAMMPS: {line}")
+        warn_lammps(text)
 
     def _read_new(self) -> np.ndarray:
         with open(self._path) as fh:

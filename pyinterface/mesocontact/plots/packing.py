@@ -1,7 +1,7 @@
-"""Plots of the many-grain scenes (the poured bed, the compaction cycle) as PNG files.
+"""Plots of the many-grain scenes (the poured bed, the compaction cycle, the die) as PNG files.
 
-They take the results of :func:`mesocontact.scenes.packing.pack` and
-:func:`mesocontact.scenes.compaction.compact`.
+They take the results of :func:`mesocontact.scenes.packing.pack`,
+:func:`mesocontact.scenes.compaction.compact` and :func:`mesocontact.scenes.die.die`.
 
 Like :mod:`mesocontact.plots.impacts`: matplotlib's object API on the Agg canvas,
 data in, path out, no simulation here.
@@ -15,7 +15,7 @@ from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
-__all__ = ["plot_pack", "plot_compaction"]
+__all__ = ["plot_pack", "plot_compaction", "plot_die"]
 
 
 def _figure(ncols, size):
@@ -25,7 +25,8 @@ def _figure(ncols, size):
 
 
 def plot_pack(result, path):
-    """Side view of the bed (grains coloured by contact number) and phi(z), slab marked."""
+    """Side view of the bed (grains coloured by contact number) and phi(z), slab marked
+    (in the box also its walls and the lateral bounds of the measurement window)."""
     c = result.config
     d0 = 2 * c.radius
     z0 = result.floor_top
@@ -35,6 +36,11 @@ def plot_pack(result, path):
     x, r = result.x, result.r
     order = np.argsort(x[:, 1] % c.width)
     xs = (x[order, 0] % c.width) / d0
+    if c.box:
+        for xw in (0.0, c.width / d0):
+            ax.axvline(xw, color="0.3", lw=2)
+        for xw in result.window:
+            ax.axvline(xw / d0, color="tab:red", ls=":", lw=1)
     zs = (x[order, 2] - z0) / d0
     patches = [Circle((xi, zi), ri / d0) for xi, zi, ri in zip(xs, zs, r[order])]
     col = PatchCollection(patches, cmap="viridis", edgecolor="k", linewidth=0.3)
@@ -50,7 +56,8 @@ def plot_pack(result, path):
     ax.set_aspect("equal")
     ax.set_xlabel("x / d")
     ax.set_ylabel("height above the floor / d")
-    ax.set_title(f"N = {c.n}, Bo = {c.bond:g}, mu = {c.mu:g}")
+    where = "box, flat walls" if c.box else "rough floor, periodic"
+    ax.set_title(f"N = {c.n}, Bo = {c.bond:g}, mu = {c.mu:g} ({where})")
 
     zp = (result.profile_z - z0) / d0
     bx.plot(result.profile_phi, zp, color="tab:blue", lw=1)
@@ -103,5 +110,49 @@ def plot_compaction(result, path):
     cx.set_ylabel("k_eff = 3 pi d (dP/dphi) / Z  (N/m)")
     cx.set_title("stiffening towards kp")
     cx.legend(fontsize=8, loc="upper left")
+    fig.savefig(path, dpi=120)
+    return str(path)
+
+
+def plot_die(result, path):
+    """The die's stress-strain loop (irreversible strain marked) and the forces on its
+    walls against strain, with the balance F_floor + F_piston + F_side + M g."""
+    c = result.config
+    fig, (ax, bx) = _figure(2, (11.0, 4.6))
+    load = result.loading
+    k = result.peak
+    un = np.concatenate([[k], np.flatnonzero(~load)])
+    ax.plot(result.strain[load], result.stress[load] / 1e3, "-", color="tab:blue", lw=1.2,
+            label="loading")
+    ax.plot(result.strain[un], result.stress[un] / 1e3, "--", color="tab:orange", lw=1.2,
+            label="unloading")
+    ax.plot(result.peak_strain, result.peak_stress / 1e3, "o", color="k", ms=4,
+            label=f"peak {result.peak_stress / 1e3:.3g} kPa, limit branch "
+                  f"{100 * result.limit_fraction:.0f} %")
+    eps = result.irreversible_strain
+    ax.axvline(eps, color="tab:red", ls=":", lw=1.2)
+    ax.annotate(f"irreversible strain\n{eps:.3f}", (eps, 0.55 * result.peak_stress / 1e3),
+                ha="right", va="bottom", fontsize=8, color="tab:red", xytext=(-4, 0),
+                textcoords="offset points")
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.set_xlabel("axial strain (H0 - z_piston) / H0")
+    ax.set_ylabel("piston stress F / (pi R^2)  (kPa)")
+    ax.set_title(f"die: N = {c.n}, Bo = {c.bond:g}, beta = {c.beta:g}, wall mu = {c.wall_mu:g}")
+    ax.legend(fontsize=8, loc="upper left")
+
+    w = result.weight
+    bx.plot(result.strain, result.piston_force, color="tab:blue", lw=1, label="F_piston")
+    bx.plot(result.strain, -result.floor_force, color="tab:green", lw=1, label="-F_floor")
+    if np.any(result.side_force != 0.0):
+        bx.plot(result.strain, -result.side_force, color="tab:purple", lw=1,
+                label="-F_side (wall friction)")
+    bx.plot(result.strain, result.balance, color="tab:red", lw=1,
+            label="F_floor + F_piston + F_side + M g")
+    bx.axhline(w, color="0.4", ls=":", lw=1, label=f"weight M g = {w:.3g} N")
+    bx.axhline(0, color="0.5", lw=0.8)
+    bx.set_xlabel("axial strain")
+    bx.set_ylabel("force on the wall, z  (N)")
+    bx.set_title("forces on the walls (window averages)")
+    bx.legend(fontsize=8, loc="upper left")
     fig.savefig(path, dpi=120)
     return str(path)
