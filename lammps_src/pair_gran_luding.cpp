@@ -771,17 +771,25 @@ void PairGranLuding::check_timestep()
   const double none = std::numeric_limits<double>::max();
   // per type: the lightest mobile grain, and (as 1 - x) whether any is frozen
   std::vector<double> local(2 * (n + 1), none), all(2 * (n + 1));
+  std::vector<int> count(n + 1, 0), mobile_count(n + 1, 0);
   for (int i = 0; i < atom->nlocal; i++) {
     const int t = atom->type[i];
-    if (atom->mask[i] & freeze_group_bit)
+    if (atom->mask[i] & freeze_group_bit) {
       local[n + 1 + t] = 0.0;
-    else
+    } else {
       local[t] = MIN(local[t], atom->rmass[i]);
+      count[t]++;
+    }
   }
   MPI_Allreduce(local.data(), all.data(), 2 * (n + 1), MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(count.data(), mobile_count.data(), n + 1, MPI_INT, MPI_SUM, world);
   const double *lightest = all.data();
   auto frozen = [&](int t) { return all[n + 1 + t] == 0.0; };
   auto mobile = [&](int t) { return lightest[t] != none; };
+  // two mobile grains of one type can meet only if the type has two
+  auto pair_of_mobiles = [&](int i, int j) {
+    return mobile(i) && mobile(j) && (i != j || mobile_count[i] > 1 || inserting);
+  };
 
   double tmin = none;
   timestep_pending = 0;
@@ -790,7 +798,7 @@ void PairGranLuding::check_timestep()
     for (int j = i; j <= n; j++) {
       const Coeffs &c = coeffs(i, j);
       const double mi = lightest[i], mj = lightest[j];
-      if (mobile(i) && mobile(j)) tmin = MIN(tmin, shortest_contact_time(c, mi * mj / (mi + mj)));
+      if (pair_of_mobiles(i, j)) tmin = MIN(tmin, shortest_contact_time(c, mi * mj / (mi + mj)));
       if (mobile(i) && frozen(j)) tmin = MIN(tmin, shortest_contact_time(c, mi));
       if (frozen(i) && mobile(j)) tmin = MIN(tmin, shortest_contact_time(c, mj));
     }

@@ -22,16 +22,24 @@ import numpy as np
 import pytest
 
 import mesocontact
+from mesocontact.engines.lammps import LammpsWarning
 from mesocontact.scenes import convergence as cv
 
 N_FINEST = 1e4
+
+
+def coarse_sweep(*args, **kwargs):
+    """A LAMMPS sweep that starts above the advised time step (t_c/20) on
+    purpose: LAMMPS's time-step warning must reach Python."""
+    with pytest.warns(LammpsWarning, match="exceeds 1/20 of the shortest contact time"):
+        return cv.run_case(*args, **kwargs)
 
 
 @pytest.fixture(scope="module")
 def default_sweep():
     # LAMMPS densely (4 per decade), the slower reference engine on every other
     # decade-half (a subset of the same N), both down to dt = t_c(kp)/10^4
-    lmp = cv.run_case("default", cv.sweep_ns(10, N_FINEST, 4), engines=("lammps",))
+    lmp = coarse_sweep("default", cv.sweep_ns(10, N_FINEST, 4), engines=("lammps",))
     ref = cv.run_case("default", cv.sweep_ns(10, N_FINEST, 2), engines=("reference",))
     return lmp, ref
 
@@ -80,7 +88,7 @@ def test_reference_engine_has_the_same_errors_as_lammps(default_sweep):
 
 
 def test_damping_makes_the_convergence_first_order():
-    res = cv.run_case("damped", cv.sweep_ns(30, 10**3.5, 4), engines=("lammps",))
+    res = coarse_sweep("damped", cv.sweep_ns(30, 10**3.5, 4), engines=("lammps",))
     for r in res["rows"]:
         assert r["error"] * r["n"] <= 0.1, r           # measured <= 0.055
     assert 0.6 <= res["order"]["lammps"]["p"] <= 1.4, res["order"]
@@ -90,7 +98,7 @@ def test_damping_makes_the_convergence_first_order():
 
 
 def test_jumpin_adhesion_makes_the_convergence_first_order():
-    res = cv.run_case("jumpin", cv.sweep_ns(100, 10**3.5, 4), engines=("lammps",))
+    res = coarse_sweep("jumpin", cv.sweep_ns(100, 10**3.5, 4), engines=("lammps",))
     for r in res["rows"]:
         assert r["error"] * r["n"] <= 0.03, r          # measured <= 0.017
     big = [r["error"] * r["n"] ** 2 for r in res["rows"] if r["n"] >= 1000]

@@ -104,11 +104,10 @@ class Case:
         return self.v_i
 
     def tc(self):
-        """The stiffest time scale: min(t_c(kp), pi mr/gamma_n), undamped t_c (eq. 4)."""
-        t = math.pi * math.sqrt(self.mr / self.params.kp)
-        if self.params.damping > 0:
-            t = min(t, math.pi * self.mr / self.params.damping)
-        return t
+        """The shortest time scale of the time-step check (docs/model.md sec. 14):
+        pi sqrt(mr/k) on the stiffest branch (the largest of kp, kc, kca), or
+        pi mr/gamma_n if shorter; 50 times Params.recommended_dt."""
+        return 50.0 * self.params.recommended_dt(self.mr)
 
 
 def micro(case: Case) -> Case:
