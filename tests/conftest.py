@@ -33,3 +33,20 @@ def venv_command(name):
     if found is None:
         pytest.fail(f"'{name}' is not installed next to {sys.executable} nor on PATH")
     return found
+
+
+@pytest.fixture(scope="session")
+def dense_scene(tmp_path_factory):
+    """{adhesion mode: path of data.dense}: the sheared dense packing of two grain types
+    (``lammps_helpers.shear_scene``), each mode prepared once per test session."""
+    from lammps_helpers import shear_scene
+
+    made = {}
+
+    def get(adhesion):
+        if adhesion not in made:
+            d = tmp_path_factory.mktemp(f"dense_{adhesion}")
+            shear_scene(d, adhesion)
+            made[adhesion] = d / "data.dense"
+        return made[adhesion]
+    return get
