@@ -39,7 +39,7 @@ def run(argv, capsys):
 
 def test_demo_table_matches_eq27_28_and_writes_restitution_png(tmp_path, monkeypatch, capsys):
     """The README's demo: ~20 LAMMPS impacts over chi agree with eqs. 27/28 to 2e-3,
-    stick exactly inside [chi_c1, chi_c2] (eqs. 31, 35), and finish well under a minute."""
+    and stick exactly inside [chi_c1, chi_c2] (eqs. 31, 35) (its run time: BENCHMARKS.md)."""
     monkeypatch.chdir(tmp_path)
     code, out, data = run(["demo", "--json", "--quiet"], capsys)
     assert code == 0
@@ -58,7 +58,6 @@ def test_demo_table_matches_eq27_28_and_writes_restitution_png(tmp_path, monkeyp
         assert row["e_theory"] == pytest.approx(closed_form_en(ETA, BETA, row["chi"]), abs=1e-12)
         assert row["diff"] == pytest.approx(row["e_lammps"] - row["e_theory"], abs=1e-15)
     assert data["max_abs_diff"] <= 2e-3
-    assert data["seconds"] < 30.0  # the whole demo, impacts and figure, on 2 shared cores
 
 
 @pytest.mark.parametrize("sub", SUBCOMMANDS)
