@@ -304,6 +304,52 @@ def flow_head(adhesion="jumpin", newton="on", data="data.dense"):
         "${newt}", newton)
 
 
+# A packing of 1000 sticky, frictional grains on a periodic simple-cubic lattice,
+# each overlapping its six neighbours by 0.05 mm (2.3 % of the diameter), with
+# random velocities (3 cm/s rms per component) and optionally a uniform drift.
+# Lattice planes lie on the periodic boundary and on the mid-planes, i.e. on
+# the processor boundaries of 2 or 4 ranks, so that grains keep crossing them
+# between neighbour list builds.
+LATTICE_COEFF = "100 500 100 0.05 adhesion reversible 5e-7 100 tangential 28 0.5 0"
+LATTICE_INPUT = """\
+variable procs index "* 1 1"
+units si
+atom_style sphere
+atom_modify map array
+boundary p p p
+processors ${procs}
+comm_modify vel yes
+read_data ${data}
+pair_style gran/luding
+pair_coeff * * COEFF
+neighbor 1e-4 bin
+fix 1 all nve/sphere
+timestep 3e-6
+compute pl all pair/local p1 p2 p3 p4 p5 p6 p7 p8 p9 p10
+compute pid all property/local patom1 patom2
+"""
+LATTICE_STATE = ("write_dump all custom {} id x y z vx vy vz omegax omegay omegaz "
+                 "modify format float %.17g sort id")
+
+
+def sticky_lattice(path, drift=(0.0, 0.0, 0.0), n_side=10, spacing=2.15e-3, seed=5,
+                   scale=1.0):
+    """Write the lattice packing to ``path`` (velocities multiplied by ``scale``, e.g.
+    1 + 2^-52 for a one-ulp calibration run); returns the box length (m)."""
+    g = np.arange(n_side) * spacing
+    x = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    v = 0.03 * np.random.default_rng(seed).standard_normal(x.shape) + np.array(drift)
+    write_data(path, x, v * scale, np.full(len(x), 1.1e-3), np.ones(len(x), int),
+               n_side * spacing)
+    return n_side * spacing
+
+
+def lattice_input(coeff=LATTICE_COEFF):
+    """LATTICE_INPUT with its pair coefficients (``-var data`` and optionally
+    ``-var procs`` name the data file and the processor grid)."""
+    return LATTICE_INPUT.replace("COEFF", coeff)
+
+
 # the head-on collision of two reference grains (docs/model.md sec. 9.7)
 A_REF, RHO_REF = REFERENCE_RADIUS, REFERENCE_DENSITY
 

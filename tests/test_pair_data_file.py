@@ -10,8 +10,9 @@ import re
 import numpy as np
 import pytest
 
-from lammps_helpers import (TYPE_RADII, atoms, coeffs_line, copy_scene, k2_rule, lammps_session,
-    lmp_box, min_image, pair_rows)
+from lammps_helpers import (
+    LATTICE_STATE, TYPE_RADII, atoms, coeffs_line, copy_scene, k2_rule, lammps_session,
+    lattice_input, lmp_box, min_image, pair_rows, read_state, run_lammps, sticky_lattice)
 
 
 EXPLICIT_12 = "120 700 50 0.03 damping 0.004 unloading sqrt adhesion reversible 9e-5 2.5"
@@ -96,3 +97,39 @@ def test_write_data_and_read_data_keep_every_pair_coeff_and_keyword(tmp_path, de
     assert ii["k1"][1][2] == pytest.approx(h(100.0, 150.0), rel=1e-15)
     assert ii["phi_f"][1][2] == pytest.approx(0.045, rel=1e-15)
     assert ii["fa"][1][2] == pytest.approx(math.sqrt(1e-4 * 8e-5), rel=1e-15)
+
+
+@pytest.mark.mpi
+def test_write_data_between_runs_keeps_the_run_and_friction_coefficients(tmp_path):
+    """write_data migrates atoms and rebuilds the ghosts between runs, like
+    write_restart: ``run 300; write_data; run 300`` on two ranks must be the
+    same run as ``run 300; run 300`` (bitwise: same ranks, same operations;
+    every contact's spring xi and dmax continue, docs/model.md sec. 3), on
+    the 1000-grain sticky, frictional lattice packing whose grains cross
+    the periodic and processor boundaries.  The file's Pair Coeffs line holds
+    the tangential words, and a data file read back gives the same kt, mu
+    and gamma_t (extract_pair, exact) as the input's pair_coeff."""
+    sticky_lattice(tmp_path / "data.lattice")
+    head = lattice_input()
+    (tmp_path / "in.plain").write_text("\n".join([
+        head, "run 300", "run 300", LATTICE_STATE.format("final.plain"), ""]))
+    (tmp_path / "in.written").write_text("\n".join([
+        head, "run 300", "write_data written.data", "run 300",
+        LATTICE_STATE.format("final.written"), ""]))
+    for name in ("plain", "written"):
+        out = run_lammps(["-in", f"in.{name}", "-var", "data", "data.lattice"], tmp_path,
+                         nproc=2)
+        assert "2 by 1 by 1 MPI processor grid" in out
+    plain, written = (read_state(tmp_path / f"final.{t}") for t in ("plain", "written"))
+    text = (tmp_path / "written.data").read_text()
+    line = re.search(r"Pair Coeffs # gran/luding\n\n(1 .*)\n", text).group(1)
+    print(f"\nwrite_data run vs plain: {np.abs(written - plain).max():.3g}; Pair Coeffs: {line}")
+    assert np.array_equal(written, plain)
+    assert line.endswith("tangential 28 0.5 0")
+    with lammps_session() as lmp:
+        lmp.commands_string("\n".join([
+            "units si", "atom_style sphere", "atom_modify map array", "boundary p p p",
+            "comm_modify vel yes", "pair_style gran/luding",
+            f"read_data {tmp_path / 'written.data'}", "run 0"]))
+        got = {name: lmp.extract_pair(name)[1][1] for name in ("kt", "mu", "gamma_t")}
+    assert got == {"kt": 28.0, "mu": 0.5, "gamma_t": 0.0}

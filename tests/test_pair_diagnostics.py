@@ -6,8 +6,8 @@
 
 import numpy as np
 
-from lammps_helpers import (EPS, atoms, flow_head, k2_rule, lammps_session, lmp_box, min_image,
-    pair_rows, type_params)
+from lammps_helpers import (
+    EPS, atoms, flow_head, k2_rule, lammps_session, lmp_box, min_image, pair_rows, type_params)
 from mesocontact import law
 
 

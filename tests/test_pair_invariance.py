@@ -14,8 +14,8 @@ import time
 import numpy as np
 import pytest
 
-from lammps_helpers import (EPS, FLOW_INPUT, copy_scene, min_image, pairs_by_id,
-    read_dump_frames, run_lammps, with_coeffs)
+from lammps_helpers import (
+    EPS, FLOW_INPUT, copy_scene, min_image, pairs_by_id, read_dump_frames, run_lammps, with_coeffs)
 
 
 def migration_statistics(tmp_path):

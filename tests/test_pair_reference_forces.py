@@ -9,8 +9,9 @@ import time
 import numpy as np
 import pytest
 
-from lammps_helpers import (lattice_packing, local_dump, masses, min_image, run_lammps,
-    type_params, with_coeffs, write_data)
+from lammps_helpers import (
+    lattice_packing, local_dump, masses, min_image, run_lammps, type_params, with_coeffs,
+    write_data)
 from mesocontact.engines.reference import ReferenceEngine
 
 

@@ -16,9 +16,11 @@ import time
 import numpy as np
 import pytest
 
-from lammps_helpers import (ATOMS_DUMP, A_REF, LOCAL_DUMP, MR_REF, REFERENCE, TYPE_RADII,
-    copy_scene, flow_head, k2_rule, lammps_session, load_record, local_dump, min_image,
-    pair_rows, restart_commands, run_lammps, two_grain_input)
+from lammps_helpers import (
+    ATOMS_DUMP, A_REF, LATTICE_STATE, LOCAL_DUMP, MR_REF, REFERENCE, TYPE_RADII, copy_scene,
+    flow_head, k2_rule, lammps_session, lattice_input, load_record, local_dump, min_image,
+    pair_rows, pairs_by_id, read_state, restart_commands, run_lammps, sticky_lattice,
+    two_grain_input)
 from mesocontact import Params, law
 
 
@@ -291,3 +293,57 @@ def test_pair_coeff_after_read_restart_replaces_the_stored_coefficients(tmp_path
         lmp.command("run 0")
         values = {name: lmp.extract_pair(name)[1][1] for name in ("k1", "kp", "kc", "phi_f")}
     assert values == {"k1": 100.0, "kp": 600.0, "kc": 60.0, "phi_f": 0.05}
+
+
+@pytest.mark.mpi
+def test_write_restart_between_runs_on_two_ranks_changes_nothing_and_reads_back_exactly(
+        tmp_path):
+    """``run 300; write_restart; run 300`` on two MPI ranks must be the same run as
+    ``run 300; run 300`` on two ranks (write_restart migrates atoms and rebuilds
+    the ghosts between runs; the history it writes, and keeps, must still
+    belong to the right partners, docs/model.md sec. 3), and the file, read by
+    a new ``mpirun -np 2`` process and run 300 steps, must continue it.
+
+    Scene: the 1000-grain sticky, frictional lattice packing (reversible
+    adhesion, tangential springs) whose lattice planes lie on the periodic and
+    the processor boundary, so that grains have crossed them since the last
+    neighbour list build when write_restart comes.
+    Expected bitwise: the same ranks do the same operations in the same
+    order (measured 0; with the history fix rebuilding its list on rank 0
+    only, 418 of the 3000 contacts lost their spring and the run ended 1e-5 m
+    and 4e-2 m/s away).  The history of every contact (dmax and the spring
+    xi, pair/local p2 and p8-p10) right after read_restart equals what the
+    writing run reports right after write_restart, exactly."""
+    sticky_lattice(tmp_path / "data.lattice")
+    head = lattice_input()
+    pairs = ("write_dump all local {} c_pid[1] c_pid[2] c_pl[1] c_pl[2] c_pl[8] c_pl[9] "
+             "c_pl[10] modify format float %.17g")
+    (tmp_path / "in.plain").write_text("\n".join([
+        head, "run 300", "run 300", LATTICE_STATE.format("final.plain"), ""]))
+    (tmp_path / "in.written").write_text("\n".join([
+        head, "run 300", "write_restart lattice.restart", pairs.format("pairs.written"),
+        "run 300", LATTICE_STATE.format("final.written"), ""]))
+    (tmp_path / "in.read").write_text("\n".join([
+        "processors * 1 1", "read_restart lattice.restart", "comm_modify vel yes",
+        "neighbor 1e-4 bin",
+        "fix 1 all nve/sphere", "compute pl all pair/local p1 p2 p3 p4 p5 p6 p7 p8 p9 p10",
+        "compute pid all property/local patom1 patom2", "run 0 post no",
+        pairs.format("pairs.read"), "run 300", LATTICE_STATE.format("final.read"), ""]))
+    for name in ("plain", "written", "read"):
+        out = run_lammps(["-in", f"in.{name}", "-var", "data", "data.lattice"], tmp_path,
+                         nproc=2)
+        assert "2 by 1 by 1 MPI processor grid" in out
+    plain = read_state(tmp_path / "final.plain")
+    written = read_state(tmp_path / "final.written")
+    read = read_state(tmp_path / "final.read")
+    before, after = (pairs_by_id(read_state(tmp_path / f"pairs.{t}"))
+                     for t in ("written", "read"))
+    springs = np.array([np.linalg.norm(r[2:5]) for r in before.values()])
+    print(f"\n{len(before)} contacts, |xi| up to {springs.max():.3g} m; write_restart run vs "
+          f"plain: {np.abs(written - plain).max():.3g}, read back vs plain: "
+          f"{np.abs(read - plain).max():.3g}")
+    assert len(before) >= 2900 and np.count_nonzero(springs > 0) >= 2900
+    assert before.keys() == after.keys()
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+    assert np.array_equal(written, plain)
+    assert np.array_equal(read, plain)

@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 from conftest import closed_form_en
-from lammps_helpers import (A, BETA, ETA, K1, LAW, M, SPIN, TC_KP, grain, header, load, record,
-    run_in_process, v_p)
+from lammps_helpers import (
+    A, BETA, ETA, K1, LAW, M, SPIN, TC_KP, grain, header, load, record, run_in_process, v_p)
 
 
 def head_on_track(tmp_path, wall, big_radius=None, chi=0.34, dt=TC_KP / 2000, steps=12000):

@@ -14,8 +14,8 @@ import math
 import numpy as np
 import pytest
 
-from lammps_helpers import (A, G, K1, KC, LAW, M, SPIN, TC_KP, grain, header, load, record,
-    run_in_process)
+from lammps_helpers import (
+    A, G, K1, KC, LAW, M, SPIN, TC_KP, grain, header, load, record, run_in_process)
 
 
 def test_sliding_on_a_sheared_wall_sits_on_the_adhesion_shifted_coulomb_limit(tmp_path):

@@ -10,8 +10,9 @@ import re
 import numpy as np
 import pytest
 
-from lammps_helpers import (A, K1, KC, KP, LAW, M, PHI_F, TC_KP, grain, header, load, record,
-    run_in_process, run_lammps, v_p)
+from lammps_helpers import (
+    A, K1, KC, KP, LAW, M, PHI_F, TC_KP, grain, header, load, record, run_in_process, run_lammps,
+    v_p)
 from mesocontact.engines.lammps import open_lammps
 
 

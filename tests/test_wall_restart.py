@@ -7,8 +7,8 @@ history layout or wall style is reset with a warning, never misread.
 import numpy as np
 import pytest
 
-from lammps_helpers import (A, G, K1, LAW, M, TC_KP, dump_state, grain, header, read_state,
-    run_lammps)
+from lammps_helpers import (
+    A, G, K1, LAW, M, TC_KP, dump_state, grain, header, read_state, run_lammps)
 
 
 RESTART_LAW = f"{LAW} damping 2e-3 adhesion jumpin 2e-4 4 tangential 80 0.4 1e-3"
