@@ -1,0 +1,169 @@
+"""``fix adapt ... pair gran/luding NAME I J v_x`` changes the contact law during a run.
+
+The adapted coefficient enters the force at the step it is set, as the law of
+docs/model.md sec. 4 says with the new value, while every contact keeps its
+history; unset type pairs stay mixed from their (adapted) diagonals (sec.
+2.2); a value that breaks a pair_coeff rule is the pair_coeff error; ``fa`` and
+``kca`` (they set the adhesion range, hence the neighbour cutoff) and friction
+coefficients of a pair without friction are refused.
+
+Scenes: two reference-size grains held at a fixed overlap (no time
+integration: the force is evaluated every step at the same geometry), so the
+force on grain 1 is ``-f`` along x with f written out here from the closed
+forms; tolerance 1e-12 relative (one evaluation of the law).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from lammps_helpers import A, lammps_error, lammps_session, load
+
+PHI_F = 0.05
+A12 = A                                # two equal grains: 2 a a / (a + a)
+
+
+def held_pair(delta, ntypes=1, coeffs=("* * 100 500 100 0.05",)):
+    """Two grains of radius A overlapping by ``delta`` along x, at rest, no integrator."""
+    lines = ["units si", "atom_style sphere", "atom_modify map array", "boundary f f f",
+             "comm_modify vel yes", "region box block -0.01 0.01 -0.005 0.005 -0.005 0.005",
+             f"create_box {ntypes} box",
+             f"create_atoms 1 single {-A + delta / 2!r} 0 0 units box",
+             f"create_atoms {ntypes} single {A - delta / 2!r} 0 0 units box",
+             f"set atom * diameter {2 * A!r}", "set atom * density 2000",
+             "pair_style gran/luding"] + [f"pair_coeff {c}" for c in coeffs] + [
+             "neighbor 1e-4 bin", "timestep 1e-6",
+             "compute pl all pair/local p1 p2 p3 p4",
+             "compute dm all reduce max c_pl[2] inputs local"]
+    return "\n".join(lines) + "\n"
+
+
+def record(path):
+    return (f'fix rec all print 1 "$(step) $(fx[1]:%.17g) $(c_dm:%.17g)" file {path} '
+            "screen no\n")
+
+
+def test_adapted_k1_of_one_type_sets_the_first_loading_force_of_the_mixed_pair(tmp_path):
+    """Grain 1 is type 1, grain 2 type 2; ``pair_coeff 1 1`` and ``2 2`` only,
+    so the 1-2 contact is mixed: k1_12 = 2 k1_11 k1_22 / (k1_11 + k1_22).
+    fix adapt ramps k1_11 = 100 + 3 step N/m over 100 steps (kp = 500 >=
+    k1 throughout); the contact stays on first loading (delta = 2e-5 m below
+    delta_p), so f = k1_12(step) delta (eq. 6) at every step, dmax = delta.
+    After the run (fix adapt's default: no reset) extract_pair gives the last
+    k1_11 = 400 and the 1-2 value mixed from it."""
+    delta = 2e-5
+    k1_22 = 150.0
+    rec = tmp_path / "k1.txt"
+    with lammps_session() as lmp:
+        lmp.commands_string(
+            held_pair(delta, 2, ("1 1 100 500 100 0.05", f"2 2 {k1_22!r} 500 100 0.05"))
+            + "variable k1 equal 100+3*step\n"
+            "fix ad all adapt 1 pair gran/luding k1 1 1 v_k1\n" + record(rec) + "run 100\n")
+        after = lmp.extract_pair("k1")
+        after = (after[1][1], after[1][2])
+    r = load(rec)
+    step, fx, dmax = r.T
+    k1_11 = 100.0 + 3.0 * step
+    expected = 2.0 * k1_11 * k1_22 / (k1_11 + k1_22) * delta
+    err = np.abs(-fx - expected).max() / expected.max()
+    print(f"\nforce from {-fx[0]:.6g} to {-fx[-1]:.6g} N, k1_12 delta: {expected[0]:.6g} to "
+          f"{expected[-1]:.6g} N, worst relative difference {err:.3g}")
+    assert step[-1] == 100 and err <= 1e-12
+    assert np.all(dmax == dmax[0]) and dmax[0] == pytest.approx(delta, rel=1e-9)
+    assert after[0] == 400.0 and after[1] == pytest.approx(2 * 400 * k1_22 / (400 + k1_22),
+                                                           rel=1e-15)
+
+
+def test_adapted_kp_moves_the_unloading_line_of_a_contact_that_keeps_its_dmax(tmp_path):
+    """The contact is first loaded to dmax = 1e-4 m (beyond delta_p = kp/(kp - k1)
+    phi_f a12 = 6.9e-5 m for kp = 500, and for any kp >= 500), then grain 2 is
+    moved back to delta = 8e-5 m: it sits on the limit line.  fix adapt ramps
+    kp = 500 + 3 step N/m; with the stored dmax >= delta_p(kp) the law is
+    k2 = kp, delta0 = delta_p0 = phi_f a12, so f = kp(step) (delta - phi_f a12)
+    (eqs. 10, 23), and dmax stays 1e-4 m.  Had the history been lost, the
+    contact would be on first loading, f = k1 delta (2.7 times less at the
+    start)."""
+    dmax0, delta = 1e-4, 8e-5
+    rec = tmp_path / "kp.txt"
+    with lammps_session() as lmp:
+        lmp.commands_string(
+            held_pair(dmax0) + "run 1\n"
+            f"set atom 2 x {A + dmax0 / 2 - delta!r}\n"
+            "variable kp equal 500+3*(step-1)\n"
+            "fix ad all adapt 1 pair gran/luding kp * * v_kp\n" + record(rec) + "run 100\n")
+    r = load(rec)
+    step, fx, dmax = r.T
+    kp = 500.0 + 3.0 * (step - 1)
+    expected = kp * (delta - PHI_F * A12)
+    err = np.abs(-fx - expected).max() / expected.max()
+    print(f"\nforce from {-fx[0]:.6g} to {-fx[-1]:.6g} N, kp (delta - delta_p0): "
+          f"{expected[0]:.6g} to {expected[-1]:.6g} N (first loading would give "
+          f"{100 * delta:.3g} N); worst relative difference {err:.3g}")
+    assert step[-1] == 101 and err <= 1e-12
+    assert np.all(dmax == dmax[0]) and dmax[0] == pytest.approx(dmax0, rel=1e-9)
+    assert kp.min() / (kp.min() - 100.0) * PHI_F * A12 < dmax0
+
+
+@pytest.mark.parametrize("name, value, fragment", [
+    ("k1", "600", "kp (500) must be >= k1 (600)"),
+    ("kp", "50", "kp (50) must be >= k1 (100)"),
+    ("phi_f", "1.5", "phi_f (1.5) must be in (0, 1]"),
+    ("kc", "-1", "kc (-1) must be >= 0"),
+    ("damping", "-0.1", "damping gamma_n (-0.1) must be >= 0"),
+])
+def test_adapted_value_that_breaks_a_pair_coeff_rule_is_the_pair_coeff_error(name, value,
+                                                                             fragment):
+    """The adapted coefficients are checked with the pair_coeff rules
+    (docs/model.md sec. 2), the message naming the command and the type pair."""
+    message = lammps_error(f"variable x equal {value}\n"
+                           f"fix ad all adapt 1 pair gran/luding {name} * * v_x\nrun 1",
+                           preamble=held_pair(2e-5))
+    assert "fix adapt on pair gran/luding (types 1 1)" in message, message
+    assert fragment in message, message
+
+
+@pytest.mark.parametrize("name, coeff, fragment", [
+    ("fa", "100 500 100 0.05 adhesion reversible 1e-5 1",
+     "fa of types 1 1 cannot change during a run"),
+    ("kca", "100 500 100 0.05 adhesion reversible 1e-5 1",
+     "kca of types 1 1 cannot change during a run"),
+    ("kt", "100 500 100 0.05", "types 1 1 have no tangential friction, so no kt to adapt"),
+    ("mu", "100 500 100 0.05", "types 1 1 have no tangential friction, so no mu to adapt"),
+])
+def test_adapting_the_adhesion_range_or_absent_friction_is_refused(name, coeff, fragment):
+    """fa and kca set the adhesion range fa/kca and so the neighbour cutoff, which
+    fix adapt cannot change during a run; kt, mu, gamma_t of a pair without
+    friction have no meaning: each is an error naming the coefficient."""
+    message = lammps_error(f"variable x equal 2\n"
+                           f"fix ad all adapt 1 pair gran/luding {name} * * v_x\nrun 1",
+                           preamble=held_pair(2e-5, coeffs=(f"* * {coeff}",)))
+    assert fragment in message, message
+
+
+def test_adapted_friction_coefficient_sets_the_coulomb_limit_of_a_sliding_contact(tmp_path):
+    """A held contact (delta = 2e-5 m, first loading: f_hys = k1 delta) with the
+    grains sliding past each other (grain 2 moves along y at 1 m/s, set as a
+    velocity without an integrator, so the geometry stays fixed): the spring
+    saturates and the tangential force sits on the Coulomb limit mu f_hys
+    (docs/model.md sec. 10, kc delta + fa = kc delta here, with kc = 0).
+    fix adapt ramps mu = 0.2 + 0.002 step: |f_y| = mu(step) k1 delta once
+    sliding: the trial force kt |xi| = kt v dt = 1e-3 N exceeds the limit
+    (< 8e-4 N) from the first step.  Before the step, |f_t| = 0.2 k1 delta."""
+    delta = 2e-5
+    rec = tmp_path / "mu.txt"
+    with lammps_session() as lmp:
+        lmp.commands_string(
+            held_pair(delta, coeffs=("* * 100 500 0 0.05 tangential 1000 0.2 0",))
+            + "set atom 2 vy 1.0\nvariable mu equal 0.2+0.002*step\n"
+            "fix ad all adapt 1 pair gran/luding mu * * v_mu\n"
+            'fix recy all print 1 "$(step) $(fy[1]:%.17g)" file ' + str(rec) + " screen no\n"
+            "run 100\n")
+    step, fy = load(rec).T
+    limit = (0.2 + 0.002 * step) * 100.0 * delta
+    sliding = step >= 1
+    err = np.abs(np.abs(fy[sliding]) - limit[sliding]).max() / limit.max()
+    print(f"\n|f_t| from {abs(fy[5]):.6g} to {abs(fy[-1]):.6g} N, mu k1 delta: {limit[5]:.6g} "
+          f"to {limit[-1]:.6g} N; worst relative difference {err:.3g}")
+    assert err <= 1e-12
+    assert math.isclose(abs(fy[-1]) / abs(fy[5]), limit[-1] / limit[5], rel_tol=1e-12)
