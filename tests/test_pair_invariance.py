@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from lammps_helpers import (
-    EPS, FLOW_INPUT, copy_scene, min_image, pairs_by_id, read_dump_frames, run_lammps, with_coeffs)
+    EPS, FLOW_INPUT, LATTICE_STATE, copy_scene, lattice_input, min_image, pairs_by_id,
+    read_dump_frames, read_state, run_lammps, sticky_lattice, with_coeffs)
 
 
 def migration_statistics(tmp_path):
@@ -127,3 +128,97 @@ def test_newton_and_mpi_ranks_agree_to_roundoff_while_contacts_migrate(tmp_path,
           f"contact (branch 4): {moved4}; branch-4 pairs kept between frames: {kept4}; "
           f"branch 4 at the end: {n4}; neighbour list builds per run: {builds}")
     assert moved >= 100 and moved4 >= 5 and kept4 >= 500 and min(builds) >= 100
+
+
+def lattice_runs(tmp_path, variants, steps, drift, every=0):
+    """Run the sticky lattice packing (lammps_helpers.sticky_lattice) once per
+    variant (tag, nproc, processors, extra lmp arguments); returns {tag:
+    (final state, stdout)}.  ``every`` > 0 also dumps id x y every that many
+    steps (atoms.<tag>.dump)."""
+    sticky_lattice(tmp_path / "data.lattice", drift=drift)
+    sticky_lattice(tmp_path / "data.ulp", drift=drift, scale=1.0 + 2.0**-52)
+    dump = f"dump d all custom {every} atoms.${{tag}}.dump id x y" if every else ""
+    (tmp_path / "in.lattice").write_text("\n".join([
+        lattice_input(), dump, f"run {steps}", LATTICE_STATE.format("final.${tag}"), ""]))
+    out = {}
+    for tag, nproc, procs, extra in variants:
+        data = "data.ulp" if tag == "ulp" else "data.lattice"
+        text = run_lammps(["-in", "in.lattice", "-var", "data", data, "-var", "procs", procs,
+                           "-var", "tag", tag] + extra, tmp_path, nproc)
+        out[tag] = (read_state(tmp_path / f"final.{tag}"), text)
+    return out
+
+
+def state_differences(a, b, box):
+    """Largest |dx| (minimum image), |dv| and |d omega| between two sorted states."""
+    assert np.array_equal(a[:, 0], b[:, 0])
+    dx = np.abs(min_image(a[:, 1:4] - b[:, 1:4], box)).max()
+    return dx, np.abs(a[:, 4:7] - b[:, 4:7]).max(), np.abs(a[:, 7:10] - b[:, 7:10]).max()
+
+
+@pytest.mark.mpi
+@pytest.mark.slow
+def test_four_ranks_on_a_2x2x1_grid_agree_with_one_while_contacts_migrate(tmp_path):
+    """``mpirun -np 4`` with ``processors 2 2 1`` against one rank: the same sums in
+    another order, so the runs agree to round-off while every grain carries
+    its contacts (dmax, the spring xi) through the processor boundaries in x
+    and y (fix neigh/history hands them over, docs/model.md sec. 3.2).
+
+    Scene: the 1000-grain sticky, frictional lattice packing (each grain in
+    contact with its six neighbours for the whole run) drifting at (6, -1, 0)
+    m/s: in 150 steps each grain moves 1.3 lattice spacings along x, and the
+    lattice planes that start on the y boundaries cross them at once; the
+    neighbour lists are rebuilt every few steps.
+
+    Tolerance: 100 times the divergence of a one-rank run whose velocities
+    differ by one ulp (1 + 2^-52), floored at 100 eps of the scale.  Measured:
+    4 ranks vs 1, |dx| 4e-19 m, |dv| 9e-16 m/s, |d omega| 2.5e-13 rad/s; the
+    one-ulp run 9e-18 m, 5e-14 m/s, 8e-12 rad/s; 200 subdomain changes along
+    x and 200 along y, 50 neighbour list builds.
+    One contact handed over with a wrong spring or dmax changes a force by
+    ~kt |xi| or k1 dmax (> 1e-6 N), a velocity by > 1e-6 N 3e-6 s / 1.1e-5 kg
+    = 3e-7 m/s in one step, six orders of magnitude above the tolerance."""
+    box = 0.0215
+    runs = lattice_runs(tmp_path, [("one", 1, "* 1 1", []), ("ulp", 1, "* 1 1", []),
+                                   ("four", 4, "2 2 1", [])],
+                        steps=150, drift=(6.0, -1.0, 0.0), every=10)
+    one, four, ulp = (runs[t][0] for t in ("one", "four", "ulp"))
+    assert "2 by 2 by 1 MPI processor grid" in runs["four"][1]
+    builds = int(re.search(r"Neighbor list builds = (\d+)", runs["four"][1]).group(1))
+    d_four = state_differences(four, one, box)
+    d_ulp = state_differences(ulp, one, box)
+    scale = (box, np.abs(one[:, 4:7]).max(), np.abs(one[:, 7:10]).max())
+    tol = [100.0 * max(d, 100 * EPS * s) for d, s in zip(d_ulp, scale)]
+    # grains that changed subdomain (x and y halves of the periodic box) between dumps
+    frames = read_dump_frames(tmp_path / "atoms.four.dump")
+    steps = sorted(frames)
+    crossed = {"x": 0, "y": 0}
+    for s0, s1 in zip(steps[:-1], steps[1:]):
+        f0, f1 = (frames[s][np.argsort(frames[s][:, 0])] for s in (s0, s1))
+        for k, axis in ((1, "x"), (2, "y")):
+            half = [np.mod(f[:, k], box) >= box / 2 for f in (f0, f1)]
+            crossed[axis] += int(np.count_nonzero(half[0] != half[1]))
+    print(f"\n4 ranks vs 1: |dx| {d_four[0]:.3g} m, |dv| {d_four[1]:.3g} m/s, |dw| "
+          f"{d_four[2]:.3g} rad/s; 1-ulp run: {d_ulp[0]:.3g}, {d_ulp[1]:.3g}, {d_ulp[2]:.3g}; "
+          f"grains changing subdomain: {crossed}; neighbour list builds: {builds}")
+    assert all(d <= t for d, t in zip(d_four, tol)), (d_four, tol)
+    assert crossed["x"] >= 150 and crossed["y"] >= 150 and builds >= 30
+
+
+def test_omp_suffix_gives_the_same_trajectory(tmp_path):
+    """``lmp -sf omp`` turns every style that has an OpenMP variant into it (here
+    fix nve/sphere/omp and the omp neighbour list builds); gran/luding has
+    none and must run unchanged beside them, with its history fix made without
+    the suffix (NEIGH_HISTORY/omp handles history differently).  The sticky,
+    frictional lattice packing, 300 steps with neighbour rebuilds: bitwise
+    the same trajectory as without the suffix (measured: identical; the omp
+    integrator and list builds do the same arithmetic on one thread)."""
+    box = 0.0215
+    runs = lattice_runs(tmp_path, [("plain", 1, "* 1 1", []),
+                                   ("omp", 1, "* 1 1", ["-sf", "omp"])],
+                        steps=300, drift=(1.0, 0.6, 0.0))
+    plain, omp = runs["plain"][0], runs["omp"][0]
+    out = runs["omp"][1]
+    print(f"\n-sf omp vs plain: {state_differences(omp, plain, box)}")
+    assert re.search(r"pair build: \S+/omp", out) and "/omp" not in runs["plain"][1]
+    assert np.array_equal(omp, plain)
