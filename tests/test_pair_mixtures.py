@@ -10,6 +10,7 @@ import re
 
 import numpy as np
 import pytest
+from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
 from conftest import closed_form_en
 from lammps_helpers import A_REF, REFERENCE, RHO_REF, atoms, lammps_session, lmp_box, pair_rows
@@ -196,3 +197,74 @@ def test_fix_pour_polydisperse_grains_have_complete_contact_lists(tmp_path):
     assert cutoff >= 2e-3 + reach + 2e-4 - 1e-12
     assert all(c[4] and c[5] for c in checks)
     assert checks[-1][0] == 64 + 150 and checks[-1][3] >= 3
+
+
+FROZEN_BED = """\
+units si
+atom_style sphere
+atom_modify map array
+boundary p p f
+comm_modify vel yes
+region box block 0 0.008 0 0.008 -0.002 0.01
+create_box 2 box
+lattice sc 0.0012
+region bed block 0 0.008 0 0.008 -0.0005 0.0005 units box
+create_atoms 2 region bed
+set type 2 diameter 0.002
+set type 2 density 2000
+group bed type 2
+create_atoms 1 single 0 0 {z1!r} units box
+set type 1 diameter 0.002
+set type 1 density 2000
+pair_style gran/luding
+pair_coeff * * 100 500 100 0.05 adhesion reversible 1e-5 1
+neighbor 1e-4 bin
+fix hold bed freeze
+fix 1 all nve/sphere
+timestep 1e-5
+compute pl all pair/local p1 p4 force
+compute pid all property/local patom1 patom2 ptype1 ptype2
+thermo_style custom step pe
+run 0
+"""
+
+
+def test_two_types_of_frozen_grains_never_interact(tmp_path):
+    """A bed of frozen grains (type 2, fix freeze) overlapping each other by 40 %
+    of a diameter (2 mm grains on a 1.2 mm lattice), and one mobile grain (type
+    1) resting on the bed grain at the origin with an overlap of 2e-5 m.  Two
+    frozen grains have no contact law to follow (their forces are discarded
+    and nothing they do can change), so, as in gran/hooke/history, the 2-2
+    type pair gets no cutoff: compute pair/local lists no 2-2 pair, thermo pe
+    holds no 2-2 energy (each of those overlaps would hold 0.5 k2 delta^2 plus
+    adhesion, ~1e-6 J) and no deep-overlap warning is raised for them.  The
+    1-2 contact is computed: exactly one pair, on first loading (branch 1),
+    its force k1 delta - fa (eqs. 6, sec. 5) and pe its recoverable energy
+    0.5 (k1 delta)^2 / k2 + U(0) - fa delta with k2 = k1 + (kp - k1)
+    delta/delta_p (eq. 10, docs/model.md sec. 7), to 1e-12."""
+    delta = 2e-5
+    z1 = 0.002 - delta                 # above the bed grain at the origin; radii 1 mm
+    log = tmp_path / "log.bed"
+    with lammps_session(log=str(log)) as lmp:
+        lmp.commands_string(FROZEN_BED.format(z1=z1))
+        rows = lmp.numpy.extract_compute("pl", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)
+        ids = lmp.numpy.extract_compute("pid", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)
+        rows = np.zeros((0, 3)) if rows is None else np.atleast_2d(rows).copy()
+        ids = np.zeros((0, 4)) if ids is None else np.atleast_2d(ids).copy()
+        pe = lmp.get_thermo("pe")
+        nbed = lmp.get_natoms() - 1
+    fa, kca, k1 = 1e-5, 1.0, 100.0
+    in_range = rows[:, 1] > 0
+    types = {tuple(sorted(t)) for t in ids[in_range, 2:4].astype(int)}
+    k2 = k1 + (500.0 - k1) * delta / (500.0 / 400.0 * 0.05 * 1e-3)    # a12 = 1 mm
+    energy = 0.5 * (k1 * delta) ** 2 / k2 - 0.5 * fa**2 / kca - fa * delta
+    print(f"\n{nbed} frozen bed grains; listed pairs in range: {int(in_range.sum())} of type "
+          f"pairs {types}; pair/local row {rows[in_range]}; pe {pe:.6g} J, expected {energy:.6g}")
+    assert nbed >= 40
+    assert "overlap exceeds" not in log.read_text()
+    assert types == {(1, 2)} and in_range.sum() == 1
+    d, branch, force = rows[in_range][0]
+    assert branch == 1 and d == pytest.approx(delta, rel=1e-9)
+    assert force == pytest.approx(k1 * d - fa, rel=1e-12)
+    k2 = k1 + (500.0 - k1) * d / (500.0 / 400.0 * 0.05 * 1e-3)
+    assert pe == pytest.approx(0.5 * (k1 * d) ** 2 / k2 - 0.5 * fa**2 / kca - fa * d, rel=1e-12)
