@@ -379,3 +379,72 @@ def test_no_nan_or_inf_for_extreme_valid_inputs(rule, adhesion):
         assert np.all(r.dmax[tens] >= d[tens]) and np.all(r.dmax[tens] <= D)
         assert np.all(r.energy[d > 0] >= (-p.fa * d[d > 0] - p.fa ** 2 / p.kca
                                           if adhesion != "none" else 0.0))
+
+
+# ------------------------------------------------------------------ damping
+DAMPED = dict(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, damping=5e-3, adhesion="reversible",
+              fa=5e-7, kca=100.0)
+
+
+@pytest.mark.parametrize("rule", RULES)
+def test_damping_adds_gamma_n_vn_in_contact_with_the_sign_of_the_approach(rule):
+    """docs/model.md sec. 6 (eq. 3, second term): in contact the normal force gains
+    f_visc = gamma_n vn, vn > 0 approaching (more repulsive), vn < 0 separating
+    (attractive), on every branch (first loading, un/reloading, the tensile
+    line, the limit branch beyond delta_p), and nothing else changes: dmax,
+    branch, energy and the Coulomb load are those of vn = 0 (the viscous force
+    is not part of f_hys).  Expected difference gamma_n vn, to 4 ulp of the
+    force."""
+    p = Params(unloading=rule, **DAMPED)
+    D = dp(p)
+    k2 = k2_of(p, 0.8 * D)
+    d_line = (k2 - p.k1) / (k2 + p.kc) * 0.8 * D           # eq. 9: on the tensile line
+    delta = np.array([0.3 * D, 0.75 * D, 0.9 * d_line, 1.5 * D])
+    dmax = np.array([0.0, 0.8 * D, 0.8 * D, 1.2 * D])
+    c = law.coeffs(p)
+    still = law.contact_force(c, delta, 0.0, dmax, None, A12, want_load=True)
+    assert list(still.branch) == [law.LOADING, law.UNLOADING, law.TENSILE, law.LOADING]
+    for vn in (0.2, -0.2, 3e-3):
+        moving = law.contact_force(c, delta, np.full(4, vn), dmax, None, A12, want_load=True)
+        extra = moving.force - still.force
+        assert np.all(np.abs(extra - p.damping * vn) <= 4 * EPS * np.abs(moving.force))
+        assert np.all(np.sign(extra) == np.sign(vn))
+        for name in ("dmax", "branch", "energy", "load"):
+            assert np.array_equal(getattr(moving, name), getattr(still, name)), name
+
+
+def test_damping_takes_no_part_in_the_tensile_test():
+    """docs/model.md sec. 6: the tensile test (sec. 4 step 4) compares f_hys, not
+    f_hys + f_visc, with -kc delta.  A contact unloading just above the tensile
+    line (f_hys + kc delta = 1e-3 kc delta > 0) separating fast enough for the
+    total force to fall below the line stays on its k2 line: dmax unchanged,
+    branch 2, force k2 (delta - delta0) + gamma_n vn - fa."""
+    p = Params(**DAMPED)
+    D = dp(p)
+    dmax = 0.8 * D
+    k2 = k2_of(p, dmax)
+    d0 = (1.0 - p.k1 / k2) * dmax
+    delta = k2 * d0 / (k2 + p.kc) * (1.0 + 1e-3)              # f_hys slightly above -kc delta
+    f_hys = k2 * (delta - d0)
+    vn = -1.0                                                   # separating at 1 m/s
+    assert f_hys + p.damping * vn < -p.kc * delta < f_hys
+    r = run(p, [delta], [dmax], vn=np.array([vn]))
+    assert r.branch[0] == law.UNLOADING and r.dmax[0] == dmax
+    assert r.force[0] == pytest.approx(f_hys + p.damping * vn - p.fa, rel=1e-12)
+
+
+@pytest.mark.parametrize("adhesion", ["reversible", "jumpin"])
+def test_no_damping_apart_in_the_adhesion_range_or_at_zero_overlap(adhesion):
+    """docs/model.md sec. 6: no damping for delta <= 0, neither in the adhesion
+    range -fa/kca < delta <= 0 (where -fa - kca delta acts), nor at delta = 0
+    exactly, nor beyond it; at the first overlap the viscous force switches on
+    with its full value gamma_n vn (paper, footnote 2)."""
+    p = Params(**{**DAMPED, "adhesion": adhesion})
+    da = -p.fa / p.kca
+    delta = np.array([0.5 * da, 1e-3 * da, 0.0, 2.0 * da, 1e-12])
+    touched = np.ones(5, np.int8)
+    for vn in (0.5, -0.5):
+        r = run(p, delta, np.zeros(5), vn=np.full(5, vn), touched=touched)
+        expected = np.array([-p.fa - p.kca * d for d in delta[:3]] + [0.0])
+        assert np.all(np.abs(r.force[:4] - expected) <= 4 * EPS * p.fa)
+        assert r.force[4] == pytest.approx(p.k1 * 1e-12 - p.fa + p.damping * vn, rel=1e-12)
