@@ -22,11 +22,11 @@ What is proved here, each against a closed form or the other engine:
   torques, per-atom energy, which carries |xi|^2), in setup and chunked runs,
   free-running, and newton on/off with 1 and 2 MPI ranks.
 
-LAMMPS's tangential spring is not observable through any LAMMPS interface
-(``single()`` / ``compute pair/local`` report the normal part only), so ``xi``
-is compared directly where it can be recovered from the forces (two grains,
-gamma_t = 0: f_t = -kt xi), and through torques and the per-atom energy (which
-holds 0.5 kt |xi|^2 of each contact) in packings.
+Here LAMMPS's tangential spring is compared where it can be recovered from the
+forces (two grains, gamma_t = 0: f_t = -kt xi), and through torques and the
+per-atom energy (which holds 0.5 kt |xi|^2 of each contact) in packings;
+``compute pair/local`` p5-p10 (the tangential force and the spring) are
+checked against the law in test_pair_diagnostics.py.
 """
 
 import math

@@ -5,10 +5,12 @@
 """
 
 import numpy as np
+import pytest
+from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
 from lammps_helpers import (
     EPS, atoms, flow_head, k2_rule, lammps_session, lmp_box, min_image, pair_rows, type_params)
-from mesocontact import law
+from mesocontact import Params, law
 
 
 def pair_geometry(a, keys, box):
@@ -138,3 +140,95 @@ def test_pair_local_and_thermo_pe_report_the_running_contact_state(dense_scene):
     print(f"branch counts over the three checks: {counts.tolist()}; "
           f"on the tensile line, C++ 3 / law 2: {ambiguous}")
     assert np.all(counts[1:] >= 5)
+
+
+HELD_CHAIN = """\
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+comm_modify vel yes
+region box block -0.01 0.02 -0.01 0.01 -0.01 0.01
+create_box 1 box
+pair_style gran/luding
+pair_coeff * * 100 500 100 0.05 damping 2e-3 adhesion reversible 1e-5 10 tangential 100 0.3 1e-3
+neighbor 1e-4 bin
+timestep 1e-6
+compute pl all pair/local p1 p2 p3 p4 p5 p6 p7 p8 p9 p10
+compute pid all property/local patom1 patom2
+"""
+
+
+def test_pair_local_p5_p10_are_the_tangential_force_and_spring_of_the_law():
+    """compute pair/local p5-p7 (the tangential force on the pair's first atom)
+    and p8-p10 (the spring xi seen from it) against mesocontact.law.
+    Seven grains of different radii in a chain along x, each overlapping the
+    next by 1.5e-5 to 3e-5 m, with random velocities and spins and no
+    integrator: positions, velocities and spins stay fixed, so each contact's
+    slip velocity v_t = v_r - (v_r . n) n + n x (a_i w_i + a_j w_j) (docs/model.md
+    sec. 10) is the same every step.  After 40 steps the stored spring is
+    what law.tangential_force gives when applied 40 times from xi = 0 (a
+    real step each: xi += v_t dt, projection, trial force -(kt xi + gamma_t
+    v_t), Coulomb limit mu (f_hys + kc delta) from law.contact_force, sliding
+    onto it), and pair/local reports one more evaluation without the
+    increment (update=False, docs/model.md sec. 3.3).  Three of the six
+    contacts stick, three slide.  Tolerance 1e-12 of the largest force
+    (spring): the same formulas, summed in another order (measured 4e-16)."""
+    rng = np.random.default_rng(7)
+    n = 7
+    radius = 1e-3 * rng.uniform(0.8, 1.2, n)
+    overlap = rng.uniform(1.5e-5, 3e-5, n - 1)
+    x = np.zeros((n, 3))
+    for k in range(1, n):
+        x[k, 0] = x[k - 1, 0] + radius[k - 1] + radius[k] - overlap[k - 1]
+    x[:, 1:] = rng.uniform(-2e-6, 2e-6, (n, 2))        # contact normals off the x axis
+    v = rng.uniform(-0.2, 0.2, (n, 3))
+    w = rng.uniform(-100.0, 100.0, (n, 3))
+    lines = [HELD_CHAIN]
+    for k in range(n):
+        xk, wk = (" ".join(repr(float(c)) for c in a[k]) for a in (x, w))
+        vk = " ".join(f"{name} {float(c)!r}" for name, c in zip(("vx", "vy", "vz"), v[k]))
+        lines += [f"create_atoms 1 single {xk} units box",
+                  f"set atom {k + 1} diameter {float(2 * radius[k])!r}",
+                  f"set atom {k + 1} density 2000",
+                  f"set atom {k + 1} {vk}",
+                  f"set atom {k + 1} omega {wk}"]
+    steps, dt = 40, 1e-6
+    with lammps_session() as lmp:
+        lmp.commands_string("\n".join(lines + [f"run {steps}"]))
+        rows = pair_rows(lmp)
+        ids_lmp = lmp.numpy.extract_compute("pid", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY).copy()
+    first = {(int(min(a, b)), int(max(a, b))): int(a) for a, b in ids_lmp}
+    assert sorted(rows) == [(k, k + 1) for k in range(1, n)]
+    p = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, damping=2e-3, adhesion="reversible",
+               fa=1e-5, kca=10.0, kt=100.0, mu=0.3, gamma_t=1e-3)
+    c, t = law.coeffs(p), law.tangential_coeffs(p)
+    worst_f = worst_xi = 0.0
+    slid = 0
+    fscale = xscale = 0.0
+    for key, row in rows.items():
+        i = first[key] - 1
+        j = (key[0] if first[key] == key[1] else key[1]) - 1
+        d = x[i] - x[j]
+        r = np.linalg.norm(d)
+        nvec = (d / r)[None, :]
+        vr = v[i] - v[j]
+        vn = -vr @ nvec[0]
+        vt = (vr - (vr @ nvec[0]) * nvec[0] + np.cross(nvec[0], radius[i] * w[i]
+                                                      + radius[j] * w[j]))[None, :]
+        delta = radius[i] + radius[j] - r
+        a12 = 2 * radius[i] * radius[j] / (radius[i] + radius[j])
+        load = law.contact_force(c, delta, vn, delta, None, a12, want_load=True).load
+        xi = np.zeros((1, 3))
+        for _ in range(steps):
+            xi = law.tangential_force(t, nvec, vt, xi, load, dt, update=True).xi
+        res = law.tangential_force(t, nvec, vt, xi, load, dt, update=False)
+        slid += int(res.slip[0])
+        fscale, xscale = max(fscale, np.abs(res.force).max()), max(xscale, np.abs(res.xi).max())
+        worst_f = max(worst_f, np.abs(row[4:7] - res.force[0]).max())
+        worst_xi = max(worst_xi, np.abs(row[7:10] - res.xi[0]).max())
+        assert row[0] == pytest.approx(delta, rel=1e-9) and row[3] == law.LOADING
+    print(f"\n{len(rows)} contacts, {slid} sliding; p5-p7 vs law {worst_f / fscale:.3g} of "
+          f"{fscale:.3g} N, p8-p10 vs law {worst_xi / xscale:.3g} of {xscale:.3g} m")
+    assert 2 <= slid <= len(rows) - 2
+    assert worst_f <= 1e-12 * fscale and worst_xi <= 1e-12 * xscale
