@@ -20,8 +20,11 @@ PY_SCRIPTS = sorted(glob.glob(os.path.join(EXAMPLES, "*.py")))
 
 
 def _env():
+    """The test environment for the examples, which use the installed package: a
+    PYTHONPATH to the source tree would make ``lmp`` look for the plugin there
+    (it is built into the installed package only), and the examples passed
+    only when an earlier in-process test had set LAMMPS_PLUGIN_PATH."""
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.path.join(ROOT, "pyinterface") + os.pathsep + env.get("PYTHONPATH", "")
     env["MPLBACKEND"] = "Agg"
     return env
 
@@ -90,3 +93,158 @@ def test_impact_api_engines_agree_with_eq27(tmp_path):
     for engine in ("lammps", "reference"):
         assert float(values[engine]) == pytest.approx(0.436436, abs=2e-3)
     assert values["lammps"] == values["reference"]  # the reference replicates LAMMPS
+
+
+def run_example_then(name, tail, cwd):
+    """Run examples/<name> in quick mode followed by the commands ``tail`` (an input
+    that includes the example, so its variables are still defined)."""
+    wrapper = cwd / f"with.{name}"
+    wrapper.write_text(f"include {os.path.join(EXAMPLES, name)}\n" + tail)
+    return run_lammps(str(wrapper), cwd)
+
+
+def read_atoms(path):
+    """Columns of a write_dump custom file, rows sorted by atom ID."""
+    import numpy as np
+
+    rows = np.loadtxt(path, skiprows=9, ndmin=2)
+    return rows[np.argsort(rows[:, 0])]
+
+
+def contact_pairs(x, radius, box, periodic):
+    """Index pairs i < j with |r_i - r_j| < a_i + a_j (minimum image along the
+    periodic axes), by brute force."""
+    import numpy as np
+
+    d = x[:, None, :] - x[None, :, :]
+    for k in np.flatnonzero(periodic):
+        d[..., k] -= box[k] * np.rint(d[..., k] / box[k])
+    r = np.sqrt(np.einsum("ijk,ijk->ij", d, d))
+    return np.nonzero(np.triu(r < radius[:, None] + radius[None, :], 1)), r
+
+
+def test_in_pour_packing_fraction_and_coordination_recounted_from_the_grains(tmp_path):
+    """in.pour prints the packing fraction of the slab it chose and the contacts
+    per grain there (``compute contact/atom``, rattlers included).  Both are
+    recounted here from the final positions and radii: the exact volume of
+    each grain's part between the slab planes (a spherical segment) over the
+    slab volume, and the pairs with |r_ij| < a_i + a_j (periodic in x and y,
+    floor grains included as partners) of the grains whose centres lie in the
+    slab.  Printed with 4 and 3 decimals: tolerances 6e-5 and 6e-4.  And the
+    number itself is a random packing of frictional spheres: between random
+    loose packing (~0.55) and random close packing (0.64), with at least 4
+    contacts per grain (the isostatic number for frictional spheres is 4;
+    measured 0.589 and 4.96)."""
+    import numpy as np
+
+    out = run_example_then("in.pour", (
+        'print "SLAB $(v_s1:%.17g) $(v_s2:%.17g) $(v_W:%.17g)"\n'
+        "write_dump all custom pour.dump id type x y z radius modify format float %.17g\n"),
+        tmp_path)
+    phi_printed, z_printed = (float(g) for g in re.search(
+        r"POUR Bo = 0 mu = 0.5: packing fraction (\S+) coordination (\S+)", out).groups())
+    s1, s2, width = (float(g) for g in re.search(r"SLAB (\S+) (\S+) (\S+)", out).groups())
+    atoms = read_atoms(tmp_path / "pour.dump")
+    grain = atoms[:, 1] == 1
+    z, a = atoms[:, 4], atoms[:, 5]
+    lo, hi = np.clip(s1, z - a, z + a), np.clip(s2, z - a, z + a)
+    # segment volume between the planes: pi (a^2 (z2 - z1) - ((z2 - z)^3 - (z1 - z)^3) / 3)
+    seg = np.pi * (a**2 * (hi - lo) - ((hi - z) ** 3 - (lo - z) ** 3) / 3.0)
+    phi = seg[grain].sum() / (width**2 * (s2 - s1))
+    (i, j), _ = contact_pairs(atoms[:, 2:5], a, np.array([width, width, 0.0]),
+                              np.array([True, True, False]))
+    inslab = grain & (z > s1) & (z < s2)
+    contacts = np.bincount(i, minlength=len(a)) + np.bincount(j, minlength=len(a))
+    coordination = contacts[inslab].sum() / inslab.sum()
+    print(f"\nprinted phi {phi_printed}, Z {z_printed}; recounted phi {phi:.6f}, Z "
+          f"{coordination:.4f} over {inslab.sum()} grains in the slab")
+    assert abs(phi - phi_printed) <= 6e-5
+    assert abs(coordination - z_printed) <= 6e-4
+    assert 0.55 <= phi <= 0.64 and coordination >= 4.0 and inslab.sum() >= 30
+
+
+def test_in_compact_is_irreversible_and_its_last_state_recounts(tmp_path):
+    """in.compact prints, per volume step, phi, the virial pressure, the contacts
+    per grain and the fraction of contacts on the limit branch.  Checked:
+    phi follows its schedule (0.5 + k dphi up to 0.8 and back; printed to 4
+    decimals: 6e-5); the compaction is irreversible (docs/model.md sec. 4:
+    plastic contacts keep their deformation): the unloading pressure falls
+    through 1 % of the peak at a higher phi than where the loading pressure
+    rose through it, and lies below the loading pressure in between; the
+    limit fraction rises from < 0.05 to > 0.9 on loading.  The last state is
+    recounted from the positions and each contact's dmax (pair/local p2): Z
+    = 2 (pairs with |r_ij| < a_i + a_j, periodic) / N, and the limit fraction
+    = contacts with dmax >= delta_p = kp/(kp - k1) phi_f a12 (eq. 11) over
+    all contacts, to the printed digits."""
+    import numpy as np
+
+    out = run_example_then("in.compact", (
+        "compute pid all property/local patom1 patom2 cutoff radius\n"
+        "compute pl all pair/local p1 p2 cutoff radius\nrun 0 post no\n"
+        "write_dump all custom compact.dump id x y z radius modify format float %.17g\n"
+        "write_dump all local pairs.dump c_pid[1] c_pid[2] c_pl[1] c_pl[2] "
+        "modify format float %.17g\n"
+        'print "BOX $(lx:%.17g)"\n'), tmp_path)
+    rows = re.findall(r"COMPACT (load|unload) (\S+) (\S+) (\S+) (\S+)", out)
+    load = np.array([[float(v) for v in r[1:]] for r in rows if r[0] == "load"])
+    unload = np.array([[float(v) for v in r[1:]] for r in rows if r[0] == "unload"])
+    assert np.allclose(load[:, 0], 0.55 + 0.05 * np.arange(len(load)), atol=6e-5)
+    assert np.allclose(unload[:, 0], 0.75 - 0.05 * np.arange(len(unload)), atol=6e-5)
+    level = 0.01 * load[:, 1].max()
+
+    def crossing(phi, p):
+        """phi where p last rises through ``level`` (p ordered along the path)."""
+        k = max(n for n in range(len(p) - 1) if (p[n] - level) * (p[n + 1] - level) <= 0)
+        return phi[k] + (phi[k + 1] - phi[k]) * (level - p[k]) / (p[k + 1] - p[k])
+    onset = crossing(load[:, 0], load[:, 1])
+    residual = crossing(unload[::-1, 0], unload[::-1, 1])
+    print(f"\npressure through 1 % of the peak ({level:.4g} Pa): loading at phi {onset:.4f}, "
+          f"unloading at {residual:.4f}; limit fraction {load[0, 3]} -> {load[-1, 3]}")
+    assert residual > onset + 0.01
+    for f, p in unload[:, :2]:
+        if onset < f < 0.8:
+            assert p < dict(zip(np.round(load[:, 0], 4), load[:, 1]))[round(f, 4)]
+    assert load[0, 3] < 0.05 and load[-1, 3] > 0.9
+    # the last state, recounted
+    length = float(re.search(r"BOX (\S+)", out).group(1))
+    atoms = read_atoms(tmp_path / "compact.dump")
+    x, a = atoms[:, 1:4], atoms[:, 4]
+    (i, j), _ = contact_pairs(x, a, np.full(3, length), np.ones(3, bool))
+    frames = open(tmp_path / "pairs.dump").read().split("ITEM: ENTRIES")[1].splitlines()[1:]
+    dmax = {(int(min(r[0], r[1])), int(max(r[0], r[1]))): r[3]
+            for r in (np.array(line.split(), float) for line in frames if line.strip())}
+    ids = atoms[:, 0].astype(int)
+    a12 = 2 * a[i] * a[j] / (a[i] + a[j])
+    dm = np.array([dmax[(min(ids[p], ids[q]), max(ids[p], ids[q]))] for p, q in zip(i, j)])
+    limit = np.count_nonzero(dm >= 500.0 / 400.0 * 0.05 * a12) / len(i)
+    z_last, lim_last = unload[-1, 2], unload[-1, 3]
+    print(f"last state: Z {2 * len(i) / len(a):.4f} (printed {z_last}), limit fraction "
+          f"{limit:.5f} (printed {lim_last})")
+    assert abs(2 * len(i) / len(a) - z_last) <= 6e-4
+    assert abs(limit - lim_last) <= 6e-5
+
+
+def test_sweep_api_prints_eq27_28(tmp_path):
+    """sweep_api.py prints, per chi, e_n from LAMMPS impacts and the eq. 27/28
+    column: the theory column is the paper's closed form (computed here by
+    conftest.closed_form_en, to the printed digits of chi and e), the LAMMPS column
+    agrees with it to 2e-3 (dt = t_c(kp)/100: the O(dt^2) error of e, measured
+    < 1e-4), exactly 0 inside the sticking window [0.5, 1.1547] (eqs. 31, 35),
+    and the printed maximum difference is the largest of the rows."""
+    from conftest import closed_form_en
+
+    out = subprocess.run([sys.executable, os.path.join(EXAMPLES, "sweep_api.py")], cwd=tmp_path,
+                         env=_env(), capture_output=True, text=True, timeout=120).stdout
+    rows = [tuple(float(v) for v in m) for m in
+            re.findall(r"^\s*(\d+\.\d+)\s+(\d+\.\d+)\s+(\d+\.\d+)\s*$", out, re.M)]
+    worst = float(re.search(r"max \|e_n - theory\| = (\S+)", out).group(1))
+    assert len(rows) == 12 and (tmp_path / "sweep_api.png").exists()
+    for chi, e_lammps, e_theory in rows:
+        # chi is printed to 4 decimals: the theory at chi +- 5e-5, printed to 6
+        bracket = [closed_form_en(4.0, 1.0, chi + h) for h in (-5e-5, 0.0, 5e-5)]
+        assert min(bracket) - 6e-7 <= e_theory <= max(bracket) + 6e-7, chi
+        assert abs(e_lammps - e_theory) <= 2e-3
+        if 0.5 < chi < 1.1547:
+            assert e_lammps == 0.0
+    assert sum(0.5 < r[0] < 1.1547 for r in rows) >= 3
+    assert worst == pytest.approx(max(abs(r[1] - r[2]) for r in rows), abs=2e-6)
