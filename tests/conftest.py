@@ -24,6 +24,13 @@ def closed_form_en(eta, beta, chi, unloading="linear"):
     return math.sqrt(en2) if en2 > 0.0 else 0.0
 
 
+def last_crossing(x, y, level):
+    """x where y last passes through ``level`` along the sequence (linear
+    interpolation between the two points that bracket it)."""
+    k = max(n for n in range(len(y) - 1) if (y[n] - level) * (y[n + 1] - level) <= 0)
+    return x[k] + (x[k + 1] - x[k]) * (level - y[k]) / (y[k + 1] - y[k])
+
+
 def venv_command(name):
     """A console script of the environment running the tests (lmp, mpirun, mesocontact)."""
     path = os.path.join(os.path.dirname(sys.executable), name)

@@ -11,7 +11,7 @@ import sys
 
 import pytest
 
-from conftest import venv_command
+from conftest import last_crossing, venv_command
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), os.pardir))
 EXAMPLES = os.path.join(ROOT, "examples")
@@ -191,13 +191,8 @@ def test_in_compact_is_irreversible_and_its_last_state_recounts(tmp_path):
     assert np.allclose(load[:, 0], 0.55 + 0.05 * np.arange(len(load)), atol=6e-5)
     assert np.allclose(unload[:, 0], 0.75 - 0.05 * np.arange(len(unload)), atol=6e-5)
     level = 0.01 * load[:, 1].max()
-
-    def crossing(phi, p):
-        """phi where p last rises through ``level`` (p ordered along the path)."""
-        k = max(n for n in range(len(p) - 1) if (p[n] - level) * (p[n + 1] - level) <= 0)
-        return phi[k] + (phi[k + 1] - phi[k]) * (level - p[k]) / (p[k + 1] - p[k])
-    onset = crossing(load[:, 0], load[:, 1])
-    residual = crossing(unload[::-1, 0], unload[::-1, 1])
+    onset = last_crossing(load[:, 0], load[:, 1], level)
+    residual = last_crossing(unload[::-1, 0], unload[::-1, 1], level)
     print(f"\npressure through 1 % of the peak ({level:.4g} Pa): loading at phi {onset:.4f}, "
           f"unloading at {residual:.4f}; limit fraction {load[0, 3]} -> {load[-1, 3]}")
     assert residual > onset + 0.01

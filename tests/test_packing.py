@@ -16,6 +16,7 @@ import math
 import numpy as np
 import pytest
 
+from conftest import last_crossing
 from mesocontact import cli
 from mesocontact.scenes import packing
 from mesocontact.scenes.compaction import compact
@@ -162,3 +163,58 @@ def test_limit_branch_fraction_rises_with_density(compaction):
     assert lim[0] < 0.05
     assert lim[-1] > 0.8
     assert np.all(np.diff(lim) > -0.03), lim
+
+
+def test_compact_subcommand_prints_an_irreversible_cycle_of_its_own_parameters(tmp_path):
+    """``mesocontact compact`` (100 grains, dphi = 0.05, --plot): the contact it
+    states is the reference set with kc = beta k1 and reversible adhesion
+    fa = Bo m0 g, kca = fa / (0.05 a) (m0 = 4/3 pi a^3 rho, a = 1.1 mm, rho =
+    2000 kg/m^3, g = 9.81), dt = t_c(kp)/50 of the lightest pair (radius
+    0.9 a), all to 1e-12; phi follows the schedule 0.5 + k dphi up and down;
+    the table it prints is its JSON to the printed digits; the cycle is
+    irreversible: the pressure crossings of 1 % of the peak, recomputed here
+    from the JSON arrays, have the unloading one at a higher phi (by > 0.01)
+    and equal the reported phi_onset, phi_residual; the unloading pressure
+    lies below the loading one in between; the limit-branch fraction rises
+    from < 0.05 to > 0.9; the figure is written."""
+    text, s = _cli_json(["compact", "--n", "100", "--dphi", "0.05", "--json", "--quiet",
+                         "--plot", "--outdir", str(tmp_path)])
+    lines = text.splitlines()
+    a, rho, g = 1.1e-3, 2000.0, 9.81
+    fa = 10.0 * 4.0 / 3.0 * math.pi * a**3 * rho * g
+    mr = 0.5 * 4.0 / 3.0 * math.pi * (0.9 * a) ** 3 * rho
+    words = s["pair_coeff"].split()
+    assert [float(w) for w in words[:4]] == [100.0, 500.0, 100.0, 0.05]
+    assert words[4:7] == ["damping", "0.01", "adhesion"] and words[7] == "reversible"
+    assert float(words[8]) == pytest.approx(fa, rel=1e-12) == s["fa"]
+    assert float(words[9]) == pytest.approx(fa / (0.05 * a), rel=1e-12)
+    assert s["dt"] == pytest.approx(math.pi * math.sqrt(mr / 500.0) / 50.0, rel=1e-12)
+    load, unload = s["loading"], s["unloading"]
+    assert np.allclose(load["phi"], 0.5 + 0.05 * np.arange(7), rtol=0, atol=1e-12)
+    assert np.allclose(unload["phi"], 0.75 - 0.05 * np.arange(6), rtol=0, atol=1e-12)
+    table = [line.split() for line in lines
+             if line.split()[:1] in (["loading"], ["unloading"]) and line.split()[1][0].isdigit()]
+    assert len(table) == 13
+    for row, (branch, k) in zip(table, [("loading", k) for k in range(7)]
+                                + [("unloading", k) for k in range(6)]):
+        src = load if branch == "loading" else unload
+        assert row[0] == branch
+        assert float(row[1]) == pytest.approx(src["phi"][k], abs=6e-5)
+        assert float(row[2]) == pytest.approx(src["pressure"][k], abs=6e-3)
+        assert float(row[3]) == pytest.approx(src["coordination"][k], abs=6e-3)
+        assert float(row[4]) == pytest.approx(src["limit_fraction"][k], abs=6e-4)
+    level = 0.01 * max(load["pressure"])
+    onset = last_crossing(load["phi"], load["pressure"], level)
+    residual = last_crossing(unload["phi"][::-1], unload["pressure"][::-1], level)
+    print(f"\n1 % of the peak: loading crosses at phi {onset:.4f}, unloading at {residual:.4f}; "
+          f"limit fraction {load['limit_fraction'][0]:.3f} -> {load['limit_fraction'][-1]:.3f}")
+    assert s["p_tol"] == pytest.approx(level, rel=1e-12)
+    assert s["phi_onset"] == pytest.approx(onset, rel=1e-9)
+    assert s["phi_residual"] == pytest.approx(residual, rel=1e-9)
+    assert residual > onset + 0.01
+    p_load = dict(zip(np.round(load["phi"], 6), load["pressure"]))
+    for f, p in zip(np.round(unload["phi"], 6), unload["pressure"]):
+        if onset < f < 0.8:
+            assert p < p_load[f], (f, p, p_load[f])
+    assert load["limit_fraction"][0] < 0.05 and load["limit_fraction"][-1] > 0.9
+    assert (tmp_path / "compaction.png").stat().st_size > 10_000
