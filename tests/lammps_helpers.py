@@ -197,11 +197,20 @@ def lattice_packing(n_side, spacing, seed, radii=TYPE_RADII, spread=0.03, jitter
     return x, radius, types, n_side * spacing
 
 
-def write_data(path, x, v, radius, types, box):
-    """A LAMMPS data file (atom_style sphere) with velocities; every number exact (repr)."""
-    dens = np.array(TYPE_DENSITY)[types - 1]
-    lines = ["mesocontact robustness scene", "", f"{len(x)} atoms", "2 atom types", ""]
-    lines += [f"0 {float(box)!r} {a}lo {a}hi" for a in "xyz"]
+def write_data(path, x, v, radius, types, box, density=None):
+    """A LAMMPS data file (atom_style sphere) with velocities; every number exact (repr).
+
+    ``box`` is the side of a cube from 0 or (xlo, xhi, ylo, yhi, zlo, zhi);
+    ``density`` per atom or one value (default: TYPE_DENSITY of each type).
+    """
+    types = np.asarray(types)
+    dens = (np.array(TYPE_DENSITY)[types - 1] if density is None
+            else np.broadcast_to(np.asarray(density, float), len(x)))
+    bounds = (0.0, box) * 3 if np.isscalar(box) else box
+    lines = ["mesocontact test scene", "", f"{len(x)} atoms", f"{int(types.max())} atom types",
+             ""]
+    lines += [f"{float(bounds[2 * k])!r} {float(bounds[2 * k + 1])!r} {a}lo {a}hi"
+              for k, a in enumerate("xyz")]
     lines += ["", "Atoms # sphere", ""]
     lines += [f"{k + 1} {int(types[k])} {float(2 * radius[k])!r} {float(dens[k])!r} "
               f"{float(x[k, 0])!r} {float(x[k, 1])!r} {float(x[k, 2])!r} 0 0 0"
@@ -290,6 +299,39 @@ def shear_scene(tmp_path, adhesion="jumpin", n=300, box=0.02, boost=1.5, seed=1)
     write_data(tmp_path / "data.gas", x, v, radius, types, box)
     (tmp_path / "in.prep").write_text(with_coeffs(PREP_INPUT, adhesion))
     run_lammps(["-in", "in.prep"], tmp_path)
+
+
+NEWTON_RANKS = [("on", 1), ("off", 1), ("on", 2), ("off", 2)]
+
+
+def run_newton_rank_variants(cwd, inp, data, nsteps, dumping):
+    """Run ``inp`` (variables newt, data, nsteps, tag, every) for each (newton, ranks)
+    of NEWTON_RANKS, tagged "<newton>.<ranks>", and a one-ulp calibration run
+    (newton on, 1 rank, data.ulp) tagged "ulp.1"; the variant ``dumping`` gets
+    ``-var every 20``.  Returns {tag: stdout}."""
+    outs = {}
+    for newt, nproc in NEWTON_RANKS + [("ulp", 1)]:
+        extra = ["-var", "every", "20"] if (newt, nproc) == dumping else []
+        out = run_lammps(["-in", inp, "-var", "newt", "on" if newt == "ulp" else newt,
+                          "-var", "data", "data.ulp" if newt == "ulp" else data,
+                          "-var", "nsteps", str(nsteps), "-var", "tag", f"{newt}.{nproc}"]
+                         + extra, cwd, nproc)
+        if nproc == 2:
+            assert "2 by 1 by 1 MPI processor grid" in out
+        outs[f"{newt}.{nproc}"] = out
+    return outs
+
+
+def frozen_floor(width, height, spacing, diameter):
+    """Input lines up to the pair style: a box periodic in x and y, 2 types, and a
+    square floor of type-2 grains (``spacing`` apart, group ``floor``) at z = 0."""
+    return "\n".join([
+        "units si", "atom_style sphere", "atom_modify map array", "boundary p p f",
+        "comm_modify vel yes", f"region box block 0 {width!r} 0 {width!r} 0 {height!r}",
+        "create_box 2 box", f"lattice sc {spacing!r}",
+        f"region floor block 0 {width!r} 0 {width!r} 0 {diameter / 2!r} units box",
+        "create_atoms 2 region floor", f"set type 2 diameter {diameter!r}",
+        "set type 2 density 2000", "group floor type 2", ""])
 
 
 def copy_scene(dense_scene, adhesion, tmp_path):
@@ -479,6 +521,22 @@ def dump_state(path, cols="id x y z vx vy vz omegax omegay omegaz"):
 
 def read_state(path):
     return np.loadtxt(path, skiprows=9, ndmin=2)
+
+
+# the position, velocity and spin of grain 1, for record()
+SPIN_STATE = ("x[1]", "y[1]", "z[1]", "vx[1]", "vy[1]", "vz[1]",
+              "c_spin[1]", "c_spin[2]", "c_spin[3]")
+
+
+def run_track(text, path, quantities, steps, runs=1):
+    """Record ``quantities`` every step to ``path`` while running ``text`` for
+    ``steps`` steps, split into ``runs`` equal runs, in this process; returns the
+    rows (step first), one per step (each run's setup prints its first step
+    again: the first occurrence is kept)."""
+    run_in_process(text + record(path, *quantities) + f"run {steps // runs}\n" * runs)
+    r = load(path)
+    _, first = np.unique(r[:, 0], return_index=True)
+    return r[first]
 
 
 # the spin of a single grain as equal-style values c_spin[1..3]

@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 
 from lammps_helpers import (
-    EPS, FLOW_INPUT, LATTICE_STATE, copy_scene, lattice_input, min_image, pairs_by_id,
-    read_dump_frames, read_state, run_lammps, sticky_lattice, with_coeffs)
+    EPS, FLOW_INPUT, LATTICE_STATE, NEWTON_RANKS, copy_scene, lattice_input, min_image,
+    pairs_by_id, read_dump_frames, read_state, run_lammps, run_newton_rank_variants,
+    sticky_lattice, with_coeffs)
 
 
 def migration_statistics(tmp_path):
@@ -73,18 +74,10 @@ def test_newton_and_mpi_ranks_agree_to_roundoff_while_contacts_migrate(tmp_path,
     (tmp_path / "data.ulp").write_text(head + "\nVelocities\n\n" + "\n".join(rows) + "\n")
     (tmp_path / "in.flow").write_text(with_coeffs(FLOW_INPUT, "jumpin"))
 
-    variants = [("on", 1), ("off", 1), ("on", 2), ("off", 2)]
-    builds = []
     t0 = time.perf_counter()
-    for newt, nproc in variants + [("ulp", 1)]:
-        data = "data.ulp" if newt == "ulp" else "data.dense"
-        extra = ["-var", "every", "20"] if (newt, nproc) == ("on", 1) else []
-        out = run_lammps(["-in", "in.flow", "-var", "newt", "on" if newt == "ulp" else newt,
-                          "-var", "data", data, "-var", "nsteps", "2000",
-                          "-var", "tag", f"{newt}.{nproc}"] + extra, tmp_path, nproc)
-        if nproc == 2:
-            assert "2 by 1 by 1 MPI processor grid" in out
-        builds.append(int(re.search(r"Neighbor list builds = (\d+)", out).group(1)))
+    outs = run_newton_rank_variants(tmp_path, "in.flow", "data.dense", 2000, dumping=("on", 1))
+    builds = [int(re.search(r"Neighbor list builds = (\d+)", out).group(1))
+              for out in outs.values()]
     elapsed = time.perf_counter() - t0
 
     def state(tag):
@@ -103,7 +96,7 @@ def test_newton_and_mpi_ranks_agree_to_roundoff_while_contacts_migrate(tmp_path,
     print(f"\n1-ulp calibration: dx {dx_ulp:.3g} m, dv {dv_ulp:.3g} m/s (v max {vmax:.3g});"
           f" 5 runs in {elapsed:.1f} s")
     in_range = {k: r for k, r in ref_pairs.items() if r[3] > 0}
-    for newt, nproc in variants[1:]:
+    for newt, nproc in NEWTON_RANKS[1:]:
         a, pairs = state(f"{newt}.{nproc}")
         assert np.array_equal(a[:, 0], ref_atoms[:, 0])
         dx = np.abs(min_image(a[:, 1:4] - ref_atoms[:, 1:4], box)).max()

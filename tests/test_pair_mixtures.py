@@ -13,7 +13,8 @@ import pytest
 from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
 from conftest import closed_form_en
-from lammps_helpers import A_REF, REFERENCE, RHO_REF, atoms, lammps_session, lmp_box, pair_rows
+from lammps_helpers import (
+    A_REF, REFERENCE, RHO_REF, atoms, frozen_floor, lammps_session, lmp_box, pair_rows)
 from mesocontact import impact
 from mesocontact.params import sphere_mass
 
@@ -117,20 +118,7 @@ def test_grain_on_a_large_frozen_substrate_grain_follows_eq27_with_mr_m1(chi):
     assert abs(r.e - expected) <= 1e-5
 
 
-POUR_INPUT = """\
-units si
-atom_style sphere
-atom_modify map array
-boundary p p f
-comm_modify vel yes
-region box block 0 0.01 0 0.01 0 0.03
-create_box 2 box
-lattice sc 0.00125
-region floor block 0 0.01 0 0.01 0 0.0005 units box
-create_atoms 2 region floor
-set type 2 diameter 0.001
-set type 2 density 2000
-group floor type 2
+POUR_INPUT = frozen_floor(0.01, 0.03, 0.00125, 0.001) + """\
 pair_style gran/luding
 pair_coeff 1 1 100 500 100 0.05 damping 0.003 adhesion reversible 1e-5 1
 pair_coeff 2 2 200 500 100 0.05 damping 0.003 adhesion reversible 1e-5 1

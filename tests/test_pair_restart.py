@@ -128,6 +128,14 @@ def history_differences(before, after):
     return [k for k in before if np.any(np.abs(before[k] - after[k]) > 1e-12 * scale)]
 
 
+def restart_differences(tmp_path, reference, continued):
+    """Pairs whose history differs between before.dump and after.dump, and the
+    largest dx/a and dv/v between the atom dumps ``reference`` and ``continued``."""
+    bad = history_differences(local_dump(tmp_path / "before.dump"),
+                              local_dump(tmp_path / "after.dump"))
+    return (bad,) + compare_atoms(tmp_path / reference, tmp_path / continued)
+
+
 RESTART_SETTINGS = "neighbor 1e-4 bin"     # not stored in a restart file (LAMMPS)
 
 
@@ -213,9 +221,7 @@ def test_restart_written_on_two_ranks_continues_on_one(tmp_path, dense_scene):
     out = run_lammps(["-in", "in.write"], tmp_path, nproc=2)
     assert "2 by 1 by 1 MPI processor grid" in out
     run_lammps(["-in", "in.read"], tmp_path)
-    bad = history_differences(local_dump(tmp_path / "before.dump"),
-                              local_dump(tmp_path / "after.dump"))
-    dx, dv = compare_atoms(tmp_path / "atoms.split", tmp_path / "atoms.read")
+    bad, dx, dv = restart_differences(tmp_path, "atoms.split", "atoms.read")
     print(f"\n2-rank restart read on 1 rank: {len(bad)} pairs with another history; "
           f"500 steps later vs the 1-rank split run: dx/a {dx:.3g}, dv/v {dv:.3g}")
     assert bad == []
@@ -238,9 +244,7 @@ def test_write_restart_command_between_runs_keeps_histories_through_periodic_ima
         ATOMS_DUMP.format("atoms.written"), ""]))
     for name in ("plain", "written"):
         run_lammps(["-in", f"in.{name}"], tmp_path)
-    bad = history_differences(local_dump(tmp_path / "before.dump"),
-                              local_dump(tmp_path / "after.dump"))
-    dx, dv = compare_atoms(tmp_path / "atoms.plain", tmp_path / "atoms.written")
+    bad, dx, dv = restart_differences(tmp_path, "atoms.plain", "atoms.written")
     print(f"\nafter write_restart {len(bad)} contacts lost their history; 500 steps "
           f"later dx/a {dx:.3g}, dv/v {dv:.3g}")
     assert bad == []

@@ -26,6 +26,7 @@ import numpy as np
 import pytest
 
 from conftest import REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_MR, REFERENCE_RADIUS, venv_command
+from lammps_helpers import frozen_floor
 from mesocontact import Params, impact
 
 REF = Params.reference()
@@ -224,20 +225,7 @@ def test_a_frozen_partner_gives_mr_m_i_however_light_it_is(tmp_path):
     assert found[0][1] == pytest.approx(t_12, rel=1e-5)
 
 
-POUR = """\
-units si
-atom_style sphere
-atom_modify map array
-boundary p p f
-comm_modify vel yes
-region box block 0 0.012 0 0.012 0 0.03
-create_box 2 box
-lattice sc 0.003
-region floor block 0 0.012 0 0.012 0 0.001 units box
-create_atoms 2 region floor
-set type 2 diameter 0.003
-set type 2 density 2000
-group floor type 2
+POUR = frozen_floor(0.012, 0.03, 0.003, 0.003) + """\
 pair_style gran/luding
 pair_coeff * * 100 500 100 0.05 damping 0.003
 neighbor 2e-4 bin

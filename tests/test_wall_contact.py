@@ -21,7 +21,8 @@ import pytest
 
 from conftest import closed_form_en
 from lammps_helpers import (
-    A, BETA, ETA, K1, LAW, M, SPIN, TC_KP, grain, header, load, record, run_in_process, v_p)
+    A, BETA, ETA, K1, LAW, M, SPIN, SPIN_STATE, TC_KP, grain, header, load, record, run_in_process,
+    run_track, v_p)
 
 
 def head_on_track(tmp_path, wall, big_radius=None, chi=0.34, dt=TC_KP / 2000, steps=12000):
@@ -107,11 +108,7 @@ def oblique_spin_track(tmp_path, wall):
         text += "region r block -0.02 0.02 -0.02 0.02 0 0.02 side in\n"
     text += f"fix 1 all nve/sphere\nfix w all wall/gran/luding {law} {walls[wall]}\n"
     text += f"timestep {TC_KP / 200!r}\n" + SPIN
-    path = tmp_path / f"spin_{wall}.txt"
-    text += record(path, "x[1]", "y[1]", "z[1]", "vx[1]", "vy[1]", "vz[1]",
-                   "c_spin[1]", "c_spin[2]", "c_spin[3]") + "run 1500\n"
-    run_in_process(text)
-    return load(path)
+    return run_track(text, tmp_path / f"spin_{wall}.txt", SPIN_STATE, 1500)
 
 
 def test_zplane_and_region_plane_give_the_same_trajectory(tmp_path):
@@ -162,11 +159,8 @@ def test_region_block_corner_is_two_plane_walls(tmp_path):
                      f"fix wz all wall/gran/luding {law} zplane 0 NULL\n")
             force = [f"f_wx[{k}]+f_wz[{k}]" for k in (1, 2, 3, 7)]
         text += f"timestep {TC_KP / 200!r}\n" + SPIN
-        tracks[kind] = tmp_path / f"{kind}.txt"
-        text += record(tracks[kind], "x[1]", "y[1]", "z[1]", "vx[1]", "vy[1]", "vz[1]",
-                       "c_spin[1]", "c_spin[2]", "c_spin[3]", *force) + "run 1500\n"
-        run_in_process(text)
-    b, p = load(tracks["block"]), load(tracks["planes"])
+        tracks[kind] = run_track(text, tmp_path / f"{kind}.txt", SPIN_STATE + tuple(force), 1500)
+    b, p = tracks["block"], tracks["planes"]
     scale = np.array([A] * 3 + [0.1] * 3 + [30.0] * 3)
     diff = np.abs(b[:, 1:10] - p[:, 1:10]) / scale
     fmax = np.abs(p[:, 10:13]).max()
@@ -199,11 +193,8 @@ def test_grain_pinched_in_a_square_channel_region_is_four_plane_walls(tmp_path):
             text += (f"fix 1 all nve/sphere\nfix wx all wall/gran/luding {law} xplane 0 {w!r}\n"
                      f"fix wz all wall/gran/luding {law} zplane 0 {w!r}\n")
         text += f"timestep {TC_KP / 200!r}\n" + SPIN
-        tracks[kind] = tmp_path / f"{kind}.txt"
-        text += record(tracks[kind], "x[1]", "y[1]", "z[1]", "vx[1]", "vy[1]", "vz[1]",
-                       "c_spin[1]", "c_spin[2]", "c_spin[3]") + "run 800\n"
-        run_in_process(text)
-    b, p = load(tracks["block"]), load(tracks["planes"])
+        tracks[kind] = run_track(text, tmp_path / f"{kind}.txt", SPIN_STATE, 800)
+    b, p = tracks["block"], tracks["planes"]
     scale = np.array([A] * 3 + [0.05] * 3 + [10.0] * 3)
     diff = np.abs(b[:, 1:] - p[:, 1:]) / scale
     print(f"\nsquare channel: block vs four planes {diff.max():.3g} of the scale")
@@ -264,11 +255,7 @@ def obstacle_track(tmp_path, kind, R=5 * A):
         text += (f"pair_style gran/luding\npair_coeff * * {law}\nneighbor 1e-4 bin\n"
                  "fix 1 all nve/sphere\ngroup big id 2\nfix hold big freeze\n")
     text += f"timestep {dt!r}\n" + SPIN         # the frozen grain's spin stays 0
-    path = tmp_path / f"obstacle_{kind}.txt"
-    text += record(path, "x[1]", "y[1]", "z[1]", "vx[1]", "vy[1]", "vz[1]",
-                   "c_spin[1]", "c_spin[2]", "c_spin[3]") + "run 1500\n"
-    run_in_process(text)
-    return load(path)
+    return run_track(text, tmp_path / f"obstacle_{kind}.txt", SPIN_STATE, 1500)
 
 
 def test_convex_region_sphere_is_a_frozen_grain_of_its_radius(tmp_path):

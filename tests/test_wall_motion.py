@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from lammps_helpers import (
-    A, G, K1, KC, LAW, M, SPIN, TC_KP, grain, header, load, record, run_in_process)
+    A, G, K1, KC, LAW, M, SPIN, SPIN_STATE, TC_KP, grain, header, load, record, run_in_process,
+    run_track)
 
 
 def test_sliding_on_a_sheared_wall_sits_on_the_adhesion_shifted_coulomb_limit(tmp_path):
@@ -138,6 +139,12 @@ def test_region_plane_moving_onto_a_resting_grain_is_a_fixed_wall_impact(tmp_pat
         assert d_series <= 1e-9
 
 
+def spinning_on_wall(law, style, dt, extra=""):
+    """fix nve/sphere, ``extra`` fixes, the wall fix ``w``, the time step, the spin."""
+    return (f"fix 1 all nve/sphere\n{extra}fix w all wall/gran/luding {law} {style}\n"
+            f"timestep {dt!r}\n" + SPIN)
+
+
 def conveyor_track(tmp_path, wall, runs, gap):
     """A grain under gravity on a floor sliding along x at V = 0.1 m/s: ``zplane
     0 NULL shear x V`` or a ``region plane`` with ``move v_xw NULL NULL``
@@ -155,15 +162,9 @@ def conveyor_track(tmp_path, wall, runs, gap):
         style = "region p"
     else:
         style = f"zplane 0 NULL shear x {V!r}"
-    text += (f"fix 1 all nve/sphere\nfix g all gravity {G!r} vector 0 0 -1\n"
-             f"fix w all wall/gran/luding {law} {style}\ntimestep {dt!r}\n" + SPIN)
-    path = tmp_path / f"conveyor_{wall}_{runs}_{gap}.txt"
-    text += record(path, "x[1]", "z[1]", "vx[1]", "vz[1]", "c_spin[2]")
-    text += f"run {600 // runs}\n" * runs
-    run_in_process(text)
-    r = load(path)
-    _, first = np.unique(r[:, 0], return_index=True)   # each run's setup prints its step again
-    return r[first]
+    text += spinning_on_wall(law, style, dt, f"fix g all gravity {G!r} vector 0 0 -1\n")
+    return run_track(text, tmp_path / f"conveyor_{wall}_{runs}_{gap}.txt",
+                     ("x[1]", "z[1]", "vx[1]", "vz[1]", "c_spin[2]"), 600, runs)
 
 
 @pytest.mark.parametrize("runs, gap", [(1, 1e-9), (3, None)],
@@ -213,15 +214,9 @@ def turning_track(tmp_path, kind, runs=1):
         style = "region c"
     else:
         style = f"zcylinder {R!r} shear x {Vs!r}"
-    text += (f"fix 1 all nve/sphere\nfix w all wall/gran/luding {law} {style}\n"
-             f"timestep {dt!r}\n" + SPIN)
-    path = tmp_path / f"turn_{kind}_{runs}.txt"
-    text += record(path, "x[1]", "y[1]", "z[1]", "vx[1]", "vy[1]", "vz[1]", "c_spin[3]")
-    text += f"run {2400 // runs}\n" * runs
-    run_in_process(text)
-    r = load(path)
-    _, first = np.unique(r[:, 0], return_index=True)
-    return r[first], Vs
+    text += spinning_on_wall(law, style, dt)
+    return run_track(text, tmp_path / f"turn_{kind}_{runs}.txt",
+                     SPIN_STATE[:6] + ("c_spin[3]",), 2400, runs), Vs
 
 
 def test_rotating_region_cylinder_is_a_sheared_zcylinder(tmp_path):

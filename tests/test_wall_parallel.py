@@ -9,22 +9,9 @@ import time
 import numpy as np
 import pytest
 
-from lammps_helpers import A, EPS, LAW, RHO, read_dump_frames, read_state, run_lammps
-
-
-def write_wall_data(path, x, v, radius, box, density=RHO):
-    """A LAMMPS data file (atom_style sphere, one type) with exact numbers (repr)."""
-    lines = ["mesocontact wall scene", "", f"{len(x)} atoms", "1 atom types", ""]
-    lines += [f"{float(box[2 * k])!r} {float(box[2 * k + 1])!r} {a}lo {a}hi"
-              for k, a in enumerate("xyz")]
-    lines += ["", "Atoms # sphere", ""]
-    lines += [f"{k + 1} 1 {float(2 * radius[k])!r} {density!r} "
-              f"{float(x[k, 0])!r} {float(x[k, 1])!r} {float(x[k, 2])!r} 0 0 0"
-              for k in range(len(x))]
-    lines += ["", "Velocities", ""]
-    lines += [f"{k + 1} {float(v[k, 0])!r} {float(v[k, 1])!r} {float(v[k, 2])!r} 0 0 0"
-              for k in range(len(x))]
-    path.write_text("\n".join(lines) + "\n")
+from lammps_helpers import (
+    A, EPS, LAW, NEWTON_RANKS, RHO, read_dump_frames, read_state, run_lammps,
+    run_newton_rank_variants, write_data)
 
 
 BOX_WALLS = (-0.016, 0.016, -0.007, 0.007, 0.0, 0.02)
@@ -86,9 +73,10 @@ def box_scene(tmp_path, n_side=(8, 6, 5), seed=3, drift=1.0):
     v = 0.15 * rng.standard_normal((len(x), 3))
     v[:, 2] *= 0.1
     v[:, 0] += drift
-    write_wall_data(tmp_path / "data.box", x, v, radius, BOX_WALLS)
+    types = np.ones(len(x), int)
+    write_data(tmp_path / "data.box", x, v, radius, types, BOX_WALLS, density=RHO)
     ulp = v * (1.0 + 2.0**-52)
-    write_wall_data(tmp_path / "data.ulp", x, ulp, radius, BOX_WALLS)
+    write_data(tmp_path / "data.ulp", x, ulp, radius, types, BOX_WALLS, density=RHO)
     (tmp_path / "in.box").write_text(BOX_INPUT.format(law_floor=WALL_LAWS["floor"],
                                                       law_sides=WALL_LAWS["sides"]))
     return len(x)
@@ -117,16 +105,8 @@ def test_ranks_and_newton_agree_while_grains_cross_ranks_on_the_walls(tmp_path):
     rank while in contact with the floor or a y wall (counted from a dump
     every 20 steps), and hit the x walls."""
     n = box_scene(tmp_path)
-    variants = [("on", 1), ("off", 1), ("on", 2), ("off", 2)]
     t0 = time.perf_counter()
-    for newt, nproc in variants + [("ulp", 1)]:
-        data = "data.ulp" if newt == "ulp" else "data.box"
-        extra = ["-var", "every", "20"] if (newt, nproc) == ("on", 2) else []
-        out = run_lammps(["-in", "in.box", "-var", "newt", "on" if newt == "ulp" else newt,
-                       "-var", "data", data, "-var", "nsteps", "4000",
-                       "-var", "tag", f"{newt}.{nproc}"] + extra, tmp_path, nproc)
-        if nproc == 2:
-            assert "2 by 1 by 1 MPI processor grid" in out
+    run_newton_rank_variants(tmp_path, "in.box", "data.box", 4000, dumping=("on", 2))
     elapsed = time.perf_counter() - t0
     ref = read_state(tmp_path / "final.on.1")
     ulp = read_state(tmp_path / "final.ulp.1")
@@ -145,7 +125,7 @@ def test_ranks_and_newton_agree_while_grains_cross_ranks_on_the_walls(tmp_path):
     print("contacts at the end: floor", np.count_nonzero(ref[:, 10] > 0), "sides",
           np.count_nonzero(ref[:, 11] > 0))
     assert np.count_nonzero(ref[:, 10] > 0) >= 10 and np.count_nonzero(ref[:, 11] > 0) >= 10
-    for newt, nproc in variants[1:]:
+    for newt, nproc in NEWTON_RANKS[1:]:
         a = read_state(tmp_path / f"final.{newt}.{nproc}")
         assert np.array_equal(a[:, 0], ref[:, 0])
         dx = np.abs(a[:, 1:4] - ref[:, 1:4]).max()
@@ -215,7 +195,8 @@ def test_grains_carried_around_a_turning_cylinder_are_rank_independent(tmp_path)
     rad = R - A - 1e-5 - rng.uniform(0, 2e-4, n)
     x = np.stack([rad * np.cos(ang), rad * np.sin(ang), rng.uniform(1.3e-3, 4e-3, n)], 1)
     v = 0.4 * np.stack([np.cos(ang), np.sin(ang), np.zeros(n)], 1)
-    write_wall_data(tmp_path / "data.carousel", x, v, np.full(n, A), (-R, R, -R, R, -1e-3, 0.012))
+    write_data(tmp_path / "data.carousel", x, v, np.full(n, A), np.ones(n, int),
+               (-R, R, -R, R, -1e-3, 0.012), density=RHO)
     tp = np.pi / 2 + 0.3            # the post sits on the path past the boundary
     post = f"{float((R - A) * np.cos(tp))!r} {float((R - A) * np.sin(tp))!r} 0.0025"
     (tmp_path / "in.carousel").write_text(CAROUSEL.format(law=law, post=post))

@@ -30,6 +30,19 @@ CONTACTS = ("write_dump all custom {} id f_{p}floor[*] f_{p}sides[*] f_{p}ys[*] 
             "modify format float %.17g sort id\n")
 
 
+def split_and_write(tmp_path, scene, fixes, contacts, n, m, dt=TC_KP / 100):
+    """Write in.split (run n, run 0, the contact arrays, run m, the final state)
+    and in.write (run n, write_restart walls.restart) for ``scene`` with the
+    fixes ``fixes`` (IDs without prefix); returns the state-dump template."""
+    state = dump_state("{}")
+    (tmp_path / "in.split").write_text(
+        scene + fixes.format(p="") + f"timestep {dt!r}\nrun {n}\nrun 0\n"
+        + contacts.format("contacts.split", p="") + f"run {m}\n" + state.format("final.split"))
+    (tmp_path / "in.write").write_text(
+        scene + fixes.format(p="") + f"timestep {dt!r}\nrun {n}\nwrite_restart walls.restart\n")
+    return state
+
+
 def restart_scene():
     """14 grains that never touch each other (no pair style: the wall history
     alone is tested): 6 sliding and spinning on the oscillating floor, placed
@@ -72,14 +85,7 @@ def test_restart_in_the_middle_of_wall_contacts_continues_exactly(tmp_path):
     scale - the history matters."""
     scene = restart_scene()
     n, m = 600, 600
-    dt = TC_KP / 100
-    state = dump_state("{}")
-    (tmp_path / "in.split").write_text(
-        scene + RESTART_FIXES.format(p="") + f"timestep {dt!r}\nrun {n}\nrun 0\n"
-        + CONTACTS.format("contacts.split", p="") + f"run {m}\n" + state.format("final.split"))
-    (tmp_path / "in.write").write_text(
-        scene + RESTART_FIXES.format(p="") + f"timestep {dt!r}\nrun {n}\n"
-        "write_restart walls.restart\n")
+    state = split_and_write(tmp_path, scene, RESTART_FIXES, CONTACTS, n, m)
     for p, tag in (("", "read"), ("x", "control")):
         (tmp_path / f"in.{tag}").write_text(
             "units si\natom_style sphere\nread_restart walls.restart\n"
@@ -171,14 +177,7 @@ def test_restart_on_a_moving_region_wall_continues_exactly(tmp_path):
         text += grain(k, (-0.004 + 2.5e-3 * k, 0.0, A - overlap), (0.0, 0.01 * k, 0.0),
                       (5.0 * k, 0.0, 0.0))
     n, m = 500, 300
-    dt = TC_KP / 100
-    state = dump_state("{}")
-    (tmp_path / "in.split").write_text(
-        text + REGION_RESTART_FIXES.format(p="") + f"timestep {dt!r}\nrun {n}\nrun 0\n"
-        + CONTACTS_R.format("contacts.split", p="") + f"run {m}\n" + state.format("final.split"))
-    (tmp_path / "in.write").write_text(
-        text + REGION_RESTART_FIXES.format(p="") + f"timestep {dt!r}\nrun {n}\n"
-        "write_restart walls.restart\n")
+    state = split_and_write(tmp_path, text, REGION_RESTART_FIXES, CONTACTS_R, n, m)
     (tmp_path / "in.read").write_text(
         "units si\natom_style sphere\nread_restart walls.restart\n"
         + REGION_RESTART_FIXES.format(p="") + "run 0\n" + CONTACTS_R.format("contacts.read", p="")
