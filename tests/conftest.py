@@ -24,6 +24,13 @@ def closed_form_en(eta, beta, chi, unloading="linear"):
     return math.sqrt(en2) if en2 > 0.0 else 0.0
 
 
+def last_crossing(x, y, level):
+    """x where y last passes through ``level`` along the sequence (linear
+    interpolation between the two points that bracket it)."""
+    k = max(n for n in range(len(y) - 1) if (y[n] - level) * (y[n + 1] - level) <= 0)
+    return x[k] + (x[k + 1] - x[k]) * (level - y[k]) / (y[k + 1] - y[k])
+
+
 def venv_command(name):
     """A console script of the environment running the tests (lmp, mpirun, mesocontact)."""
     path = os.path.join(os.path.dirname(sys.executable), name)
@@ -33,3 +40,20 @@ def venv_command(name):
     if found is None:
         pytest.fail(f"'{name}' is not installed next to {sys.executable} nor on PATH")
     return found
+
+
+@pytest.fixture(scope="session")
+def dense_scene(tmp_path_factory):
+    """{adhesion mode: path of data.dense}: the sheared dense packing of two grain types
+    (``lammps_helpers.shear_scene``), each mode prepared once per test session."""
+    from lammps_helpers import shear_scene
+
+    made = {}
+
+    def get(adhesion):
+        if adhesion not in made:
+            d = tmp_path_factory.mktemp(f"dense_{adhesion}")
+            shear_scene(d, adhesion)
+            made[adhesion] = d / "data.dense"
+        return made[adhesion]
+    return get
