@@ -31,6 +31,7 @@ __all__ = [
     "k2_ratio",
     "max_overlap",
     "restitution",
+    "restitution_squared",
     "restitution_below_limit",
     "restitution_above_limit",
     "restitution_lsd",
@@ -169,6 +170,23 @@ def restitution(eta, beta, chi, unloading="linear"):
     scalar, (eta, beta, chi) = _arrays(eta, beta, chi)
     e2 = _en2(eta, beta, chi, unloading)
     return _out(scalar, np.sqrt(np.clip(e2, 0.0, 1.0)))
+
+
+def restitution_squared(eta, beta, chi, unloading="linear"):
+    """Signed e_n^2 of eqs. 27-29 (eq. 42 for ``sqrt``): negative where the pair sticks.
+
+    The same expressions as :func:`restitution` before the square root and
+    the clip: ``(1 + beta - beta x)/(1 + beta + x)`` for chi < 1 (x = eta chi,
+    or eta sqrt(chi)), ``1 - eta (1 + beta)/((1 + beta + eta) chi^2)`` for
+    chi >= 1. Smooth across the sticking window edges chi_c1, chi_c2
+    (eqs. 31, 35), where it changes sign, so a fit can feel how far inside
+    the window a point lies. Dimensionless, never NaN for chi >= 0 (chi = 0
+    gives 1).
+    """
+    _check_unloading(unloading)
+    _check_nonneg(eta=eta, beta=beta, chi=chi)
+    scalar, (eta, beta, chi) = _arrays(eta, beta, chi)
+    return _out(scalar, _en2(eta, beta, chi, unloading))
 
 
 def restitution_below_limit(k1, k2, kc):
