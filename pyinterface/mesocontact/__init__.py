@@ -9,7 +9,8 @@ The package in four layers; each imports only the layers below it:
 =============================  ==================================================
 ``cli/``                       the ``mesocontact`` command: argument parsing, printing
 ``scenes/``, ``plots/``        what users run (:func:`impact`, sweeps, the paper's
-                               figures, packings, the crosschecks), and its pictures
+                               figures, packings, the crosschecks, :func:`calibrate`),
+                               and its pictures
 ``engines/``                   what advances grains: ``lammps`` (the pair style
                                itself), ``reference`` (the NumPy engine replicating
                                LAMMPS step by step), ``exact`` (the event-driven
@@ -52,6 +53,8 @@ _NAMES = {
     "Params": "params",
     "impact": "scenes.impacts",
     "ImpactResult": "scenes.impacts",
+    "calibrate": "scenes.calibration",
+    "Calibration": "scenes.calibration",
 }
 
 __all__ = sorted(_SUBMODULES | set(_ALIASES) | set(_NAMES))

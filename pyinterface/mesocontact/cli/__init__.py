@@ -4,7 +4,8 @@ Each subcommand module exposes ``register(subparsers)``, which adds its parsers
 and sets ``func`` (called with the parsed arguments, returns the exit code):
 :mod:`~mesocontact.cli.impacts` (demo, impact, sweep, figures, substrate),
 :mod:`~mesocontact.cli.packing` (pack, compact), :mod:`~mesocontact.cli.checks`
-(crosscheck, convergence); :mod:`~mesocontact.cli.common` holds what they share.
+(crosscheck, convergence), :mod:`~mesocontact.cli.calibration` (calibrate);
+:mod:`~mesocontact.cli.common` holds what they share.
 This file only collects them, so adding a subcommand never touches another one.
 The command line is the outermost layer: it calls scenes and plots, and no
 module outside it parses arguments.
@@ -22,9 +23,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "(pair_style gran/luding), checked against theory and a NumPy reference.")
     sub = parser.add_subparsers(dest="command", metavar="<subcommand>")
     # subcommand modules load here, on use, in the order --help lists them
-    from . import checks, impacts, packing  # noqa: PLC0415
+    from . import calibration, checks, impacts, packing  # noqa: PLC0415
 
-    for module in (impacts, packing, checks):
+    for module in (impacts, packing, checks, calibration):
         module.register(sub)
     return parser
 

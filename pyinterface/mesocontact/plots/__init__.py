@@ -4,6 +4,7 @@
   paper's figures 5-16
 - :mod:`~mesocontact.plots.packing`      the poured bed and the compaction cycle
 - :mod:`~mesocontact.plots.convergence`  error against run time and time step
+- :mod:`~mesocontact.plots.calibration`  a measured restitution curve, its fit, the LAMMPS check
 
 Plots take the dicts and results of :mod:`mesocontact.scenes` and import only
 the core (and matplotlib's object API on the Agg canvas).

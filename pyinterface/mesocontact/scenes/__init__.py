@@ -7,6 +7,9 @@ Two grains:
   the time step and chi <-> velocity helpers, the README's demo
 - :mod:`~mesocontact.scenes.paper`        the data of the paper's figures 5-16
 - :mod:`~mesocontact.scenes.substrate`    deposition on a large frozen grain (cold spray)
+- :mod:`~mesocontact.scenes.calibration`  parameters from a measured restitution curve
+  (``calibrate()``), its data rules and CSV file in
+  :mod:`~mesocontact.scenes.restitution_data`
 
 Many grains, in LAMMPS (:mod:`~mesocontact.scenes.many_grains`: what they share):
 
