@@ -278,9 +278,7 @@ def test_wall_geometry_maps_through_mr_m_and_a12_2a():
     assert cal.mr == pytest.approx(m, rel=1e-12) and cal.a12 == 2 * REFERENCE_RADIUS
     assert_recovered(cal, eta, beta, vp)
     assert cal.params.phi_f == pytest.approx(PHI_F, rel=0.05)
-    with pytest.raises(ValueError, match="verify pair calibrations only"):
-        verify(cal)
-    with pytest.raises(ValueError, match="no grain 2"):
+    with pytest.raises(ValueError, match="leave out radius2"):
         fit(v, e, wall=True, radius2=1e-3)
 
 
@@ -455,19 +453,26 @@ def test_cli_degenerate_data_exit_1_with_the_reasons(tmp_path, capsys):
     assert json.loads(out.splitlines()[-1])["degenerate"] is True
 
 
-def test_cli_wall_fits_and_says_the_lammps_check_is_skipped(tmp_path, capsys):
+def test_cli_wall_fit_is_checked_on_a_lammps_wall(tmp_path, capsys):
+    """--wall: mr = m, a12 = 2a in the fit, and the check runs the fitted line on
+    fix wall/gran/luding: within 0.03 of the true curve (eqs. 27-29), 2e-3 of the fit.
+    Three decades up to chi = 5: with a12 = 2a, chi = 10 would press the wall 0.65 a
+    deep (eq. 23b), beyond what the model is meant for (LAMMPS warns above a/2)."""
     m = 4.0 / 3.0 * math.pi * REFERENCE_RADIUS**3 * REFERENCE_DENSITY
     vp = v_p_of(4.0, mr=m, a12=2 * REFERENCE_RADIUS)
-    v, e, _ = noisy_data(4.0, 1.0, "linear", vp)
+    v, e, e_true = noisy_data(4.0, 1.0, "linear", vp, lo=0.005, hi=5.0)
     path = write(tmp_path, "velocity,e\n" + "".join(f"{a:.17g},{b:.17g}\n" for a, b in zip(v, e)))
     code = cli.main(["calibrate", path, "--radius", "1.1e-3", "--density", "2000", "--k1",
-                     "100", "--wall", "--verify", "--json"])
+                     "100", "--wall", "--verify", "--json", "--quiet", "--rel-sigma", "0.01"])
     out = capsys.readouterr().out
     assert code == 0
-    assert "LAMMPS check: skipped" in out
+    assert "fix wall/gran/luding" in out
     d = json.loads(out.splitlines()[-1])
-    assert d["wall"] is True and d["verify"] is None
+    assert d["wall"] is True
     assert d["phi_f"] == pytest.approx(PHI_F, rel=0.05)
+    assert d["v_p"] == pytest.approx(vp, rel=0.05)
+    assert np.max(np.abs(np.array(d["verify"]["e"]) - e_true)) < 0.03
+    assert d["verify"]["max_diff_fit"] < 2e-3
 
 
 def test_cli_requires_radius_density_and_k1(tmp_path, capsys):

@@ -61,7 +61,7 @@ def register(subparsers) -> None:
     s.add_argument("--sigma", type=positive_number, default=None,
                    help="the uncertainty of every e (overrides a sigma column)")
     s.add_argument("--rel-sigma", type=positive_number, default=None, metavar="R",
-                   help="uncertainty R*e for each e (stuck points: R times the smallest e > 0)")
+                   help="uncertainty R*e for each e, at least 1e-3 (stuck points: 1e-3)")
     g.add_argument("--bootstrap", type=int, default=0, metavar="N",
                    help="also a wild bootstrap: N refits with the residual signs flipped at "
                         "random (the velocities kept)")
@@ -122,13 +122,11 @@ def cmd_calibrate(args) -> int:
 
     verify = args.plot if args.verify is None else args.verify
     check = None
-    if verify and cal.wall:
-        print("LAMMPS check: skipped, mesocontact.impact has no wall geometry in this version "
-              "(the fit itself uses mr = m, a12 = 2 radius)")
-    elif verify:
+    if verify:
         check = calibration.verify(cal, steps_per_tc=args.steps_per_tc,
                                    progress=not args.quiet, params=cal.rounded())
-        print(f"LAMMPS check of that line (pair_style gran/luding, dt = t_c(kp)/"
+        style = "fix wall/gran/luding" if cal.wall else "pair_style gran/luding"
+        print(f"LAMMPS check of that line ({style}, dt = t_c(kp)/"
               f"{check['steps_per_tc']:g}) at the {len(data)} measured velocities: "
               f"max |e_LAMMPS - e_fit| = "
               f"{check['max_diff_fit']:.2e}, max |e_LAMMPS - e_measured| = "

@@ -1,18 +1,26 @@
-"""Drive LAMMPS (``pair_style gran/luding``) through the ``lammps`` Python module.
+"""Drive LAMMPS (``pair_style gran/luding``, ``fix wall/gran/luding``) from Python.
 
 Everything here talks to a real LAMMPS instance; nothing re-implements the
 law.  :func:`open_lammps` starts an instance with the plugin available (the
 ``lammps.plugins`` entry point of this package has already made that so);
-:class:`LammpsTwoGrain` runs a head-on collision of two grains and returns
-the per-step overlap, normal speed, normal force and potential energy,
-stepping with ``run N pre no post no`` so the caller can stop as soon as the
-outcome is known.
+:class:`LammpsTwoGrain` runs a head-on collision of two grains,
+:class:`LammpsWall` one grain against a plane wall (docs/model.md sec. 11).
+Both return the per-step overlap, normal speed, normal force and potential
+energy, stepping with ``run N pre no post no`` so the caller can stop as soon
+as the outcome is known. :func:`lammps_session` is :func:`open_lammps` for the
+scenes that drive LAMMPS themselves (the many-grain scenes), closed on exit.
+All of them pass LAMMPS's warnings (time step, deep overlaps) on as Python
+warnings (:class:`LammpsWarning`, :func:`warn_lammps`): the screen is off.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import re
+import sys
 import tempfile
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,6 +43,75 @@ def open_lammps(*, log: str | None = None, screen: bool = False):
         raise RuntimeError(
             f"mesocontact needs LAMMPS {LAMMPS_VERSION}, found {lmp.version()}")
     return lmp
+
+
+class LammpsWarning(RuntimeWarning):
+    """A warning LAMMPS printed in a run that mesocontact drove (its screen is off)."""
+
+
+_WARNING_LINE = re.compile(r"^WARNING: (.*?)(?: \([^()]*:\d+\))?\s*$")
+
+
+def lammps_warnings(text: str) -> list[tuple[str, int]]:
+    """The distinct ``WARNING:`` lines of a LAMMPS log, in order, with their counts.
+
+    The source location LAMMPS appends (``(src/file.cpp:123)``) is dropped."""
+    counts: dict[str, int] = {}
+    for line in text.splitlines():
+        m = _WARNING_LINE.match(line)
+        if m:
+            counts[m.group(1)] = counts.get(m.group(1), 0) + 1
+    return list(counts.items())
+
+
+_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + os.sep
+
+
+def _warn_caller(message: str) -> None:
+    """``warnings.warn`` attributed to the first caller outside this package (and
+    outside :mod:`contextlib`, whose ``__exit__`` runs :func:`lammps_session`'s end)."""
+    frame, level = sys._getframe(0), 1
+    while frame is not None and (frame.f_code.co_filename.startswith(_PACKAGE)
+                                 or frame.f_code.co_filename == contextlib.__file__):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(message, LammpsWarning, stacklevel=level)
+
+
+def warn_lammps(text: str) -> None:
+    """Issue each distinct LAMMPS warning of ``text`` (log lines) once as a
+    :class:`LammpsWarning`, attributed to the caller outside mesocontact."""
+    for message, count in lammps_warnings(text):
+        again = f" (printed {count} times)" if count > 1 else ""
+        _warn_caller(f"LAMMPS: {message}{again}")
+
+
+@contextlib.contextmanager
+def lammps_session(*, log: str | None = None):
+    """:func:`open_lammps` as a context: closed on exit, its warnings forwarded.
+
+    LAMMPS writes its log to ``log`` (or to a temporary file); on exit, also
+    after an error, the instance is closed and every distinct ``WARNING`` line
+    of the log becomes one Python warning (:class:`LammpsWarning`), since the
+    caller never sees LAMMPS's screen.
+    """
+    with tempfile.TemporaryDirectory(prefix="mesocontact-") as tmp:
+        path = log or os.path.join(tmp, "log.lammps")
+        lmp = open_lammps(log=path)
+        try:
+            yield lmp
+        finally:
+            lmp.close()
+            if os.path.exists(path):
+                with open(path, errors="replace") as fh:
+                    warn_lammps(fh.read())
+
+
+def _start_gap(params: Params, v_inf: float, dt: float) -> float:
+    """Surface gap at the start of an impact: one step of travel outside the
+    interaction range ``|delta_a|`` (outside contact for jump-in adhesion,
+    which pulls only once touched)."""
+    reach = 0.0 if params.adhesion == "jumpin" else -params.delta_a
+    return reach + v_inf * dt
 
 
 @dataclass
@@ -61,8 +138,7 @@ class TwoGrainSetup:
         the interaction range (outside contact for jump-in adhesion, which
         pulls only once touched), velocities are split so the centre of mass
         rests (grain 2 rests if frozen)."""
-        reach = 0.0 if self.params.adhesion == "jumpin" else self.reach
-        gap = reach + 1.0 * self.v_inf * self.dt
+        gap = _start_gap(self.params, self.v_inf, self.dt)
         x1 = -(self.radius1 + 0.5 * gap)
         x2 = self.radius2 + 0.5 * gap
         if self.frozen2:
@@ -72,6 +148,44 @@ class TwoGrainSetup:
             v1 = self.v_inf * self.mass2 / mtot
             v2 = -self.v_inf * self.mass1 / mtot
         return (x1, x2), (v1, v2)
+
+
+@dataclass
+class WallSetup:
+    """Geometry and kinematics of a head-on impact of one grain on a plane wall.
+
+    The wall is the plane ``x = wall_x`` (``fix wall/gran/luding ... xplane
+    wall_x NULL``); the grain starts on its ``+x`` side and moves towards it
+    at ``v_inf``.  The contact has ``mr = mass`` and ``a12 = 2 radius``
+    (docs/model.md sec. 11).
+    """
+
+    params: Params
+    radius: float
+    mass: float
+    v_inf: float          # approach speed outside the interaction range
+    dt: float
+    units: str = "si"
+    wall_x: float = 0.0
+
+    @property
+    def reach(self) -> float:
+        """Distance beyond contact over which grain and wall interact: |delta_a|."""
+        return -self.params.delta_a
+
+    def initial_state(self):
+        """Position and velocity (x components) of the grain: the gap starts
+        one step of travel outside the interaction range, as for two grains."""
+        gap = _start_gap(self.params, self.v_inf, self.dt)
+        return self.wall_x + self.radius + gap, -self.v_inf
+
+    def plane(self):
+        """The wall as a :class:`~mesocontact.engines.walls.PlaneWall` (``lo`` side of
+        ``x = wall_x``): LAMMPS's fix commands and the reference engine's wall both
+        come from it."""
+        from .walls import PlaneWall  # noqa: PLC0415
+
+        return PlaneWall(self.params, axis=0, position=self.wall_x, side="lo")
 
 
 def _lammps_input(setup: TwoGrainSetup) -> str:
@@ -107,11 +221,6 @@ def _lammps_input(setup: TwoGrainSetup) -> str:
     return "\n".join(lines)
 
 
-def _set_velocities(lmp, setup: TwoGrainSetup) -> None:
-    _, (v1, v2) = setup.initial_state()
-    lmp.commands_list([f"set atom 1 vx {v1!r}", f"set atom 2 vx {v2!r}"])
-
-
 def _record_commands(setup: TwoGrainSetup, path: str) -> list[str]:
     """One line per step (step delta vn fn pe) from LAMMPS's end-of-step state.
 
@@ -130,27 +239,44 @@ def _record_commands(setup: TwoGrainSetup, path: str) -> list[str]:
     ]
 
 
-class LammpsTwoGrain:
-    """A two-grain collision inside a live LAMMPS instance, advanced in chunks.
+class _ChunkedRun:
+    """A LAMMPS instance advanced in chunks of ``run n pre no post no``.
 
-    ``advance(n)`` issues ``run n pre no post no`` and returns the new rows of
-    (delta, vn, fn, pe), one per step.  With ``pre no`` LAMMPS skips the setup
-    (no force re-evaluation between chunks, see src/run.cpp), so the chunks
-    join into exactly one long run; only the first ``run 0`` has a setup.
+    Subclasses give the input (:meth:`_commands`), which must end with a
+    ``fix print`` of ``step`` and four more columns into ``path``.
+    ``advance(n)`` returns the new rows, one per step.  With ``pre no`` LAMMPS
+    skips the setup (no force re-evaluation between chunks, see src/run.cpp),
+    so the chunks join into exactly one long run; only the first ``run 0`` has
+    a setup.  Each distinct ``WARNING`` LAMMPS writes to its log during a chunk
+    is raised as a :class:`LammpsWarning` (a RuntimeWarning; the screen is off).
     """
 
-    def __init__(self, setup: TwoGrainSetup, *, log: str | None = None):
+    def __init__(self, setup, *, log: str | None = None):
         self.setup = setup
         self._dir = tempfile.TemporaryDirectory(prefix="mesocontact-")
         self._path = os.path.join(self._dir.name, "series.txt")
-        self.lmp = open_lammps(log=log)
-        self.lmp.commands_string(_lammps_input(setup))
-        _set_velocities(self.lmp, setup)
-        self.lmp.commands_list(_record_commands(setup, self._path))
-        self.lmp.command("run 0 post no")  # builds lists and history once, prints step 0
+        self._log = log or os.path.join(self._dir.name, "log.lammps")
+        self._log_offset = 0
+        self.lmp = open_lammps(log=self._log)
+        try:
+            self.lmp.commands_list(self._commands(self._path))
+            self.lmp.command("run 0 post no")  # builds lists and history once, prints step 0
+        finally:
+            self._forward_warnings()
         self._offset = 0
         self._last_step = -1
         self._read_new()
+
+    def _commands(self, path: str) -> list[str]:
+        raise NotImplementedError
+
+    def _forward_warnings(self) -> None:
+        self.lmp.flush_buffers()
+        with open(self._log, errors="replace") as fh:
+            fh.seek(self._log_offset)
+            text = fh.read()
+            self._log_offset = fh.tell()
+        warn_lammps(text)
 
     def _read_new(self) -> np.ndarray:
         with open(self._path) as fh:
@@ -165,7 +291,10 @@ class LammpsTwoGrain:
         return data[:, 1:]
 
     def advance(self, nsteps: int) -> np.ndarray:
-        self.lmp.command(f"run {int(nsteps)} pre no post no")
+        try:
+            self.lmp.command(f"run {int(nsteps)} pre no post no")
+        finally:
+            self._forward_warnings()
         rows = self._read_new()
         if rows.shape[0] != nsteps:
             raise RuntimeError(f"expected {nsteps} recorded steps from LAMMPS, got {rows.shape[0]}")
@@ -182,3 +311,63 @@ class LammpsTwoGrain:
 
     def __exit__(self, *exc):
         self.close()
+
+
+class LammpsTwoGrain(_ChunkedRun):
+    """A two-grain collision (:class:`TwoGrainSetup`) inside a live LAMMPS instance.
+
+    ``advance(n)`` issues ``run n pre no post no`` and returns the new rows of
+    (delta, vn, fn, pe), one per step (see :class:`_ChunkedRun`).
+    """
+
+    def _commands(self, path: str) -> list[str]:
+        _, (v1, v2) = self.setup.initial_state()
+        return (_lammps_input(self.setup).splitlines()
+                + [f"set atom 1 vx {v1!r}", f"set atom 2 vx {v2!r}"]
+                + _record_commands(self.setup, path))
+
+
+def _wall_commands(setup: WallSetup, path: str) -> list[str]:
+    """One grain and ``fix wall/gran/luding ... xplane wall_x NULL``; no pair style
+    (one grain has no pairs, and the fix needs no neighbour list), the wall's
+    energy in ``pe`` (``fix_modify energy yes``).  Without a pair cutoff LAMMPS
+    would warn that it cannot sort atoms and that the ghost cutoff is 0 (both
+    harmless for one grain): ``atom_modify sort 0`` and ``comm_modify cutoff``
+    say so explicitly.
+
+    Recorded each step: ``delta = a - (x - wall_x)``, ``vn = -vx`` (the wall is
+    at rest), ``fn = fx`` (the force on the grain along the wall normal +x) and
+    ``pe`` (the wall contact's recoverable energy, docs/model.md sec. 7)."""
+    x0, v0 = setup.initial_state()
+    a, xw = setup.radius, setup.wall_x
+    half = 4.0 * a + setup.reach
+    return [
+        f"units {setup.units}",
+        "atom_style sphere",
+        "atom_modify map array sort 0 0.0",
+        "dimension 3",
+        "boundary m m m",
+        f"comm_modify cutoff {2 * a + setup.reach!r}",
+        f"region box block {xw - a!r} {xw + 2 * half!r} {-2 * a!r} {2 * a!r} {-2 * a!r} {2 * a!r}",
+        "create_box 1 box",
+        f"create_atoms 1 single {x0!r} 0 0 units box",
+        f"set atom 1 diameter {2 * a!r}",
+        f"set atom 1 mass {setup.mass!r}",
+        f"set atom 1 vx {v0!r}",
+        f"timestep {setup.dt!r}",
+        "fix integrate all nve/sphere",
+        *setup.plane().lammps_commands("wall"),
+        f"variable mc_delta equal {a!r}-(x[1]-({xw!r}))",
+        "variable mc_vn equal -vx[1]",
+        "variable mc_fn equal fx[1]",
+        'fix mc_rec all print 1 "$(step) $(v_mc_delta:%.17g) $(v_mc_vn:%.17g) '
+        f'$(v_mc_fn:%.17g) $(pe:%.17g)" file {path} screen no',
+    ]
+
+
+class LammpsWall(_ChunkedRun):
+    """One grain hitting a plane wall (:class:`WallSetup`) inside a live LAMMPS instance,
+    through ``fix wall/gran/luding``; ``advance(n)`` returns rows of (delta, vn, fn, pe)."""
+
+    def _commands(self, path: str) -> list[str]:
+        return _wall_commands(self.setup, path)

@@ -48,7 +48,7 @@ from .. import theory
 from ..params import Params
 from . import calibration_fit as cf
 from .calibration_fit import params_for
-from .restitution_data import RestitutionData, check_data
+from .restitution_data import E_RESOLUTION, RestitutionData, check_data
 from .sweeps import ADHESIVE_STEPS_PER_TC, DEFAULT_STEPS_PER_TC, Grains, restitution_sweep
 
 __all__ = ["calibrate", "Calibration", "CalibrationWarning", "verify", "figure_data",
@@ -59,9 +59,10 @@ RTOL_DETERMINED = 0.25
 #: scale of beta below which its absolute uncertainty is judged (beta = 0 is a legal value:
 #: kc = 0); at beta ~ 0.1 the tensile branch starts to change e visibly near v_p (eq. 27)
 BETA_SCALE = 0.1
-#: smallest scatter of e assumed when no sigma is given: no collision test measures e
-#: better than this, so exact synthetic data do not make every parameter look exact
-E_RESOLUTION = 1e-3
+
+#: with sigma given, a reduced chi^2 above this is reported (for 30 degrees of freedom
+#: chi^2/dof > 2 happens by chance with probability 1e-3)
+CHI2_WARN = 2.0
 
 
 class CalibrationWarning(UserWarning):
@@ -319,12 +320,17 @@ def _assess(model, best, bounds, bootstrap, seed):
              ("v_p", theta[2] <= lo[2] + 1e-9)]
     notes += [f"{k} ran to the edge of the search range: the data do not bound it"
               for k, hit in edges if hit]
+    chi2 = float(np.sum(r**2) / dof) if given else None
+    if chi2 is not None and chi2 > CHI2_WARN:
+        notes.append(f"reduced chi^2 = {chi2:.3g}: the fit misses the data by more than their "
+                     "sigma (sigma too small, or physics the fit leaves out: damping, "
+                     "adhesion, the other unloading rule)")
     err = np.where(data.stuck, e_fit, e_fit - data.e)
     return dict(sigma={k: float(x) for k, x in sigma.items()}, covariance=cov[:3, :3],
                 determined=determined, notes=notes,
                 residual_rms=float(np.sqrt(np.mean(err**2))),
                 residual_max=float(np.max(np.abs(err))),
-                chi2_reduced=float(np.sum(r**2) / dof) if given else None, dof=dof,
+                chi2_reduced=chi2, dof=dof,
                 bootstrap=boot, scale2=scale2,
                 optimizer=dict(status=int(best.status), message=str(best.message),
                                nfev=int(best.nfev), cost=float(best.cost)))
@@ -374,15 +380,9 @@ def _positive(name, x):
 def _geometry(radius, density, radius2, density2, wall):
     """Grains of the collision and its (mr, a12) (docs/model.md secs. 1, 11)."""
     radius, density = _positive("radius", radius), _positive("density", density)
-    if wall:
-        if radius2 is not None or density2 is not None:
-            raise ValueError("wall=True: a grain against a plane wall has no grain 2; "
-                             "leave radius2 and density2 out")
-        g = Grains(radius, density, radius2=math.inf, frozen=True)
-    else:
-        r2 = None if radius2 is None else _positive("radius2", radius2)
-        d2 = None if density2 is None else _positive("density2", density2)
-        g = Grains(radius, density, r2, d2)
+    r2 = None if radius2 is None else _positive("radius2", radius2)
+    d2 = None if density2 is None else _positive("density2", density2)
+    g = Grains(radius, density, r2, d2, wall=bool(wall))  # raises for a wall with grain 2
     return g, g.mr, g.a12
 
 
@@ -390,6 +390,9 @@ def _geometry(radius, density, radius2, density2, wall):
 def verify(cal: Calibration, engine="lammps", steps_per_tc=None, progress=False,
            params: Params | None = None) -> dict:
     """Run the fitted parameters at the measured velocities with ``engine``.
+
+    Two grains as in the fit (``pair_style gran/luding``), or with ``wall=True`` a
+    grain on a plane wall (``fix wall/gran/luding``, :func:`mesocontact.impact`).
 
     ``dt = t_c(kp) / steps_per_tc`` (default 100; 400 with adhesion, whose
     jump at contact makes the error O(dt)). ``params`` replaces ``cal.params``,
@@ -402,9 +405,6 @@ def verify(cal: Calibration, engine="lammps", steps_per_tc=None, progress=False,
         ``max_diff_fit`` = max |e - e_fit|, ``max_diff_data`` = max |e - e_data|,
         ``dt``, ``steps_per_tc``, ``engine``.
     """
-    if cal.wall:
-        raise ValueError("verify: a wall impact needs mesocontact.impact(..., wall=True), "
-                         "which this version does not have; verify pair calibrations only")
     if steps_per_tc is None:
         steps_per_tc = ADHESIVE_STEPS_PER_TC if cal.params.adhesion != "none" \
             else DEFAULT_STEPS_PER_TC

@@ -164,23 +164,30 @@ class Model:
                 np.array([math.log(ETA_RANGE[1]), BETA_MAX, w_hi]))
 
     def starts(self, count=6):
-        """The best ``count`` well-separated points of a coarse (eta, beta, v_p) grid
-        (closed forms), spanning the data's speeds a hundredfold either way."""
+        """Starts for the local fits: the best ``count`` well-separated points of a coarse
+        (eta, beta, v_p) grid (closed forms, spanning the data's speeds a hundredfold
+        either way), by the weighted cost and, if sigma is given, also by the unweighted
+        one (a few very precise points can hide the right basin from the weighted grid)."""
         v = self.data.velocity
         etas = np.geomspace(1e-2, 1e3, 26)
         betas = np.concatenate([[0.0], np.geomspace(1e-2, 1e2, 13)])
         decades = math.log10(v.max() / v.min()) + 4.0
         vps = np.geomspace(v.min() / 100.0, v.max() * 100.0, int(8 * decades) + 1)
         E, B, V = np.meshgrid(etas, betas, vps, indexing="ij")
-        r = self.misfit(self.closed(E[..., None], B[..., None], V[..., None]))
-        cost = np.sum(r * r, axis=-1)
+        r = self.misfit(self.closed(E[..., None], B[..., None], V[..., None])) / self.weight
+        costs = [np.sum((r * self.weight) ** 2, axis=-1)]
+        if self.data.sigma is not None:
+            costs.append(np.sum(r * r, axis=-1))
         picked = []
-        for flat in np.argsort(cost, axis=None):
-            ijk = np.array(np.unravel_index(flat, cost.shape))
-            if all(np.max(np.abs(ijk - q)) > 2 for q in picked):
-                picked.append(ijk)
-                if len(picked) == count:
-                    break
+        for cost in costs:
+            mine = []
+            for flat in np.argsort(cost, axis=None):
+                ijk = np.array(np.unravel_index(flat, cost.shape))
+                if all(np.max(np.abs(ijk - q)) > 2 for q in picked + mine):
+                    mine.append(ijk)
+                    if len(mine) == count:
+                        break
+            picked += mine
         return [self.theta(E[tuple(q)], B[tuple(q)], V[tuple(q)]) for q in picked]
 
 

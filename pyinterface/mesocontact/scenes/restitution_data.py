@@ -29,12 +29,15 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["RestitutionData", "check_data", "read_csv", "relative_sigma", "MIN_POINTS", "E_MAX",
-           "COLUMNS"]
+           "E_RESOLUTION", "COLUMNS"]
 
 #: fewest collisions a calibration accepts: 3 parameters plus one degree of freedom
 MIN_POINTS = 4
 #: largest accepted restitution coefficient (measurement noise can push e above 1)
 E_MAX = 1.5
+#: resolution of a measured e: no collision test measures e better than this (used as the
+#: smallest uncertainty of e: :func:`relative_sigma`, and the calibration's scatter floor)
+E_RESOLUTION = 1e-3
 #: required and optional CSV columns
 COLUMNS = ("velocity", "e")
 OPTIONAL = ("sigma",)
@@ -129,23 +132,27 @@ def check_data(velocity, e, sigma=None, source="arrays") -> RestitutionData:
     return RestitutionData(arrays["velocity"], arrays["e"], arrays.get("sigma"), source)
 
 
-def relative_sigma(e, rel):
-    """Uncertainties proportional to e: ``rel * e``; a stuck point (e = 0) gets ``rel``
-    times the smallest e > 0, the resolution of the nearest rebound.
+def relative_sigma(e, rel, floor=E_RESOLUTION):
+    """Uncertainties proportional to e, ``max(rel * e, floor)``; ``floor`` for a stuck point.
+
+    The floor (default :data:`E_RESOLUTION`) keeps a tiny e near a window edge from
+    being weighted as if it were known to 1% of itself, and gives the sticking
+    points, whose e = 0 is as certain as the test can tell, the test's resolution.
 
     Parameters
     ----------
     e : array_like
-        Coefficients of restitution, at least one > 0.
+        Coefficients of restitution.
     rel : float
         Relative uncertainty, > 0 (0.01 for 1%).
+    floor : float
+        Smallest uncertainty, > 0.
     """
     e = np.asarray(e, dtype=float)
-    if not (rel > 0.0 and math.isfinite(rel)):
-        raise ValueError(f"rel ({rel!r}) must be a finite number > 0")
-    if not np.any(e > 0.0):
-        raise ValueError("relative_sigma: every e is 0; a relative uncertainty needs e > 0")
-    return rel * np.where(e > 0.0, e, e[e > 0.0].min())
+    for name, x in (("rel", rel), ("floor", floor)):
+        if not (x > 0.0 and math.isfinite(x)):
+            raise ValueError(f"{name} ({x!r}) must be a finite number > 0")
+    return np.maximum(rel * e, floor)
 
 
 def read_csv(path) -> RestitutionData:
