@@ -20,6 +20,7 @@
 #include "fix_wall_gran_luding.h"
 
 #include "luding_coeffs.h"
+#include "luding_dispatch.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -744,7 +745,7 @@ void FixWallGranLuding::touch(int i, int surface, double *hist, double dist, con
    is not in the loop
 ------------------------------------------------------------------------- */
 
-template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::select_kernel()
+template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::select()
 {
   kernel = &FixWallGranLuding::apply<UNLOAD, ADH, DAMP, TANG>;
 }
@@ -758,42 +759,10 @@ void FixWallGranLuding::choose_kernel()
   if (u != LINEAR || a != NONE || damp || coeffs.tangential)
     error->all(FLERR, "{}: this build (LUDING_NORMAL_ONLY) has only linear unloading without "
                "damping, adhesion or friction", COMMAND);
-  select_kernel<LINEAR, NONE, 0, 0>();
-  return;
 #endif
 
-#define LUDING_WALL_ADH(U, D, T)                                   \
-  switch (a) {                                                     \
-    case NONE: select_kernel<U, NONE, D, T>(); break;              \
-    case REVERSIBLE: select_kernel<U, REVERSIBLE, D, T>(); break;  \
-    default: select_kernel<U, JUMPIN, D, T>(); break;              \
-  }
-#define LUDING_WALL_UNLOAD(D, T)                              \
-  if (u == SQRT) {                                            \
-    LUDING_WALL_ADH(SQRT, D, T)                               \
-  } else {                                                    \
-    LUDING_WALL_ADH(LINEAR, D, T)                             \
-  }
-  // friction bits: tangential, and with it rolling and twisting resistance
-  const int fric = coeffs.tangential ? (TANGENTIAL_ON | (coeffs.rolling ? ROLLING_ON : 0) |
-                                        (coeffs.twisting ? TWISTING_ON : 0))
-                                     : FRICTION_OFF;
-#define LUDING_WALL_FRICTION(D)                                         \
-  switch (fric) {                                                       \
-    case FRICTION_OFF: LUDING_WALL_UNLOAD(D, FRICTION_OFF) break;       \
-    case TANGENTIAL_ON: LUDING_WALL_UNLOAD(D, TANGENTIAL_ON) break;     \
-    case TANGENTIAL_ON | ROLLING_ON: LUDING_WALL_UNLOAD(D, 3) break;    \
-    case TANGENTIAL_ON | TWISTING_ON: LUDING_WALL_UNLOAD(D, 5) break;   \
-    default: LUDING_WALL_UNLOAD(D, 7) break;                            \
-  }
-  if (damp) {
-    LUDING_WALL_FRICTION(1)
-  } else {
-    LUDING_WALL_FRICTION(0)
-  }
-#undef LUDING_WALL_FRICTION
-#undef LUDING_WALL_UNLOAD
-#undef LUDING_WALL_ADH
+  const int fric = friction_bits(coeffs.tangential, coeffs.rolling, coeffs.twisting);
+  dispatch_kernel<false>(u, a, damp, fric, *this);
 }
 
 /* ----------------------------------------------------------------------

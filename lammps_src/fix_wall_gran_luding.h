@@ -38,6 +38,9 @@ class FixWallGranLuding : public Fix {
   double compute_vector(int) override;
   double memory_usage() override;
 
+  // take the kernel for these template arguments (Luding::dispatch_kernel)
+  template <int UNLOAD, int ADH, int DAMP, int TANG> void select();
+
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
   void set_arrays(int) override;
@@ -111,7 +114,6 @@ class FixWallGranLuding : public Fix {
   template <int UNLOAD, int ADH, int DAMP, int TANG>
   void touch(int i, int surface, double *hist, double dist, const Luding::Vec3 &n,
              double radius_w, const Luding::Vec3 &vwall, const Luding::Vec3 &wwall);
-  template <int UNLOAD, int ADH, int DAMP, int TANG> void select_kernel();
   void choose_kernel();
 
   void set_wall_motion();

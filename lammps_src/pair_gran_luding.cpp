@@ -19,6 +19,7 @@
 #include "pair_gran_luding.h"
 
 #include "luding_coeffs.h"
+#include "luding_dispatch.h"
 #include "fix_luding_companion.h"
 #include "luding_lammps_compat.h"
 
@@ -409,7 +410,7 @@ LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, 
    optional terms in use, so the loop has no branch for a term that is off
 ------------------------------------------------------------------------- */
 
-template <int UNLOAD, int ADH, int DAMP, int TANG> void PairGranLuding::select_kernel()
+template <int UNLOAD, int ADH, int DAMP, int TANG> void PairGranLuding::select()
 {
   kernel[0] = &PairGranLuding::eval<UNLOAD, ADH, DAMP, TANG, 0>;
   kernel[1] = &PairGranLuding::eval<UNLOAD, ADH, DAMP, TANG, 1>;
@@ -442,43 +443,10 @@ void PairGranLuding::choose_kernel()
   if (u != LINEAR || a != NONE || any_damping || any_tangential)
     error->all(FLERR, "pair gran/luding: this build (LUDING_NORMAL_ONLY) has only linear "
                "unloading without damping, adhesion or friction");
-  select_kernel<LINEAR, NONE, 0, 0>();
-  return;
 #endif
 
-#define LUDING_SELECT_ADH(U, D, T)                                \
-  switch (a) {                                                    \
-    case NONE: select_kernel<U, NONE, D, T>(); break;             \
-    case REVERSIBLE: select_kernel<U, REVERSIBLE, D, T>(); break; \
-    case JUMPIN: select_kernel<U, JUMPIN, D, T>(); break;         \
-    default: select_kernel<U, PER_PAIR, D, T>(); break;           \
-  }
-#define LUDING_SELECT_UNLOAD(D, T)                       \
-  switch (u) {                                           \
-    case LINEAR: LUDING_SELECT_ADH(LINEAR, D, T) break;  \
-    case SQRT: LUDING_SELECT_ADH(SQRT, D, T) break;      \
-    default: LUDING_SELECT_ADH(PER_PAIR, D, T) break;    \
-  }
-  // friction bits: tangential, and with it rolling and twisting resistance
-  const int fric = any_tangential ? (TANGENTIAL_ON | (any_rolling ? ROLLING_ON : 0) |
-                                     (any_twisting ? TWISTING_ON : 0))
-                                  : FRICTION_OFF;
-#define LUDING_SELECT_FRICTION(D)                                                  \
-  switch (fric) {                                                                  \
-    case FRICTION_OFF: LUDING_SELECT_UNLOAD(D, FRICTION_OFF) break;                \
-    case TANGENTIAL_ON: LUDING_SELECT_UNLOAD(D, TANGENTIAL_ON) break;              \
-    case TANGENTIAL_ON | ROLLING_ON: LUDING_SELECT_UNLOAD(D, 3) break;             \
-    case TANGENTIAL_ON | TWISTING_ON: LUDING_SELECT_UNLOAD(D, 5) break;            \
-    default: LUDING_SELECT_UNLOAD(D, 7) break;                                     \
-  }
-  if (any_damping) {
-    LUDING_SELECT_FRICTION(1)
-  } else {
-    LUDING_SELECT_FRICTION(0)
-  }
-#undef LUDING_SELECT_FRICTION
-#undef LUDING_SELECT_UNLOAD
-#undef LUDING_SELECT_ADH
+  const int fric = friction_bits(any_tangential, any_rolling, any_twisting);
+  dispatch_kernel<true>(u, a, any_damping != 0, fric, *this);
 }
 
 /* ---------------------------------------------------------------------- */

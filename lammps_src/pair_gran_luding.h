@@ -45,6 +45,9 @@ class PairGranLuding : public Pair {
 
   void reinit() override;
 
+  // take the kernel for these template arguments (Luding::dispatch_kernel)
+  template <int UNLOAD, int ADH, int DAMP, int TANG> void select();
+
   // called on every rank by fix GRAN_LUDING_COMPANION: before the history
   // fix writes its restart data, and at the end of a run
   void prepare_history_for_restart();
@@ -99,7 +102,6 @@ class PairGranLuding : public Pair {
   template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG>
   void interact(Step &, const Luding::Coeffs &, int i, int j, double radi, double radj,
                 double delx, double dely, double delz, double rsq, double *history);
-  template <int UNLOAD, int ADH, int DAMP, int TANG> void select_kernel();
   void choose_kernel();
   void clear_resistance_springs(double *history) const;
 
