@@ -18,7 +18,12 @@ sticky particles" (Granular Matter 2014), with the branches
 * linear viscous damping ``gamma_n vn`` for ``delta > 0``;
 * optional tangential friction (:func:`tangential_force`, a separate function
   called only when friction is on): a linear tangential spring with damping
-  and the adhesion-shifted Coulomb limit ``|f_t| <= mu (f_hys + kc delta)``.
+  and the adhesion-shifted Coulomb limit ``|f_t| <= mu (f_hys + kc delta)``;
+* optional rolling and twisting resistance (:func:`resistance_torques`, with
+  :func:`rolling_resistance` and :func:`twisting_resistance`; docs/model.md
+  sec. 12): springs on the relative rotation, limited by ``mu_r`` and
+  ``mu_o`` times the same load, acting through torques only.  The rolling
+  spring and the tangential one are one plane-spring form (``_plane_spring``).
 
 Everything is a pure, vectorised function of per-contact arrays: no loop over
 contacts, no state. Optional terms cost nothing when off: the code path is
@@ -46,10 +51,20 @@ __all__ = [
     "LawResult",
     "TangentialCoeffs",
     "TangentialResult",
+    "RollingCoeffs",
+    "TwistingCoeffs",
+    "TwistingResult",
+    "ResistanceResult",
     "coeffs",
     "contact_force",
+    "cross_rows",
     "tangential_coeffs",
     "tangential_force",
+    "rolling_coeffs",
+    "rolling_resistance",
+    "twisting_coeffs",
+    "twisting_resistance",
+    "resistance_torques",
     "tensile_dmax",
 ]
 
@@ -336,7 +351,9 @@ class TangentialCoeffs(NamedTuple):
 
 
 class TangentialResult(NamedTuple):
-    """Output of :func:`tangential_force`, one row per contact.
+    """Output of :func:`tangential_force` (and of :func:`rolling_resistance`,
+    the same plane spring: ``force`` is then ``f_r``, ``xi`` the rolling spring,
+    ``slip`` its limit), one row per contact.
 
     Attributes
     ----------
@@ -359,6 +376,23 @@ class TangentialResult(NamedTuple):
     slip: np.ndarray
 
 
+def _coeff_triples(params, index, names, what):
+    """(stiffness, coefficient, damping) columns of an optional spring from Params
+    (one, or a table with zeros for the rows without it)."""
+    if hasattr(params, "k1"):
+        if getattr(params, names[0]) is None:
+            raise ValueError(f"params: no {what} ({', '.join(names)} are None)")
+        return tuple(float(getattr(params, k)) for k in names)
+    table = list(params)
+    if not table:
+        raise ValueError("params: empty table of Params")
+    cols = np.array([[getattr(p, k) for k in names] if getattr(p, names[0]) is not None
+                     else [0.0, 0.0, 0.0] for p in table], dtype=float)
+    if index is not None:
+        cols = cols[np.asarray(index)]
+    return tuple(np.ascontiguousarray(cols[:, k]) for k in range(3))
+
+
 def tangential_coeffs(params, index=None) -> TangentialCoeffs:
     """Friction coefficients from :class:`~mesocontact.params.Params`.
 
@@ -371,18 +405,48 @@ def tangential_coeffs(params, index=None) -> TangentialCoeffs:
     index : array of int, optional
         With a table: row of ``params`` for each contact.
     """
-    if hasattr(params, "k1"):
-        if params.kt is None:
-            raise ValueError("params: no tangential friction (kt, mu, gamma_t are None)")
-        return TangentialCoeffs(float(params.kt), float(params.mu), float(params.gamma_t))
-    table = list(params)
-    if not table:
-        raise ValueError("params: empty table of Params")
-    cols = np.array([[p.kt, p.mu, p.gamma_t] if p.kt is not None else [0.0, 0.0, 0.0]
-                     for p in table], dtype=float)
-    if index is not None:
-        cols = cols[np.asarray(index)]
-    return TangentialCoeffs(*(np.ascontiguousarray(cols[:, k]) for k in range(3)))
+    return TangentialCoeffs(*_coeff_triples(params, index, ("kt", "mu", "gamma_t"),
+                                            "tangential friction"))
+
+
+def cross_rows(a, b):
+    """Row-wise cross product of (M, 3) arrays (np.cross is slow for small M)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def _plane_spring(k, mu, gamma, n, v, xi, load, dt, update):
+    """A spring in the tangent plane with damping and a limit (docs/model.md secs. 10, 12).
+
+    ``f = -(k xi + gamma v)``, ``|f| <= mu max(load, 0)``; in a real step
+    ``xi += v dt`` first, always projected onto the plane normal to ``n``;
+    beyond the limit ``f`` sits on it along the trial force and ``xi = -f/k``.
+    Returns ``TangentialResult(f, xi, 0.5 k |xi|^2, on_limit)``.
+    """
+    n = np.asarray(n, dtype=float)
+    v = np.asarray(v, dtype=float)
+    xi = np.array(xi, dtype=float)              # a copy: the caller's array is never written
+    if update:
+        xi += v * dt
+    xi -= np.einsum("ij,ij->i", xi, n)[:, None] * n
+    k = np.asarray(k, dtype=float)
+    g = np.asarray(gamma, dtype=float)
+    col = (lambda a: a[:, None]) if k.ndim else (lambda a: a)      # noqa: E731
+    f = -(col(k) * xi + (g[:, None] if g.ndim else g) * v)
+    f2 = np.einsum("ij,ij->i", f, f)
+    flim = mu * np.maximum(np.asarray(load, dtype=float), 0.0)
+    slip = f2 > flim * flim
+    if slip.any():
+        # onto the limit along the trial force; the spring sits on the limit
+        s = np.flatnonzero(slip)
+        f[s] *= (_at(flim, s) / np.sqrt(f2[s]))[:, None]
+        ks = col(_at(k, s))
+        xi[s] = np.divide(-f[s], ks, out=np.zeros_like(f[s]), where=ks > 0.0)
+    energy = 0.5 * k * np.einsum("ij,ij->i", xi, xi)
+    return TangentialResult(f, xi, energy, slip)
 
 
 def tangential_force(c: TangentialCoeffs, n, vt, xi, load, dt, update=True) -> TangentialResult:
@@ -425,24 +489,170 @@ def tangential_force(c: TangentialCoeffs, n, vt, xi, load, dt, update=True) -> T
     -------
     TangentialResult
     """
-    n = np.asarray(n, dtype=float)
-    vt = np.asarray(vt, dtype=float)
-    xi = np.array(xi, dtype=float)              # a copy: the caller's array is never written
+    return _plane_spring(c.kt, c.mu, c.gamma_t, n, vt, xi, load, dt, update)
+
+
+# ------------------------------------------------- rolling and twisting
+class RollingCoeffs(NamedTuple):
+    """Rolling resistance coefficients, scalars or one value per contact
+    (docs/model.md sec. 12): spring ``kr`` (force/distance), limit coefficient
+    ``mu_r`` (1), damping ``gamma_r`` (force*time/distance). Build with
+    :func:`rolling_coeffs`."""
+
+    kr: float | np.ndarray
+    mu_r: float | np.ndarray
+    gamma_r: float | np.ndarray
+
+
+class TwistingCoeffs(NamedTuple):
+    """Twisting resistance coefficients ``ko``, ``mu_o``, ``gamma_o`` (as
+    :class:`RollingCoeffs`). Build with :func:`twisting_coeffs`."""
+
+    ko: float | np.ndarray
+    mu_o: float | np.ndarray
+    gamma_o: float | np.ndarray
+
+
+class TwistingResult(NamedTuple):
+    """Output of :func:`twisting_resistance`, one entry per contact: the twisting
+    "force" ``f_o`` (force; the torque on i is ``a' f_o n``), the spring ``xi_o``
+    after the call (distance), the energy ``0.5 ko xi_o^2`` and whether ``f_o``
+    sits on its limit."""
+
+    force: np.ndarray
+    xi: np.ndarray
+    energy: np.ndarray
+    slip: np.ndarray
+
+
+class ResistanceResult(NamedTuple):
+    """Output of :func:`resistance_torques`, one row per contact.
+
+    Attributes
+    ----------
+    torque : ndarray (M, 3)
+        Torque on atom i, ``a' n x f_r + a' f_o n``; on j its negative
+        (torque).
+    energy : ndarray (M,)
+        ``0.5 kr |xi_r|^2 + 0.5 ko xi_o^2``, energy.
+    rolling : TangentialResult or None
+        ``f_r``, ``xi_r`` (after the call), its energy and whether ``f_r``
+        sits on the limit ``mu_r load``; None without rolling resistance.
+    twisting : TwistingResult or None
+        The same for ``f_o`` and ``xi_o``; None without twisting resistance.
+    rolling_torque : ndarray (M, 3) or None
+        Its part ``a' n x f_r`` (LAMMPS ``compute pair/local p11 p12 p13``).
+    twisting_torque : ndarray (M,) or None
+        ``a' f_o``, the twisting torque on i along n (``p14``).
+    """
+
+    torque: np.ndarray
+    energy: np.ndarray
+    rolling: TangentialResult | None
+    twisting: TwistingResult | None
+    rolling_torque: np.ndarray | None
+    twisting_torque: np.ndarray | None
+
+
+def rolling_coeffs(params, index=None) -> RollingCoeffs:
+    """Rolling resistance coefficients from Params (as :func:`tangential_coeffs`;
+    rows without rolling resistance are zeros)."""
+    return RollingCoeffs(*_coeff_triples(params, index, ("kr", "mu_r", "gamma_r"),
+                                         "rolling resistance"))
+
+
+def twisting_coeffs(params, index=None) -> TwistingCoeffs:
+    """Twisting resistance coefficients from Params (as :func:`tangential_coeffs`;
+    rows without twisting resistance are zeros)."""
+    return TwistingCoeffs(*_coeff_triples(params, index, ("ko", "mu_o", "gamma_o"),
+                                          "twisting resistance"))
+
+
+def rolling_resistance(c: RollingCoeffs, n, vr, xi_r, load, dt, update=True) -> TangentialResult:
+    """The rolling "force" ``f_r = -(kr xi_r + gamma_r v_r)``, ``|f_r| <= mu_r
+    max(load, 0)`` (docs/model.md sec. 12): the plane spring of
+    :func:`tangential_force` with the rolling coefficients. ``vr`` is the
+    rolling velocity ``a' (w_i - w_j) x n`` (M, 3), distance/time; ``xi_r``
+    the rolling spring, the same seen from either grain; on the limit
+    ``xi_r = -f_r / kr``."""
+    return _plane_spring(c.kr, c.mu_r, c.gamma_r, n, vr, xi_r, load, dt, update)
+
+
+def twisting_resistance(c: TwistingCoeffs, vo, xi_o, load, dt, update=True) -> TwistingResult:
+    """The twisting "force" ``f_o = -(ko xi_o + gamma_o v_o)``, ``|f_o| <= mu_o
+    max(load, 0)`` (docs/model.md sec. 12), for the twisting velocity
+    ``v_o = a' n . (w_i - w_j)`` (M,) and the scalar spring ``xi_o``
+    (advanced by ``v_o dt`` in real steps; on the limit ``xi_o = -f_o / ko``)."""
+    vo = np.asarray(vo, dtype=float)
+    xi = np.array(xi_o, dtype=float)
     if update:
-        xi += vt * dt
-    xi -= np.einsum("ij,ij->i", xi, n)[:, None] * n
-    kt = np.asarray(c.kt, dtype=float)
-    gt = np.asarray(c.gamma_t, dtype=float)
-    col = (lambda a: a[:, None]) if kt.ndim else (lambda a: a)      # noqa: E731
-    ft = -(col(kt) * xi + (gt[:, None] if gt.ndim else gt) * vt)
-    f2 = np.einsum("ij,ij->i", ft, ft)
-    flim = c.mu * np.maximum(np.asarray(load, dtype=float), 0.0)
-    slip = f2 > flim * flim
+        xi += vo * dt
+    ko = np.asarray(c.ko, dtype=float)
+    f = -(ko * xi + c.gamma_o * vo)
+    flim = c.mu_o * np.maximum(np.asarray(load, dtype=float), 0.0)
+    slip = np.abs(f) > flim
     if slip.any():
-        # onto the limit along the trial force; the spring sits on the limit
         s = np.flatnonzero(slip)
-        ft[s] *= (_at(flim, s) / np.sqrt(f2[s]))[:, None]
-        kts = col(_at(kt, s))
-        xi[s] = np.divide(-ft[s], kts, out=np.zeros_like(ft[s]), where=kts > 0.0)
-    energy = 0.5 * kt * np.einsum("ij,ij->i", xi, xi)
-    return TangentialResult(ft, xi, energy, slip)
+        f[s] = np.where(f[s] > 0.0, 1.0, -1.0) * _at(flim, s)
+        ks = _at(ko, s)
+        xi[s] = np.divide(-f[s], ks, out=np.zeros_like(f[s]), where=ks > 0.0)
+    return TwistingResult(f, xi, 0.5 * ko * xi * xi, slip)
+
+
+def resistance_torques(roll, twist, n, w, arm, xi_r, xi_o, load, dt,
+                       update=True) -> ResistanceResult:
+    """Rolling and twisting torques of contacts (docs/model.md sec. 12).
+
+    With the arm ``a' = a_i a_j / (a_i + a_j) = a12 / 2`` (``a_i`` against a
+    plane wall) and ``w = w_i - w_j`` (against a wall, ``w_i`` minus the
+    wall's angular velocity): rolling velocity ``v_r = a' w x n``, twisting
+    velocity ``v_o = a' n . w``; the torque on i is ``a' n x f_r + a' f_o n``
+    (:func:`rolling_resistance`, :func:`twisting_resistance`), on j its
+    negative, and there is no force.  Seen from j (``n -> -n``, ``w -> -w``)
+    ``v_r`` and ``v_o`` are unchanged: the springs are the same for both
+    grains.  A term whose coefficients are None is not computed.
+
+    Parameters
+    ----------
+    roll : RollingCoeffs or None
+    twist : TwistingCoeffs or None
+    n : ndarray (M, 3)
+        Unit normals, from j to i.
+    w : ndarray (M, 3)
+        Relative angular velocity ``w_i - w_j``, 1/time.
+    arm : float or ndarray (M,)
+        ``a'``, distance.
+    xi_r : ndarray (M, 3) or None
+        Rolling springs before the call (read only with ``roll``), distance.
+    xi_o : ndarray (M,) or None
+        Twisting springs before the call (read only with ``twist``), distance.
+    load : ndarray (M,)
+        The Coulomb load ``f_hys + kc delta`` (:attr:`LawResult.load`), force.
+    dt : float
+        Time step, time.
+    update : bool
+        Real step (springs advanced) or setup (not).
+
+    Returns
+    -------
+    ResistanceResult
+    """
+    n = np.asarray(n, dtype=float)
+    w = np.asarray(w, dtype=float)
+    arm = np.asarray(arm, dtype=float)
+    col = arm[:, None] if arm.ndim else arm
+    torque = np.zeros(n.shape)
+    energy = np.zeros(len(n))
+    rr = tr = t_r = t_o = None
+    if roll is not None:
+        rr = rolling_resistance(roll, n, col * cross_rows(w, n), xi_r, load, dt, update)
+        t_r = col * cross_rows(n, rr.force)
+        torque += t_r
+        energy += rr.energy
+    if twist is not None:
+        tr = twisting_resistance(twist, arm * np.einsum("ij,ij->i", n, w), xi_o, load, dt,
+                                 update)
+        t_o = arm * tr.force
+        torque += t_o[:, None] * n
+        energy += tr.energy
+    return ResistanceResult(torque, energy, rr, tr, t_r, t_o)

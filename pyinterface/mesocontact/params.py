@@ -16,6 +16,13 @@ a linear tangential spring ``kt`` with damping ``gamma_t`` and the
 adhesion-shifted Coulomb limit ``|f_t| <= mu (f_hys + kc delta)``
 (:func:`mesocontact.law.tangential_force`). Off unless all three of ``kt``,
 ``mu``, ``gamma_t`` are given.
+
+Optional rolling and twisting resistance (``pair_coeff ... rolling kr mu_r
+gamma_r`` and ``twisting ko mu_o gamma_o``, docs/model.md sec. 12), only
+together with tangential friction: springs on the relative rotation of the
+two grains, limited by ``mu_r`` and ``mu_o`` times the same adhesion-shifted
+load (:func:`mesocontact.law.resistance_torques`). Each is off unless all
+three of its numbers are given.
 """
 
 from __future__ import annotations
@@ -41,6 +48,10 @@ REFERENCE_DENSITY = 2000.0
 
 _UNLOADING = ("linear", "sqrt")
 _ADHESION = ("none", "reversible", "jumpin")
+# the optional resistances of docs/model.md sec. 12: (name, (stiffness, limit
+# coefficient, damping)), in the order pair_coeff writes them
+_RESISTANCES = (("rolling resistance", ("kr", "mu_r", "gamma_r")),
+                ("twisting resistance", ("ko", "mu_o", "gamma_o")))
 
 
 def _number(name, value):
@@ -102,6 +113,18 @@ class Params:
         (>= 0) and tangential viscous damping gamma_t (force*time/distance,
         >= 0, not mass-scaled, like ``damping``). Give all three or none
         (``None``: frictionless, the default).
+    kr, mu_r, gamma_r : float or None, optional
+        Rolling resistance (``pair_coeff ... rolling kr mu_r gamma_r``,
+        docs/model.md sec. 12): stiffness kr of the rolling spring
+        (force/distance, > 0; the spring is the rolling displacement
+        ``a' theta``), coefficient mu_r of its limit ``mu_r (f_hys + kc
+        delta)`` (>= 0, dimensionless; the torque limit is ``a' mu_r`` times
+        the load) and damping gamma_r (force*time/distance, >= 0). All three
+        or none (``None``: off, the default); needs tangential friction.
+    ko, mu_o, gamma_o : float or None, optional
+        Twisting resistance (``pair_coeff ... twisting ko mu_o gamma_o``),
+        the same three numbers for the relative spin about the normal; all
+        three or none; needs tangential friction.
 
     Raises
     ------
@@ -121,6 +144,12 @@ class Params:
     kt: float | None = None
     mu: float | None = None
     gamma_t: float | None = None
+    kr: float | None = None
+    mu_r: float | None = None
+    gamma_r: float | None = None
+    ko: float | None = None
+    mu_o: float | None = None
+    gamma_o: float | None = None
 
     # ------------------------------------------------------------------ checks
     def __post_init__(self):
@@ -184,28 +213,34 @@ class Params:
         s(self, "damping", damping)
         s(self, "fa", fa)
         s(self, "kca", kca)
-        self._check_tangential()
+        self._check_spring("tangential friction", ("kt", "mu", "gamma_t"),
+                           "or none for a frictionless contact")
+        for what, names in _RESISTANCES:
+            if self._check_spring(what, names, "or none to leave it off") and self.kt is None:
+                raise ValueError(
+                    f"{what} ({', '.join(names)}) needs tangential friction: give kt, mu, "
+                    "gamma_t too")
 
-    def _check_tangential(self):
-        names = ("kt", "mu", "gamma_t")
+    def _check_spring(self, what, names, none_means):
+        """Validate one optional (stiffness, coefficient, damping) triple; True if given."""
         given = [getattr(self, k) is not None for k in names]
         if not any(given):
-            return
+            return False
         if not all(given):
             missing = ", ".join(k for k, g in zip(names, given) if not g)
             raise ValueError(
-                f"tangential friction needs all of kt, mu, gamma_t (missing: {missing}); "
-                "give all three, or none for a frictionless contact")
-        kt, mu, gamma_t = (_number(k, getattr(self, k)) for k in names)
-        if not kt > 0.0:
-            raise ValueError(f"kt ({kt!r}) must be > 0")
+                f"{what} needs all of {', '.join(names)} (missing: {missing}); "
+                f"give all three, {none_means}")
+        k, mu, gamma = (_number(name, getattr(self, name)) for name in names)
+        if not k > 0.0:
+            raise ValueError(f"{names[0]} ({k!r}) must be > 0")
         if not mu >= 0.0:
-            raise ValueError(f"mu ({mu!r}) must be >= 0")
-        if not gamma_t >= 0.0:
-            raise ValueError(f"gamma_t ({gamma_t!r}) must be >= 0")
-        object.__setattr__(self, "kt", kt)
-        object.__setattr__(self, "mu", mu)
-        object.__setattr__(self, "gamma_t", gamma_t)
+            raise ValueError(f"{names[1]} ({mu!r}) must be >= 0")
+        if not gamma >= 0.0:
+            raise ValueError(f"{names[2]} ({gamma!r}) must be >= 0")
+        for name, value in zip(names, (k, mu, gamma)):
+            object.__setattr__(self, name, value)
+        return True
 
     # -------------------------------------------------------------- reference
     @classmethod
@@ -240,6 +275,20 @@ class Params:
         if self.kt is None:
             return None
         return (self.kt, self.mu, self.gamma_t)
+
+    @property
+    def rolling(self):
+        """``(kr, mu_r, gamma_r)`` if rolling resistance is on, else ``None``."""
+        if self.kr is None:
+            return None
+        return (self.kr, self.mu_r, self.gamma_r)
+
+    @property
+    def twisting(self):
+        """``(ko, mu_o, gamma_o)`` if twisting resistance is on, else ``None``."""
+        if self.ko is None:
+            return None
+        return (self.ko, self.mu_o, self.gamma_o)
 
     @property
     def elastic(self):
@@ -353,6 +402,13 @@ class Params:
         m_t = (2/7) mr for solid spheres), and the tangential damping time
         ``pi m_t / gamma_t`` enter the minimum too, as in the LAMMPS
         time-step warning.
+
+        With rolling (twisting) resistance, ``pi sqrt(0.4 mr / kr)`` and
+        ``pi 0.4 mr / gamma_r`` (the same with ``ko``, ``gamma_o``): the
+        spring turns the grains against each other with the torque
+        ``a'^2 kr`` per unit angle, on the relative inertia whose mass
+        ``I_eff / a'^2`` is at least ``0.4 mr`` for solid spheres (equal for
+        a plane wall, docs/model.md sec. 14), as in the LAMMPS warning.
         """
         mr_ = np.asarray(mr, dtype=float)
         stiffest = max(self.kp, self.kc, self.kca if self.adhesion != "none" else 0.0)
@@ -363,6 +419,12 @@ class Params:
             t = np.minimum(t, np.pi * np.sqrt(mr_ / (3.5 * self.kt)))
             if self.gamma_t > 0.0:
                 t = np.minimum(t, np.pi * (mr_ / 3.5) / self.gamma_t)
+        for spring in (self.rolling, self.twisting):
+            if spring is not None:
+                k, _, gamma = spring
+                t = np.minimum(t, np.pi * np.sqrt(0.4 * mr_ / k))
+                if gamma > 0.0:
+                    t = np.minimum(t, np.pi * 0.4 * mr_ / gamma)
         dt = t / 50.0
         return dt if _is_array(mr) else float(dt)
 
@@ -372,8 +434,9 @@ class Params:
 
         ``"k1 kp kc phi_f"``, then ``damping g`` if damping > 0, ``unloading
         sqrt`` if sqrt, ``adhesion reversible|jumpin fa kca`` if adhesion is
-        on, ``tangential kt mu gamma_t`` if friction is on. Numbers use
-        ``repr(float(x))`` so they parse back exactly.
+        on, ``tangential kt mu gamma_t`` if friction is on, then ``rolling
+        kr mu_r gamma_r`` and ``twisting ko mu_o gamma_o`` if those are on.
+        Numbers use ``repr(float(x))`` so they parse back exactly.
         """
         r = lambda x: repr(float(x))  # noqa: E731
         parts = [r(self.k1), r(self.kp), r(self.kc), r(self.phi_f)]
@@ -385,6 +448,10 @@ class Params:
             parts += ["adhesion", self.adhesion, r(self.fa), r(self.kca)]
         if self.kt is not None:
             parts += ["tangential", r(self.kt), r(self.mu), r(self.gamma_t)]
+        if self.kr is not None:
+            parts += ["rolling", r(self.kr), r(self.mu_r), r(self.gamma_r)]
+        if self.ko is not None:
+            parts += ["twisting", r(self.ko), r(self.mu_o), r(self.gamma_o)]
         return " ".join(parts)
 
     # -------------------------------------------------------- transformations
@@ -414,6 +481,8 @@ class Params:
         is 0), phi_f by the arithmetic mean, fa by the geometric mean. The
         unloading and adhesion modes must agree. With friction: kt and gamma_t
         harmonic, mu arithmetic; friction must be on for both or for neither.
+        Rolling and twisting resistance likewise: kr, gamma_r, ko, gamma_o
+        harmonic, mu_r, mu_o arithmetic; each on for both or for neither.
 
         Raises
         ------
@@ -433,17 +502,22 @@ class Params:
                 f"adhesion modes differ ({self.adhesion!r} vs {other.adhesion!r}); "
                 "cannot mix, set the I J pair explicitly"
             )
-        if (self.kt is None) != (other.kt is None):
-            raise ValueError(
-                "tangential friction is on for one type and off for the other "
-                f"({self.tangential!r} vs {other.tangential!r}); "
-                "cannot mix, set the I J pair explicitly"
-            )
         on = self.adhesion != "none"
         friction = {}
-        if self.kt is not None:
-            friction = dict(kt=_harmonic(self.kt, other.kt), mu=0.5 * (self.mu + other.mu),
-                            gamma_t=_harmonic(self.gamma_t, other.gamma_t))
+        for what, (k, mu, gamma) in (("tangential friction", ("kt", "mu", "gamma_t")),
+                                     *_RESISTANCES):
+            mine, theirs = (tuple(getattr(p, n) for n in (k, mu, gamma)) for p in (self, other))
+            if (mine[0] is None) != (theirs[0] is None):
+                raise ValueError(
+                    f"{what} is on for one type and off for the other "
+                    f"({None if mine[0] is None else mine!r} vs "
+                    f"{None if theirs[0] is None else theirs!r}); "
+                    "cannot mix, set the I J pair explicitly"
+                )
+            if mine[0] is not None:
+                friction.update({k: _harmonic(mine[0], theirs[0]),
+                                 mu: 0.5 * (mine[1] + theirs[1]),
+                                 gamma: _harmonic(mine[2], theirs[2])})
         return Params(
             k1=_harmonic(self.k1, other.k1),
             kp=_harmonic(self.kp, other.kp),

@@ -4,16 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..law import cross_rows  # the one row-wise cross product (the law needs it too)
+
 __all__ = ["check_array", "cross_rows"]
-
-
-def cross_rows(a, b):
-    """Row-wise cross product of (M, 3) arrays (np.cross is slow for small M)."""
-    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
 
 
 def check_array(name, a, shape=None, positive=False):
