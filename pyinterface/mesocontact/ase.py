@@ -88,6 +88,18 @@ class LudingCalculator(Calculator):
     the torques are the ``"torques"`` property (``get_torques()``). **ASE's
     integrators do not integrate rotation**: omega stays what you set.
 
+    Rolling and twisting resistance (``params`` with ``kr, mu_r, gamma_r``
+    and/or ``ko, mu_o, gamma_o``, LAMMPS ``pair_coeff ... rolling ...
+    twisting ...``, docs/model.md sec. 12), with friction only: with the arm
+    ``a' = a_i a_j/(a_i + a_j)`` and ``w = w_i - w_j``, a rolling spring
+    ``xi_r`` advanced by ``v_r dt = a' (w x n) dt`` and kept in the tangent
+    plane gives ``f_r = -(kr xi_r + gamma_r v_r)``, ``|f_r| <= mu_r (f_hys +
+    kc delta)``, and a twisting spring ``xi_o`` advanced by ``a' (n . w) dt``
+    gives ``f_o = -(ko xi_o + gamma_o v_o)``, ``|f_o| <= mu_o (f_hys + kc
+    delta)``; the torques ``a' n x f_r + a' f_o n`` on i (their negative on
+    j, no force) join the ``"torques"``, ``0.5 kr |xi_r|^2 + 0.5 ko xi_o^2``
+    the energy. The springs are part of the committed history.
+
     Parameters
     ----------
     params : Params
@@ -139,7 +151,7 @@ class LudingCalculator(Calculator):
     ``[0, L)``) longer than twice the largest cutoff ``a_i + a_j + |delta_a|``.
 
     History and ASE's caching. The calculator keeps the contact history
-    (``dmax``, jump-in ``touched``, friction springs) per pair of atom
+    (``dmax``, jump-in ``touched``, friction, rolling and twisting springs) per pair of atom
     **indices** (they are the atom IDs; reordering atoms scrambles it). It is
     committed once per configuration:
 
@@ -196,7 +208,8 @@ class LudingCalculator(Calculator):
                                  "dynamics for the tangential spring increment v_t dt")
             self.implemented_properties = self.implemented_properties + ["torques"]
         self.dt = None if dt is None else float(dt)
-        velocity_law = params.damping > 0.0 or (self.friction and params.gamma_t > 0.0)
+        velocity_law = params.damping > 0.0 or (self.friction and any(
+            g is not None and g > 0.0 for g in (params.gamma_t, params.gamma_r, params.gamma_o)))
         self._watched = ["radius", "masses"]
         if velocity_law and velocity_changes == "recompute":
             self._watched += ["momenta", "omega"]
@@ -368,6 +381,7 @@ class _ReferenceBackend:
         self.n, self.pbc = len(st.x), st.pbc
         self.dmax = {}               # {(id_i, id_j): (dmax, touched)}
         self.xi = {}                 # {(id_i, id_j): spring seen from id_i}
+        self.roll, self.twist = {}, {}   # rolling and twisting springs (either orientation)
         self._static = None
         self.update_static(st)
 
@@ -384,12 +398,12 @@ class _ReferenceBackend:
 
     def evaluate(self, st, update):
         fric = self.engine._friction
-        kw = dict(omega=st.omega, xi=self.xi) if fric else {}
+        kw = dict(omega=st.omega, xi=self.xi, roll=self.roll, twist=self.twist) if fric else {}
         ev = self.engine.evaluate(st.x, st.v, self.dmax, update, **kw)
         if update:
             self.dmax = ev.history_new
             if fric:
-                self.xi = ev.xi_new
+                self.xi, self.roll, self.twist = ev.xi_new, ev.roll_new, ev.twist_new
         return ev.forces, ev.pe, ev.torques
 
     def history(self):

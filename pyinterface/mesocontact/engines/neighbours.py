@@ -8,20 +8,25 @@ periodic axes).
 
 A pair is keyed ``id_i * key_base + id_j`` (id_i < id_j, ``key_base`` = largest
 atom ID + 1). Its history (``dmax`` and the jump-in flag ``touched``; with
-friction the tangential spring ``xi``, seen from id_i) lives in arrays aligned
-with a list sorted by key and is carried to a new list with
+friction the springs: the tangential ``xi``, seen from id_i, and with rolling
+and twisting resistance ``xi_r`` and ``xi_o``, the same from either grain, as
+the columns of one array laid out by :class:`SpringLayout`) lives in arrays
+aligned with a list sorted by key and is carried to a new list with
 :func:`numpy.searchsorted` (:func:`history_to`, :func:`xi_to`); the dicts
 ``{(id_i, id_j): ...}`` that users see are views (:func:`history_view`,
-:func:`xi_view`) and inputs (:func:`history_arrays`, :func:`xi_arrays`).
+:meth:`SpringLayout.views`) and inputs (:func:`history_arrays`,
+:meth:`SpringLayout.arrays`).
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["periodic_box", "find_pairs", "min_image", "history_to", "xi_to", "history_arrays", "xi_arrays",
-           "history_view", "xi_view"]
+__all__ = ["periodic_box", "find_pairs", "min_image", "history_to", "xi_to", "history_arrays",
+           "history_view", "xi_view", "SpringLayout"]
 
 
 def periodic_box(box, dim):
@@ -121,9 +126,9 @@ def history_to(cand_key, keys, dmax, touched):
 
 
 def xi_to(cand_key, keys, xi):
-    """Spring array (M, 3) aligned with the list keys ``cand_key`` (sorted), from sorted
-    (keys, xi)."""
-    hx = np.zeros((len(cand_key), 3))
+    """Spring array (M, width) aligned with the list keys ``cand_key`` (sorted), from sorted
+    (keys, xi (K, width))."""
+    hx = np.zeros((len(cand_key),) + np.shape(xi)[1:])
     if len(keys) and len(cand_key):
         pos = np.minimum(np.searchsorted(cand_key, keys), len(cand_key) - 1)
         ok = cand_key[pos] == keys
@@ -147,22 +152,6 @@ def history_arrays(hist, key_base):
     return keys[order], hd[order], ht[order]
 
 
-def xi_arrays(xi, key_base):
-    """Sorted (keys, xi) from ``{(a, b): xi seen from a}`` (negated if a > b)."""
-    items = list((xi or {}).items())
-    keys = np.zeros(len(items), np.int64)
-    vals = np.zeros((len(items), 3))
-    for n, ((a, b), val) in enumerate(items):
-        a, b = int(a), int(b)
-        lo, hi = min(a, b), max(a, b)
-        if not (0 < lo and hi < key_base) or a == b:
-            raise ValueError(f"tangential history: pair ({a}, {b}) has an unknown atom ID")
-        w = np.array(val, dtype=float).reshape(3)
-        keys[n], vals[n] = lo * key_base + hi, (w if a < b else -w)
-    order = np.argsort(keys, kind="stable")
-    return keys[order], vals[order]
-
-
 def history_view(keys, hd, ht, key_base):
     """``{(id_i, id_j): (dmax, touched)}`` of the non-zero histories."""
     return {(int(k // key_base), int(k % key_base)): (float(d), int(t))
@@ -174,3 +163,58 @@ def xi_view(keys, xi, key_base):
     nz = np.any(xi != 0.0, axis=1)
     return {(int(k // key_base), int(k % key_base)): xi[m].copy()
             for m, k in zip(np.flatnonzero(nz), keys[nz])}
+
+
+class SpringLayout(NamedTuple):
+    """Columns of a pair's springs: ``xi`` 0:3 (seen from the lower ID), then with
+    rolling resistance ``xi_r`` (3), with twisting ``xi_o`` (1), as LAMMPS's
+    history slots (docs/model.md sec. 3.1)."""
+
+    roll: slice | None
+    twist: int | None
+    width: int
+
+    @classmethod
+    def of(cls, rolling, twisting):
+        roll = slice(3, 6) if rolling else None
+        twist = (6 if rolling else 3) if twisting else None
+        return cls(roll, twist, 3 + 3 * bool(rolling) + bool(twisting))
+
+    def arrays(self, key_base, xi=None, roll=None, twist=None):
+        """Sorted (keys, springs (K, width)) from ``{(a, b): xi seen from a}`` (negated
+        if a > b), ``{(a, b): xi_r}`` and ``{(a, b): xi_o}`` (either order: the same
+        from both grains)."""
+        rows = {}
+
+        def row(a, b, what):
+            a, b = int(a), int(b)
+            lo, hi = min(a, b), max(a, b)
+            if not (0 < lo and hi < key_base) or a == b:
+                raise ValueError(f"{what} history: pair ({a}, {b}) has an unknown atom ID")
+            return rows.setdefault(lo * key_base + hi, np.zeros(self.width)), a < b
+
+        for (a, b), val in (xi or {}).items():
+            r, up = row(a, b, "tangential")
+            w = np.array(val, dtype=float).reshape(3)
+            r[0:3] = w if up else -w
+        for what, given, col in (("rolling", roll, self.roll), ("twisting", twist, self.twist)):
+            if given and col is None:
+                raise ValueError(f"{what} history given, but no type pair has {what} "
+                                 "resistance")
+            for (a, b), val in (given or {}).items():
+                r, _ = row(a, b, what)
+                r[col] = np.array(val, dtype=float).reshape(-1 if what == "rolling" else ())
+        keys = np.array(sorted(rows), dtype=np.int64)
+        vals = np.array([rows[k] for k in keys.tolist()]).reshape(len(keys), self.width)
+        return keys, vals
+
+    def views(self, keys, hx, key_base):
+        """``(xi, xi_r, xi_o)`` dicts ``{(id_i, id_j): ...}`` of the non-zero springs
+        (None for a spring the layout lacks)."""
+        tw = None
+        if self.twist is not None:
+            col = hx[:, self.twist]
+            tw = {(int(k // key_base), int(k % key_base)): float(col[m])
+                  for m, k in zip(np.flatnonzero(col != 0.0), keys[col != 0.0])}
+        return (xi_view(keys, hx[:, 0:3], key_base),
+                None if self.roll is None else xi_view(keys, hx[:, self.roll], key_base), tw)

@@ -28,7 +28,13 @@ Rotation and friction (``Params(kt=..., mu=..., gamma_t=...)``, LAMMPS
 :func:`mesocontact.law.tangential_force` acts at the contact point with torques
 ``T_i -= a_i n x f_t``, ``T_j -= a_j n x f_t``; ``fix freeze`` zeroes the
 torque of frozen atoms too, so their omega stays 0. Without friction nothing of
-this is computed (omega stays as given, torques are 0).
+this is computed (omega stays as given, torques are 0).  With rolling and
+twisting resistance (``Params(kr=..., ko=...)``, docs/model.md sec. 12) the
+pairs in contact also get the torques of :func:`mesocontact.law.resistance_torques`
+(``T`` on the lower-ID atom i, ``-T`` on j, no force); their springs ``xi_r``
+and ``xi_o`` are the same seen from either grain (LAMMPS copies them when a
+pair changes owner), so their dicts need no orientation.  The friction terms
+are :mod:`mesocontact.engines.pair_friction`.
 
 The tangential spring ``xi`` of a pair is stored with the pair key
 (id_i < id_j) **in the orientation of the lower-ID atom i**: the tangential
@@ -62,98 +68,15 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import law
-from ._arrays import check_array, cross_rows
-from .neighbours import (find_pairs, history_arrays, history_to, history_view, periodic_box,
-                         xi_arrays, xi_to, xi_view)
-from .type_tables import pair_groups, type_tables
-from .walls import WallContacts, WallHistory, WallSet
+from . import pair_friction
+from ._arrays import check_array
+from .neighbours import (SpringLayout, find_pairs, history_arrays, history_to, history_view,
+                         periodic_box, xi_to)
+from .evaluation import Evaluation
+from .type_tables import PairSprings, pair_groups, type_tables
+from .walls import WallHistory, WallSet
 
 __all__ = ["Evaluation", "ReferenceEngine"]
-
-
-class Evaluation(NamedTuple):
-    """Result of :meth:`ReferenceEngine.evaluate` (one force evaluation).
-
-    Attributes
-    ----------
-    forces : ndarray (N, dim)
-        Total force on each atom as the integrator sees it (pair forces, plus
-        gravity, with frozen atoms zeroed), force.
-    history_new : dict
-        ``{(id_i, id_j): (dmax, touched)}`` after the evaluation (a copy of the
-        given history if ``update`` is False). Only non-zero entries.
-    pe : float
-        Potential energy, the sum of the law energies (docs/model.md sec. 7).
-    pairs : ndarray (M, 2) of int
-        Atom IDs (id_i < id_j) of the pairs within their interaction range
-        (``delta > delta_a``; ``delta > 0`` without adhesion), sorted by ID.
-    delta, f, dmax : ndarray (M,)
-        Overlap, normal force (repulsive > 0; on atom id_i along ``n`` from
-        id_j to id_i) and history overlap after the evaluation (as written,
-        i.e. unchanged if ``update`` is False).
-    branch : ndarray (M,) of int8
-        0 none, 1 loading, 2 un/reloading on k2, 3 tensile, 4 adhesion.
-    pair_forces : ndarray (N, dim)
-        Pair forces only (no gravity, no freeze).
-    index : ndarray (M, 2) of int
-        Atom indices (rows of x) of ``pairs``.
-    touched : ndarray (M,) of int8
-        Jump-in flag after the evaluation (0 unless adhesion is jumpin).
-    energy, k2 : ndarray (M,)
-        Law energy and un/reloading stiffness of each pair (the energy
-        includes ``0.5 kt |xi|^2`` with friction).
-    torques : ndarray (N, 3) or None
-        With friction (of pairs or walls): total torque on each atom as the
-        integrator sees it (frozen atoms zeroed); None without friction.
-    pair_torques : ndarray (N, 3) or None
-        With friction: torques from the pairs only (no freeze).
-    ft : ndarray (M, 3) or None
-        With friction: tangential force on atom id_i (0 for pairs apart).
-    xi : ndarray (M, 3) or None
-        With friction: tangential spring of each pair after the evaluation, in
-        the orientation of id_i (the input, unchanged, if ``update`` is False).
-    slip : ndarray (M,) of bool or None
-        With friction: the pair slides (Coulomb limit reached).
-    xi_new : dict or None
-        With friction: ``{(id_i, id_j): xi}`` of all non-zero springs after
-        the evaluation (the given ones, re-oriented, if ``update`` is False).
-    walls : WallContacts or None
-        With walls: each grain's contact with each wall (the fix's
-        ``contacts`` array), the force on each wall (its global vector), the
-        wall energies and the wall history after the evaluation. ``forces``,
-        ``torques`` and ``pe`` include the walls; ``pair_forces`` and
-        ``pair_torques`` do not.
-    """
-
-    forces: np.ndarray
-    history_new: dict
-    pe: float
-    pairs: np.ndarray
-    delta: np.ndarray
-    f: np.ndarray
-    dmax: np.ndarray
-    branch: np.ndarray
-    pair_forces: np.ndarray
-    index: np.ndarray
-    touched: np.ndarray
-    energy: np.ndarray
-    k2: np.ndarray
-    torques: np.ndarray | None = None
-    pair_torques: np.ndarray | None = None
-    ft: np.ndarray | None = None
-    xi: np.ndarray | None = None
-    slip: np.ndarray | None = None
-    xi_new: dict | None = None
-    walls: WallContacts | None = None
-
-
-class _Tangential(NamedTuple):
-    """Friction part of one force evaluation (internal)."""
-
-    torque: np.ndarray   # (N, 3) pair torques
-    xi: np.ndarray       # (M, 3) springs as written (unchanged if not update)
-    ft: np.ndarray       # (M, 3) tangential force on atom i
-    slip: np.ndarray     # (M,) bool
 
 
 class _Candidates(NamedTuple):
@@ -166,7 +89,7 @@ class _Candidates(NamedTuple):
     a12: np.ndarray      # 2 a_i a_j / (a_i + a_j)
     da: np.ndarray       # delta_a of the pair's type pair (0 without adhesion)
     groups: tuple        # of type_tables.Group
-    tang: law.TangentialCoeffs | None = None   # friction coefficients (None: off)
+    springs: PairSprings | None = None   # friction (and resistance) coefficients; None: off
 
 
 class ReferenceEngine:
@@ -292,7 +215,8 @@ class ReferenceEngine:
         self._hd = np.zeros(0)
         self._ht = np.zeros(0, np.int8)
         self._pending = None        # history set before any neighbour list exists
-        self._hx = np.zeros((0, 3)) if self._friction else None   # springs, id_i orientation
+        # springs (SpringLayout columns; xi in the id_i orientation)
+        self._hx = np.zeros((0, self._layout.width)) if self._friction else None
         self._pending_xi = None     # springs set before any neighbour list exists
         self._forces_ready = False
 
@@ -326,6 +250,7 @@ class ReferenceEngine:
         self.pair_params = tt.pair_params
         self._tidx, self._ntypes, self._tp_da = tt.tidx, tt.ntypes, tt.tp_da
         self._da_max, self._damped, self._friction = tt.da_max, tt.damped, tt.friction
+        self._layout = SpringLayout.of(tt.rolling, tt.twisting)
 
     def _check_box(self):
         if self._pax.size:
@@ -347,9 +272,9 @@ class ReferenceEngine:
         i, j, key = i[order], j[order], key[order]
         ri, rj = self.radius[i], self.radius[j]
         tp = self._tidx[i] * self._ntypes + self._tidx[j]
-        groups, tang = pair_groups(self._tt, tp)
+        groups, springs = pair_groups(self._tt, tp)
         return _Candidates(i, j, key, ri + rj, 2.0 * ri * rj / (ri + rj),
-                           self._tp_da[tp], groups, tang)
+                           self._tp_da[tp], groups, springs if self._friction else None)
 
     def _reneighbor(self):
         """Wrap positions into the box and rebuild the list, carrying the history."""
@@ -378,7 +303,7 @@ class ReferenceEngine:
                 nzx = np.any(self._hx != 0.0, axis=1)
                 xkeys, xv = self._cand.key[nzx], self._hx[nzx]
             else:
-                xkeys, xv = np.zeros(0, np.int64), np.zeros((0, 3))
+                xkeys, xv = np.zeros(0, np.int64), np.zeros((0, self._layout.width))
         self._cand = self._candidates(self.x, self._margin)
         self._hd, self._ht = history_to(self._cand.key, keys, hd, ht)
         if self._friction:
@@ -396,11 +321,12 @@ class ReferenceEngine:
     def _compute(self, x, v, cand, hd, ht, update, omega=None, hx=None, want_branch=True):
         """Law on every candidate pair; pair forces on atoms; per-pair results.
 
-        With friction (``cand.tang``) the 9th result is a :class:`_Tangential`
-        (torques, springs, tangential forces, slip), else None. The branch
-        codes (7th) are None unless ``want_branch``.
+        With friction (``cand.springs``) the 9th result is a
+        :class:`~mesocontact.engines.pair_friction.PairFriction` (torques,
+        springs, tangential forces, limits), else None. The branch codes (7th)
+        are None unless ``want_branch``.
         """
-        fric = cand.tang is not None
+        fric = cand.springs is not None
         i, j = cand.i, cand.j
         if not len(i):                  # no candidate pairs: no law call
             return self._no_pairs(x, fric, want_branch)
@@ -452,58 +378,18 @@ class ReferenceEngine:
             F[:, k] = np.bincount(i, fk, n) - np.bincount(j, fk, n)
         tang = None
         if fric:
-            tang, en = self._friction_forces(x, v, omega, cand, dx, r, delta, load, hx, update,
-                                             F, en)
+            tang, en = pair_friction.friction_forces(
+                self.radius, self.dt, self._layout, cand.springs, omega, i, j, cand.a12, v, dx,
+                r, delta, load, hx, update, F, en)
         return F, delta, fpair, dm, tn, en, br, k2, tang
 
-    @staticmethod
-    def _no_pairs(x, fric, want_branch):
+    def _no_pairs(self, x, fric, want_branch):
         """What :meth:`_compute` returns for an empty candidate list."""
         z, n = np.zeros(0), len(x)
-        tang = _Tangential(np.zeros((n, 3)), np.zeros((0, 3)), np.zeros((0, 3)),
-                           np.zeros(0, bool)) if fric else None
+        tang = pair_friction.empty(n, self._layout, self._tt.rolling,
+                                   self._tt.twisting) if fric else None
         return (np.zeros(x.shape), z, z, z, np.zeros(0, np.int8), z,
                 np.zeros(0, np.int8) if want_branch else None, z, tang)
-
-    def _friction_forces(self, x, v, omega, cand, dx, r, delta, load, hx, update, F, en):
-        """Tangential forces and torques of the contacts (adds to F and en in place)."""
-        n_atoms, m = x.shape[0], len(delta)
-        c = np.flatnonzero(delta > 0.0)
-        ic, jc = cand.i[c], cand.j[c]
-        rc = r.take(c)
-        nrm = np.stack([dx[k].take(c) / rc for k in range(3)], axis=1)  # from j to i
-        # (take: rows gathered ~5x faster than by fancy indexing)
-        vr = v.take(ic, axis=0) - v.take(jc, axis=0)
-        ai, aj = self.radius.take(ic), self.radius.take(jc)
-        w = omega if omega is not None else np.zeros((n_atoms, 3))
-        wr = ai[:, None] * w.take(ic, axis=0) + aj[:, None] * w.take(jc, axis=0)
-        # velocity of i relative to j at the contact point (i's at -a_i n, j's at +a_j n),
-        # tangential part: v_r - (v_r.n) n + n x (a_i w_i + a_j w_j)
-        vt = vr - np.einsum("ij,ij->i", vr, nrm)[:, None] * nrm + cross_rows(nrm, wr)
-        tc = cand.tang
-        tc_c = law.TangentialCoeffs(*(a if np.ndim(a) == 0 else a[c] for a in tc))
-        xi_old = hx.take(c, axis=0) if hx is not None and len(hx) else np.zeros((len(c), 3))
-        res = law.tangential_force(tc_c, nrm, vt, xi_old, load[c], self.dt, update)
-        ft = np.zeros((m, 3))
-        ft[c] = res.force
-        slip = np.zeros(m, bool)
-        slip[c] = res.slip
-        if update:
-            xi = np.zeros((m, 3))           # apart (also held by adhesion): spring gone
-            xi[c] = res.xi
-            if np.ndim(tc_c.kt):            # type pairs without friction keep no spring
-                xi[c[tc_c.kt == 0.0]] = 0.0
-        else:
-            xi = np.zeros((m, 3)) if hx is None else hx.copy()
-        en = en + np.bincount(c, res.energy, m) if len(c) else en
-        tor = cross_rows(nrm, res.force)                                     # n x f_t
-        # f_t on i, -f_t on j; torques -a_i n x f_t on i, -a_j n x f_t on j
-        slots = (3 * np.concatenate([ic, jc])[:, None] + np.arange(3)).ravel()
-        F += np.bincount(slots, np.concatenate([res.force, -res.force]).ravel(),
-                         3 * n_atoms).reshape(n_atoms, 3)
-        T = -np.bincount(slots, np.concatenate([ai[:, None] * tor, aj[:, None] * tor]).ravel(),
-                         3 * n_atoms).reshape(n_atoms, 3)
-        return _Tangential(T, xi, ft, slip), en
 
     def _post_force(self, F):
         """fix gravity, then fix freeze (in this order)."""
@@ -528,7 +414,7 @@ class ReferenceEngine:
         if update:
             self._hd, self._ht = dm, tn
             if tang is not None:
-                self._hx = tang.xi
+                self._hx = tang.springs
         self._pair_f = F
         T = None if tang is None else tang.torque
         pe = float(np.sum(en))
@@ -606,6 +492,26 @@ class ReferenceEngine:
         return float(0.2 * np.sum(self.mass[mob] * self.radius[mob] ** 2
                                   * np.sum(self.omega[mob] ** 2, axis=1)))
 
+    def _spring_views(self):
+        """(xi, xi_r, xi_o) dicts of the engine's springs (see :attr:`tangential_history`)."""
+        if self._pending_xi is not None:
+            return self._layout.views(*self._pending_xi, self._key_base)
+        if self._cand is None:
+            lay = self._layout
+            return {}, ({} if lay.roll is not None else None), \
+                ({} if lay.twist is not None else None)
+        return self._layout.views(self._cand.key, self._hx, self._key_base)
+
+    def _set_springs(self, which, value):
+        """Replace one spring's history (0 tangential, 1 rolling, 2 twisting)."""
+        views = list(self._spring_views())
+        views[which] = value
+        keys, vals = self._layout.arrays(self._key_base, *views)
+        if self._cand is None:
+            self._pending_xi = (keys, vals)
+        else:
+            self._hx = xi_to(self._cand.key, keys, vals)
+
     @property
     def tangential_history(self):
         """``{(id_i, id_j): xi}`` (id_i < id_j, xi seen from id_i) of all non-zero springs.
@@ -613,13 +519,7 @@ class ReferenceEngine:
         Empty without friction. Assign a dict ``{(a, b): xi seen from a}`` to
         set it (keys with a > b are negated into the id_i orientation).
         """
-        if not self._friction:
-            return {}
-        if self._pending_xi is not None:
-            return xi_view(*self._pending_xi, self._key_base)
-        if self._cand is None:
-            return {}
-        return xi_view(self._cand.key, self._hx, self._key_base)
+        return self._spring_views()[0] if self._friction else {}
 
     @tangential_history.setter
     def tangential_history(self, xi):
@@ -627,11 +527,33 @@ class ReferenceEngine:
             if xi:
                 raise ValueError("tangential history given, but no type pair has friction")
             return
-        keys, vals = xi_arrays(xi, self._key_base)
-        if self._cand is None:
-            self._pending_xi = (keys, vals)
-        else:
-            self._hx = xi_to(self._cand.key, keys, vals)
+        self._set_springs(0, xi)
+
+    @property
+    def rolling_history(self):
+        """``{(id_i, id_j): xi_r}`` of all non-zero rolling springs (the same seen from
+        either grain; empty without rolling resistance). Assignable, keys in any order."""
+        return (self._spring_views()[1] or {}) if self._friction else {}
+
+    @rolling_history.setter
+    def rolling_history(self, roll):
+        if roll and self._layout.roll is None:
+            raise ValueError("rolling history given, but no type pair has rolling resistance")
+        if self._layout.roll is not None:
+            self._set_springs(1, roll)
+
+    @property
+    def twisting_history(self):
+        """``{(id_i, id_j): xi_o}`` of all non-zero twisting springs (the same seen from
+        either grain; empty without twisting resistance). Assignable."""
+        return (self._spring_views()[2] or {}) if self._friction else {}
+
+    @twisting_history.setter
+    def twisting_history(self, twist):
+        if twist and self._layout.twist is None:
+            raise ValueError("twisting history given, but no type pair has twisting resistance")
+        if self._layout.twist is not None:
+            self._set_springs(2, twist)
 
     @property
     def unwrapped_x(self):
@@ -665,8 +587,8 @@ class ReferenceEngine:
             self._hd, self._ht = history_to(self._cand.key, keys, hd, ht)
 
     # ------------------------------------------------------ pure evaluation
-    def evaluate(self, x, v, history, update=True, *, omega=None, xi=None, step=None,
-                 wall_history=None) -> Evaluation:
+    def evaluate(self, x, v, history, update=True, *, omega=None, xi=None, roll=None,
+                 twist=None, step=None, wall_history=None) -> Evaluation:
         """One force evaluation from a given state, without touching the engine.
 
         Parameters
@@ -683,6 +605,10 @@ class ReferenceEngine:
             Tangential springs ``{(a, b): xi seen from atom a}`` (friction
             only; a > b is negated into the orientation of the lower ID, so
             LAMMPS's (owner, partner) springs can be passed as they are).
+        roll, twist : dict, optional
+            Rolling and twisting springs ``{(a, b): xi_r}``, ``{(a, b): xi_o}``
+            (with those resistances only; the same seen from either grain, so
+            the key's order does not matter).
         step : int, optional
             LAMMPS time step of the evaluation, which places moving walls;
             default :attr:`ntimestep`.
@@ -708,10 +634,10 @@ class ReferenceEngine:
         elif omega is not None:
             raise ValueError("omega given, but no type pair or wall has friction")
         if self._friction:
-            xkeys, xv = xi_arrays(xi, self._key_base)
+            xkeys, xv = self._layout.arrays(self._key_base, xi, roll, twist)
             hx = xi_to(cand.key, xkeys, xv)
-        elif xi:
-            raise ValueError("xi given, but no type pair has friction")
+        elif xi or roll or twist:
+            raise ValueError("xi (roll, twist) given, but no type pair has friction")
         F, delta, fpair, dm, tn, en, br, k2, tang = self._compute(x, v, cand, hd, ht, update,
                                                                   w, hx)
         if update:
@@ -723,10 +649,18 @@ class ReferenceEngine:
         sel = delta > cand.da
         extra = {}
         if tang is not None:
-            extra = dict(pair_torques=tang.torque, ft=tang.ft[sel], xi=tang.xi[sel],
-                         slip=tang.slip[sel],
-                         xi_new=xi_view(cand.key, tang.xi, self._key_base) if update
-                         else xi_view(xkeys, xv, self._key_base))
+            lay = self._layout
+            xi_new, roll_new, twist_new = lay.views(
+                *((cand.key, tang.springs) if update else (xkeys, xv)), self._key_base)
+            extra = dict(pair_torques=tang.torque, ft=tang.ft[sel],
+                         xi=tang.springs[sel, 0:3], slip=tang.slip[sel], xi_new=xi_new,
+                         roll_new=roll_new, twist_new=twist_new)
+            if lay.roll is not None:
+                extra.update(roll_torque=tang.roll_torque[sel], roll_slip=tang.roll_slip[sel],
+                             xi_r=tang.springs[sel, lay.roll])
+            if lay.twist is not None:
+                extra.update(twist_torque=tang.twist_torque[sel],
+                             twist_slip=tang.twist_slip[sel], xi_o=tang.springs[sel, lay.twist])
         Ft, T, pe = F, None if tang is None else tang.torque, float(np.sum(en))
         if self._walls is not None:
             if wall_history is not None and not isinstance(wall_history, WallHistory):

@@ -7,7 +7,9 @@ index ``tp = a * ntypes + b`` (a, b the rank of the types), mixing unset
 (docs/model.md sec. 2.2).  Pairs are split into one law group per
 (unloading, adhesion) mode, since one call of
 :func:`mesocontact.law.contact_force` takes one mode; :func:`pair_groups`
-gathers the coefficients of a neighbour list's pairs group by group.
+gathers the coefficients of a neighbour list's pairs group by group, and those
+of the optional springs (tangential friction, rolling and twisting
+resistance) that some type pair has.
 """
 
 from __future__ import annotations
@@ -19,7 +21,12 @@ import numpy as np
 from .. import law
 from ..params import Params
 
-__all__ = ["Group", "TypeTables", "pair_groups", "type_tables"]
+__all__ = ["Group", "PairSprings", "TypeTables", "pair_groups", "type_tables"]
+
+# the optional springs: name, the Params field that says it is on, the coefficient builder
+_SPRINGS = (("tangential", "kt", law.tangential_coeffs),
+            ("rolling", "kr", law.rolling_coeffs),
+            ("twisting", "ko", law.twisting_coeffs))
 
 
 class Group(NamedTuple):
@@ -27,6 +34,14 @@ class Group(NamedTuple):
 
     sel: np.ndarray | None   # positions in the candidate list (None: all)
     coeffs: law.Coeffs
+
+
+class PairSprings(NamedTuple):
+    """Coefficients of the optional springs of some pairs (None: no pair has it)."""
+
+    tang: law.TangentialCoeffs | None
+    roll: law.RollingCoeffs | None
+    twist: law.TwistingCoeffs | None
 
 
 class TypeTables(NamedTuple):
@@ -39,8 +54,10 @@ class TypeTables(NamedTuple):
     da_max: float             # largest |delta_a|
     damped: bool              # some type pair has normal damping
     friction: bool            # some type pair has tangential friction
-    tang_coeffs: law.TangentialCoeffs | None   # one friction set for all pairs, or
-    tang_table: list | None   # ... per flat type pair (frictionless pairs: zeros)
+    rolling: bool             # ... rolling resistance
+    twisting: bool            # ... twisting resistance
+    springs: dict             # per spring name: (one coefficient set for all pairs, None)
+    #                           or (None, Params per flat type pair; rows without it: zeros)
     tp_group: np.ndarray      # law group of each flat type pair
     group_tables: list        # per group: (scalar Coeffs, None) or (None, Params table)
 
@@ -89,13 +106,11 @@ def type_tables(types, params) -> TypeTables:
     for (a, b), p in table.items():
         plist[a * nt + b] = plist[b * nt + a] = p
     tp_da = np.array([p.delta_a for p in plist])
-    friction = any(p.kt is not None for p in plist)
-    tang_coeffs = tang_table = None
-    if friction:
-        if all(p.tangential == plist[0].tangential for p in plist):
-            tang_coeffs = law.tangential_coeffs(plist[0])
-        else:                           # per type pair; frictionless pairs get zeros
-            tang_table = plist
+    springs = {}
+    for name, field, build in _SPRINGS:
+        if any(getattr(p, field) is not None for p in plist):
+            same = all(getattr(p, name) == getattr(plist[0], name) for p in plist)
+            springs[name] = (build(plist[0]), None) if same else (None, plist)
     modes = sorted({(p.unloading, p.adhesion) for p in plist})
     tp_group = np.array([modes.index((p.unloading, p.adhesion)) for p in plist])
     # per group: scalar coefficients if all its type pairs agree, else a
@@ -112,18 +127,18 @@ def type_tables(types, params) -> TypeTables:
         tidx=np.searchsorted(utypes, types), ntypes=nt,
         pair_params={(int(utypes[a]), int(utypes[b])): p for (a, b), p in table.items()},
         tp_da=tp_da, da_max=float(np.max(np.abs(tp_da))),
-        damped=any(p.damping != 0.0 for p in plist), friction=friction,
-        tang_coeffs=tang_coeffs, tang_table=tang_table, tp_group=tp_group,
-        group_tables=group_tables)
+        damped=any(p.damping != 0.0 for p in plist), friction="tangential" in springs,
+        rolling="rolling" in springs, twisting="twisting" in springs, springs=springs,
+        tp_group=tp_group, group_tables=group_tables)
 
 
 def pair_groups(tt: TypeTables, tp):
-    """Law groups and friction coefficients of pairs with flat type-pair indices ``tp``.
+    """Law groups and spring coefficients of pairs with flat type-pair indices ``tp``.
 
     Returns
     -------
     groups : tuple of Group
-    tang : law.TangentialCoeffs or None
+    springs : PairSprings
     """
     grp = tt.tp_group[tp]
     groups = []
@@ -132,7 +147,8 @@ def pair_groups(tt: TypeTables, tp):
         if table_g is not None:
             c = law.coeffs(table_g, tp if sel is None else tp[sel])
         groups.append(Group(sel, c))
-    tang = None
-    if tt.friction:
-        tang = tt.tang_coeffs if tt.tang_table is None else law.tangential_coeffs(tt.tang_table, tp)
-    return tuple(groups), tang
+    coeffs = []
+    for name, _, build in _SPRINGS:
+        one, table = tt.springs.get(name, (None, None))
+        coeffs.append(one if table is None else build(table, tp))
+    return tuple(groups), PairSprings(*coeffs)

@@ -12,7 +12,10 @@ radius, so for a grain of radius ``a_i`` at distance ``d`` from the plane
 * the normal force ``f n`` (:func:`mesocontact.law.contact_force`) and the
   tangential force ``f_t`` (:func:`mesocontact.law.tangential_force`) act on
   the grain, the torque ``-a_i n x f_t`` turns it;
-* history (``dmax``, jump-in ``touched``, the spring ``xi``) is kept per grain
+* with rolling and twisting resistance (docs/model.md sec. 12) the torques of
+  :func:`mesocontact.law.resistance_torques` with the arm ``a' = a12/2 = a_i``
+  and ``w = w_i`` (a plane wall does not rotate) turn it too;
+* history (``dmax``, jump-in ``touched``, the springs ``xi``, ``xi_r``, ``xi_o``) is kept per grain
   and wall, written in real steps only (docs/model.md sec. 3.3) and cleared
   when the grain is out of reach, ``d >= a_i + fa/kca`` (``d >= a_i`` without
   adhesion); a grain in reach but apart keeps no ``dmax`` and no spring;
@@ -235,12 +238,15 @@ class WallHistory(NamedTuple):
 
     ``dmax`` (nw, N) distance; ``touched`` (nw, N) int8 (jump-in only, else
     0); ``xi`` (nw, N, 3) tangential springs (distance), or None when no wall
-    has friction.
+    has friction; ``xi_r`` (nw, N, 3) and ``xi_o`` (nw, N) the rolling and
+    twisting springs, or None when no wall has that resistance.
     """
 
     dmax: np.ndarray
     touched: np.ndarray
     xi: np.ndarray | None = None
+    xi_r: np.ndarray | None = None
+    xi_o: np.ndarray | None = None
 
 
 class WallContacts(NamedTuple):
@@ -264,7 +270,9 @@ class WallContacts(NamedTuple):
     ``history`` is the wall history after the evaluation (the given one,
     unchanged, if it was not a real step).  With friction on some wall,
     ``ft`` (nw, N, 3) is the tangential force on each grain and ``slip``
-    (nw, N) says where it sits on the Coulomb limit (None otherwise).
+    (nw, N) says where it sits on the Coulomb limit (None otherwise); with
+    rolling (twisting) resistance on some wall ``roll_slip`` (``twist_slip``),
+    (nw, N), says where ``f_r`` (``f_o``) sits on its limit.
     """
 
     delta: np.ndarray
@@ -279,6 +287,8 @@ class WallContacts(NamedTuple):
     history: WallHistory
     ft: np.ndarray | None = None
     slip: np.ndarray | None = None
+    roll_slip: np.ndarray | None = None
+    twist_slip: np.ndarray | None = None
 
 
 class _WallLaw(NamedTuple):
@@ -286,6 +296,8 @@ class _WallLaw(NamedTuple):
 
     coeffs: law.Coeffs
     tang: law.TangentialCoeffs | None
+    roll: law.RollingCoeffs | None
+    twist: law.TwistingCoeffs | None
     range: float        # fa / kca (0 without adhesion), as the fix's coeffs.range
     jumpin: bool
     moving_v: bool      # the wall velocity enters (damping or friction)
@@ -323,14 +335,19 @@ class WallSet:
         self.walls = walls
         self.n, self.dim = int(n), int(dim)
         self.friction = any(w.friction for w in walls)
+        self.rolling = any(w.params.kr is not None for w in walls)
+        self.twisting = any(w.params.ko is not None for w in walls)
         self._laws = []
         for w in walls:
-            c = law.coeffs(w.params)
+            c, p = law.coeffs(w.params), w.params
             fric = w.friction
             rng = c.fa / c.kca if c.adhesion != "none" else 0.0
-            damped = c.damping != 0.0 or (fric and w.params.gamma_t != 0.0)
-            self._laws.append(_WallLaw(c, law.tangential_coeffs(w.params) if fric else None, rng,
-                                       c.adhesion == "jumpin", damped or fric))
+            damped = c.damping != 0.0 or (fric and p.gamma_t != 0.0)
+            self._laws.append(_WallLaw(
+                c, law.tangential_coeffs(p) if fric else None,
+                law.rolling_coeffs(p) if p.kr is not None else None,
+                law.twisting_coeffs(p) if p.ko is not None else None, rng,
+                c.adhesion == "jumpin", damped or fric))
 
     def __len__(self):
         return len(self.walls)
@@ -339,7 +356,9 @@ class WallSet:
         """No wall contact yet (what a new fix holds)."""
         nw, n = len(self.walls), self.n
         return WallHistory(np.zeros((nw, n)), np.zeros((nw, n), np.int8),
-                           np.zeros((nw, n, 3)) if self.friction else None)
+                           np.zeros((nw, n, 3)) if self.friction else None,
+                           np.zeros((nw, n, 3)) if self.rolling else None,
+                           np.zeros((nw, n)) if self.twisting else None)
 
     def check_history(self, hist) -> WallHistory:
         """``hist`` as a WallHistory of the right shapes (None: empty)."""
@@ -355,14 +374,21 @@ class WallSet:
                              f"{dm.shape} and {tc.shape}")
         if not (np.all(np.isfinite(dm)) and np.all(dm >= 0.0)):
             raise ValueError("wall_history: dmax must be finite and >= 0")
-        xi = None
-        if self.friction:
-            xi = np.zeros((nw, n, 3)) if hist.xi is None else np.array(hist.xi, dtype=float)
-            if xi.shape != (nw, n, 3) or not np.all(np.isfinite(xi)):
-                raise ValueError(f"wall_history: xi must be finite with shape {(nw, n, 3)}")
-        elif hist.xi is not None and np.any(hist.xi):
-            raise ValueError("wall_history: springs xi given, but no wall has friction")
-        return WallHistory(dm, tc, xi)
+        springs = []
+        for name, on, shape, what in (("xi", self.friction, (nw, n, 3), "friction"),
+                                      ("xi_r", self.rolling, (nw, n, 3), "rolling resistance"),
+                                      ("xi_o", self.twisting, (nw, n), "twisting resistance")):
+            given = getattr(hist, name)
+            if on:
+                a = np.zeros(shape) if given is None else np.array(given, dtype=float)
+                if a.shape != shape or not np.all(np.isfinite(a)):
+                    raise ValueError(f"wall_history: {name} must be finite with shape {shape}")
+                springs.append(a)
+            elif given is not None and np.any(given):
+                raise ValueError(f"wall_history: springs {name} given, but no wall has {what}")
+            else:
+                springs.append(None)
+        return WallHistory(dm, tc, *springs)
 
     def compute(self, x, v, omega, radius, dt, step, hist, update, F, T=None, details=False):
         """All wall forces of one evaluation, added to F (and T) in place.
@@ -402,8 +428,7 @@ class WallSet:
             With ``details``.
         """
         nw, n, dim = len(self.walls), self.n, self.dim
-        new = WallHistory(np.zeros((nw, n)), np.zeros((nw, n), np.int8),
-                          np.zeros((nw, n, 3)) if self.friction else None) if update else hist
+        new = self.empty_history() if update else hist
         on_wall = np.zeros((nw, dim))
         energy = np.zeros(nw)
         if details:
@@ -413,6 +438,8 @@ class WallSet:
             ncontact = np.zeros(nw, np.int64)
             ft_all = np.zeros((nw, n, 3)) if self.friction else None
             slip_all = np.zeros((nw, n), bool) if self.friction else None
+            limits = {k: np.zeros((nw, n), bool) if on else None
+                      for k, on in (("roll", self.rolling), ("twist", self.twisting))}
         for k, (w, wl) in enumerate(zip(self.walls, self._laws)):
             axis, sgn = w.axis, w.sign
             pos = w.position_at(step, dt)
@@ -450,6 +477,8 @@ class WallSet:
                     if details:
                         ft_all[k, near[c]] = rt.force
                         slip_all[k, near[c]] = rt.slip
+                        for key, lim in rt.limits.items():
+                            limits[key][k, near[c]] = lim
             F[near] += fw
             on_wall[k] = -np.sum(fw, axis=0)
             energy[k] = e_k
@@ -465,22 +494,49 @@ class WallSet:
         contacts = None
         if details:
             contacts = WallContacts(out["delta"], out["dmax"], out["k2"], branch, out["fn"],
-                                    reach_all, on_wall, energy, ncontact, new, ft_all, slip_all)
+                                    reach_all, on_wall, energy, ncontact, new, ft_all, slip_all,
+                                    limits["roll"], limits["twist"])
         return float(np.sum(energy)), new, on_wall, contacts
 
     @staticmethod
     def _friction(k, w, wl, idx, a, vr, vn, load, omega, dt, hist, new, update, fw, c, T):
-        """Tangential force and torque of wall k's contacts idx (adds to fw[c], T);
-        returns the law's TangentialResult."""
+        """Tangential force, torques (and rolling and twisting torques) of wall k's
+        contacts idx (adds to fw[c], T); returns a _WallFriction."""
         m = idx.size
         nrm = np.zeros((m, 3))
         nrm[:, w.axis] = w.sign
+        wi = omega[idx]
         # slip velocity at the contact point, as contact_slip_velocity():
         # v_r + vn n + n x (a_i w_i); the wall has no angular velocity
-        vt = vr + vn[:, None] * nrm + cross_rows(nrm, a[:, None] * omega[idx])
+        vt = vr + vn[:, None] * nrm + cross_rows(nrm, a[:, None] * wi)
         res = law.tangential_force(wl.tang, nrm, vt, hist.xi[k, idx], load, dt, update)
         if update:
             new.xi[k, idx] = res.xi
         fw[c] += res.force
         T[idx] -= a[:, None] * cross_rows(nrm, res.force)
-        return res
+        energy, limits = res.energy, {}
+        if wl.roll is not None or wl.twist is not None:
+            # arm a' = a12 / 2 = a for a plane; w = w_i minus the plane's 0
+            rt = law.resistance_torques(
+                wl.roll, wl.twist, nrm, wi, a, None if wl.roll is None else hist.xi_r[k, idx],
+                None if wl.twist is None else hist.xi_o[k, idx], load, dt, update)
+            T[idx] += rt.torque
+            energy = energy + rt.energy
+            if rt.rolling is not None:
+                limits["roll"] = rt.rolling.slip
+                if update:
+                    new.xi_r[k, idx] = rt.rolling.xi
+            if rt.twisting is not None:
+                limits["twist"] = rt.twisting.slip
+                if update:
+                    new.xi_o[k, idx] = rt.twisting.xi
+        return _WallFriction(res.force, res.slip, energy, limits)
+
+
+class _WallFriction(NamedTuple):
+    """Friction results of one wall's contacts (internal)."""
+
+    force: np.ndarray        # (m, 3) tangential force on the grains
+    slip: np.ndarray         # (m,) f_t on the Coulomb limit
+    energy: np.ndarray       # (m,) spring energies (tangential, rolling, twisting)
+    limits: dict             # "roll", "twist": (m,) bool, f_r / f_o on its limit
