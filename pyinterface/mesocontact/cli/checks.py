@@ -25,6 +25,8 @@ def register(subparsers) -> None:
 # ------------------------------------------------------------ crosscheck
 def _crosscheck_main(args) -> int:
     kw = dict(friction=True) if args.friction else {}
+    if args.rolling:
+        kw["rolling"] = True
     if args.scene == "packing":
         kw.update(agitation=args.agitation, unloading=args.unloading)
     elif args.scene == "box":
@@ -72,6 +74,10 @@ def _register_crosscheck(subparsers) -> None:
     p.add_argument("--friction", action="store_true",
                    help="packing: tangential friction, spinning grains; torques are compared "
                         "too (the box always has friction)")
+    p.add_argument("--rolling", action="store_true",
+                   help="packing, box: rolling and twisting resistance too (implies --friction; "
+                        "for the box, grains and walls); pair/local's rolling and twisting "
+                        "torques p11-p14 are compared and each limit must be reached")
     p.add_argument("--chi", type=float, default=2.0, help="impact: approach speed / v_p (default 2)")
     p.add_argument("--adhesion", choices=("reversible", "jumpin", "none"), default="reversible",
                    help="impact: adhesion mode; box: the walls' mode, reversible or jumpin "

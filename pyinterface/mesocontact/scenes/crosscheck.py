@@ -26,11 +26,15 @@ and compares them in two ways:
       + dtirotate T_n``, as ``fix nve/sphere`` forms it, and the tangential
       springs ``xi`` as the reference's own previous synchronised evaluation
       left them (LAMMPS's pair/local reports them re-evaluated at the end of
-      the step, not as stored);
+      the step, not as stored); with rolling and twisting resistance
+      (``rolling=True``) their springs likewise;
 
     then calls :meth:`ReferenceEngine.evaluate` and compares its forces (and
     with friction its torques) with LAMMPS's ``f_{n+1}`` (``T_{n+1}``) and its
-    new history with LAMMPS's ``dmax_{n+1}``.
+    new history with LAMMPS's ``dmax_{n+1}``.  With rolling or twisting
+    resistance it also replays what ``compute pair/local`` does at the end of
+    the step (:mod:`mesocontact.scenes.crosscheck_resistance`) and compares
+    the rolling and twisting torques p11-p14 pair by pair.
     Nothing accumulates, so the difference is the round-off of one evaluation
     (different but equivalent formulas, summation order, periodic images).
 
@@ -55,6 +59,10 @@ Scenes (SI units; built in :mod:`mesocontact.scenes.crosscheck_scenes`):
   LAMMPS's pair/local and from the synchronised reference; a branch never
   visited is a failure.  ``friction=True`` adds tangential springs to both
   species and spins the grains: contacts then stick and slide (counted).
+  ``rolling=True`` adds rolling and twisting resistance (docs/model.md
+  sec. 12) as well: contacts hold and sit on each of the three limits
+  (counted; a limit never reached, or always, is a failure when branches are
+  required).
 * ``impact``: two grains (types 1 and 2, unequal radii by default; optionally a
   frozen partner) collide head-on with adhesion and damping at chi = 2, through
   every branch.
@@ -66,7 +74,8 @@ Scenes (SI units; built in :mod:`mesocontact.scenes.crosscheck_scenes`):
   each wall fix's per-grain ``contacts`` array (delta, dmax, k2, branch, fn) and
   its global vector (the force on the wall) and energy are compared every step
   (:mod:`mesocontact.scenes.crosscheck_walls`), and wall contacts must visit
-  every branch too.
+  every branch too.  ``rolling=True`` gives the grains and the walls rolling
+  and twisting resistance.
 
 The pass criterion of mode (a) is ``max relative force difference <= tol``
 (default 1e-10): per step, the largest difference of a per-atom force vector
@@ -102,6 +111,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .crosscheck_resistance import pair_local_difference, resistance_torques
 from .crosscheck_scenes import Scene, _run_lammps, box_scene, impact_scene, packing_scene
 from .crosscheck_walls import WallCheck, WallTally
 from .crosscheck_walls import relative as _relative
@@ -172,6 +182,11 @@ class _Sync:
     stick: int = 0
     slip: int = 0
     walls: WallCheck | None = None
+    # with rolling or twisting resistance: per step, pair/local p11-p14 against the
+    # reference's end-of-step evaluation over the step's largest such torque; and
+    # contact pair-steps below / on each limit {"rolling": (held, on limit), ...}
+    rel_pair_local: np.ndarray | None = None
+    limits: dict = field(default_factory=dict)
 
 
 def _synchronised(scene, run, steps):
@@ -197,8 +212,10 @@ def _synchronised(scene, run, steps):
     dtirot = (dtf / 0.4) / (run.radius * run.radius * run.rmass)
     S = steps
     out = {k: np.zeros(S) for k in ("rel", "abs", "fs", "dma", "dmr", "dla", "k2r", "rec",
-                                    "trel")}
+                                    "trel", "plrel")}
     stick = slip = 0
+    resist = scene.resistance
+    limits = {k: [0, 0] for k in ("rolling", "twisting")} if resist else {}
     contacts = np.zeros(S, np.int64)
     blmp = dict.fromkeys(range(1, 6), 0)
     bref = dict.fromkeys(range(1, 6), 0)
@@ -211,7 +228,7 @@ def _synchronised(scene, run, steps):
     # friction: the springs are carried by the reference from its own previous
     # evaluation (pair/local's p8-p10 are re-evaluated at the end of the step,
     # with the full-step velocity in the damped Coulomb limit: not the stored xi)
-    xi = {}
+    xi, roll, twist = {}, {}, {}
     walls = WallTally(scene, run, S) if scene.walls else None
     wkw = {}
     for n in range(S):
@@ -226,17 +243,22 @@ def _synchronised(scene, run, steps):
             wh = run.omega[n] + dtirot[:, None] * run.torque[n]
             wh[scene.frozen] = 0.0
             ev = ref.evaluate(x1, vh, hist, update=True, omega=wh,
-                              xi=xi, **wkw)
+                              xi=xi, roll=roll, twist=twist, **wkw)
             dT = np.sqrt(np.max(np.sum((ev.torques - run.torque[n + 1]) ** 2, axis=1)))
             ft = [np.linalg.norm(ev.ft, axis=1)] if ev.ft is not None else []
             if ev.walls is not None and ev.walls.ft is not None:
                 ft.append(np.linalg.norm(ev.walls.ft, axis=2).ravel())
             ts = max(float(np.max(f, initial=0.0)) for f in ft) * float(run.radius.max())
+            ts = max([ts] + resistance_torques(ev))
             out["trel"][n] = _relative(dT, ts)
             if ev.slip is not None:
                 contact = ev.delta > 0.0
                 slip += int(np.count_nonzero(ev.slip & contact))
                 stick += int(np.count_nonzero(~ev.slip & contact))
+                for name, on in (("rolling", ev.roll_slip), ("twisting", ev.twist_slip)):
+                    if on is not None:
+                        limits[name][0] += int(np.count_nonzero(~on & contact))
+                        limits[name][1] += int(np.count_nonzero(on & contact))
         else:
             ev = ref.evaluate(x1, vh, hist, update=True, **wkw)
         dF = np.sqrt(np.max(np.sum((ev.forces - run.f[n + 1]) ** 2, axis=1)))
@@ -299,12 +321,19 @@ def _synchronised(scene, run, steps):
             if k not in hist:
                 hist[k] = (0.0, t)
         if fric and ev.xi_new is not None:
-            xi = ev.xi_new
+            xi, roll, twist = ev.xi_new, ev.roll_new or {}, ev.twist_new or {}
+        if resist:
+            # what compute pair/local reported at the end of step n+1 (single())
+            out["plrel"][n] = pair_local_difference(
+                ref, scene, loc[keep][o], lkey, x1, (run.v[n + 1], run.omega[n + 1]), (vh, wh),
+                hist, dict(xi=xi, roll=roll, twist=twist,
+                           **(dict(step=n + 1) if walls is not None else {})))
     return _Sync(out["rel"], out["abs"], out["fs"], out["dma"], out["dmr"], out["dla"], out["k2r"],
                  out["rec"], contacts, mismatch, blmp, bref, {k: len(v) for k, v in bpairs.items()},
                  bmis, near, time.perf_counter() - t0,
                  out["trel"] if fric else None, stick, slip,
-                 walls.result() if walls is not None else None)
+                 walls.result() if walls is not None else None,
+                 out["plrel"] if resist else None, {k: tuple(v) for k, v in limits.items()})
 
 
 @dataclass
@@ -364,8 +393,13 @@ class CrosscheckReport:
     ``max_k2_rel``, ``branch_lammps`` / ``branch_reference`` (pair-steps per
     branch name), ``branch_pairs`` (distinct pairs per branch); with friction
     ``max_rel_torque`` (a pass criterion: torque difference over the largest
-    tangential force times the largest radius) and the contact pair-steps that
-    ``stick`` and ``slip`` (None, 0, 0 without friction); with walls
+    tangential force times the largest radius, or the largest rolling or
+    twisting torque if larger) and the contact pair-steps that
+    ``stick`` and ``slip`` (None, 0, 0 without friction); with rolling or
+    twisting resistance ``max_rel_pair_local`` (a pass criterion: ``compute
+    pair/local`` p11-p14 against the reference's replay of ``single()``, over
+    the step's largest such torque) and ``limits``, the contact pair-steps
+    ``{"rolling": (held, on the limit), "twisting": (...)}``; with walls
     ``walls``, the :class:`~mesocontact.scenes.crosscheck_walls.WallCheck`
     (None without walls). Mode (b):
     ``free_dx`` / ``free_dv`` per step and ``free_dx_rel`` (over the smallest
@@ -402,6 +436,9 @@ class CrosscheckReport:
     slip: int = 0
     rel_torque: np.ndarray | None = field(default=None, repr=False)
     walls: WallCheck | None = None
+    max_rel_pair_local: float | None = None
+    rel_pair_local: np.ndarray | None = field(default=None, repr=False)
+    limits: dict = field(default_factory=dict)
     length_scale: float = 1.0
     speed_scale: float = 1.0
     seconds: dict = field(default_factory=dict)
@@ -440,6 +477,8 @@ class CrosscheckReport:
             branch_mismatch={f"ref{a}->lammps{b}": c for (a, b), c in self.branch_mismatch.items()},
             max_rel_torque=self.max_rel_torque,
             stick=self.stick, slip=self.slip,
+            max_rel_pair_local=self.max_rel_pair_local,
+            limits={k: dict(held=v[0], on_limit=v[1]) for k, v in self.limits.items()},
             walls=None if self.walls is None else self.walls.to_dict(BRANCH_NAMES),
             free_dx_rel={str(s): float(self.free_dx_rel[s - 1]) for s in marks},
             free_dv_rel={str(s): float(self.free_dv_rel[s - 1]) for s in marks},
@@ -482,7 +521,8 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
         Directory in which to keep the LAMMPS data file and dumps.
     **scene_kw
         Passed to :func:`packing_scene`, :func:`impact_scene` or
-        :func:`box_scene` (which always has friction).
+        :func:`box_scene` (which always has friction); ``rolling=True``
+        (packing, box) adds rolling and twisting resistance.
 
     Returns
     -------
@@ -494,9 +534,9 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
     elif scene == "packing":
         sc = packing_scene(300 if n is None else n, seed, **scene_kw)
     elif scene == "impact":
-        if scene_kw.pop("friction", False):
-            raise ValueError("friction applies to the packing scene (the impact is head-on: "
-                             "no tangential motion)")
+        if scene_kw.pop("friction", False) or scene_kw.pop("rolling", False):
+            raise ValueError("friction and rolling apply to the packing and box scenes (the "
+                             "impact is head-on: no tangential motion, no rotation)")
         sc = impact_scene(**scene_kw)
     elif scene == "box":
         if not scene_kw.pop("friction", True):
@@ -539,6 +579,9 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
         dmax_diff=sync.dmax_abs, contacts=sync.contacts, free_dx=free.dx, free_dv=free.dv,
         max_rel_torque=None if sync.rel_torque is None else float(np.max(sync.rel_torque)),
         stick=sync.stick, slip=sync.slip, rel_torque=sync.rel_torque, walls=sync.walls,
+        max_rel_pair_local=None if sync.rel_pair_local is None
+        else float(np.max(sync.rel_pair_local)),
+        rel_pair_local=sync.rel_pair_local, limits=sync.limits,
         length_scale=float(run.radius.min()), speed_scale=speed if speed > 0 else 1.0,
         seconds=dict(lammps=run.seconds, synchronised=sync.seconds, free=free.seconds),
         info=dict(sc.info))
@@ -548,6 +591,9 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
     if rep.max_rel_torque is not None and not rep.max_rel_torque <= tol:
         rep.failures.append(f"mode (a): max relative torque difference {rep.max_rel_torque:.3g} "
                             f"> tol {tol:g}")
+    if rep.max_rel_pair_local is not None and not rep.max_rel_pair_local <= tol:
+        rep.failures.append(f"mode (a): max relative pair/local p11-p14 difference "
+                            f"{rep.max_rel_pair_local:.3g} > tol {tol:g}")
     if sync.pair_mismatch:
         rep.failures.append(f"mode (a): {sync.pair_mismatch} pair-steps in range in one engine only")
     first = float(np.max(rep.free_dx_rel[:FREE_STEPS], initial=0.0))
@@ -559,6 +605,11 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
             missing = [names[k] for k, c in counts.items() if c == 0]
             if missing:
                 rep.failures.append(f"branches never visited ({who}): " + ", ".join(missing))
+    if require_branches:
+        for name, (held, on) in rep.limits.items():
+            if not (held and on):
+                rep.failures.append(f"{name} resistance: contact pair-steps held {held}, on the "
+                                    f"limit {on}: both must occur")
     if rep.walls is not None:
         rep.failures += rep.walls.failures(tol, require_branches, BRANCH_NAMES)
     rep.seconds["total"] = time.perf_counter() - t_all
@@ -593,6 +644,10 @@ def format_report(rep: CrosscheckReport) -> str:
     if rep.max_rel_torque is not None:
         lines.append(f"  friction: max |dT|/(ft_max a_max) = {rep.max_rel_torque:.3e}; "
                      f"contact pair-steps sticking {rep.stick}, sliding {rep.slip}")
+    if rep.max_rel_pair_local is not None:
+        held = ", ".join(f"{k} held {v[0]}, on the limit {v[1]}" for k, v in rep.limits.items())
+        lines.append(f"  rolling/twisting: pair/local p11-p14 max |d|/max = "
+                     f"{rep.max_rel_pair_local:.3e}; contact pair-steps {held}")
     lines += [
         "",
         f"{'branch visits (pair-steps)':<28} {'LAMMPS':>9} {'reference':>10} {'pairs':>7}",

@@ -10,7 +10,8 @@ with gravity); what they are built to exercise is told in
 ``run S`` and reads back the per-step dumps (``%.17g`` round-trips a double):
 per atom ``x v f`` (with friction ``omega`` and torque too; with walls each
 wall fix's ``contacts`` array), per pair the ``compute pair/local p1 p2 p3 p4``
-values with ``property/local patom1 patom2``, and with walls each wall fix's
+values (with rolling or twisting resistance also ``p11 p12 p13 p14``, their
+torques on the first atom) with ``property/local patom1 patom2``, and with walls each wall fix's
 global vector and energy (``fix print``).  The fixes are defined in the order in
 which the reference engine applies them: walls, then gravity, then freeze.
 """
@@ -72,6 +73,12 @@ class Scene:
         return (any(p.tangential is not None for p in self.params.values())
                 or any(w.friction for w in self.walls))
 
+    @property
+    def resistance(self):
+        """True when some type pair has rolling or twisting resistance (then pair/local's
+        p11-p14 are dumped and compared)."""
+        return any(p.kr is not None or p.ko is not None for p in self.params.values())
+
     def pair_params(self, ti, tj):
         """Parameters of type pair (ti, tj), mixed if not set (interfaces.md rule)."""
         key = (min(ti, tj), max(ti, tj))
@@ -94,7 +101,14 @@ def _lightest_pair_dt(params, types, radius, density):
     return dt
 
 
-def packing_params(unloading="linear", friction=False):
+# rolling and twisting resistance of the two species (docs/model.md sec. 12): soft
+# enough that contacts both hold and roll (twist) on the limit; the 1-2 pair mixes
+# (type 2's gamma_o = 0 mixes to 0: the harmonic rule)
+_RESISTANCE = ({1: dict(kr=20.0, mu_r=0.1, gamma_r=5e-4, ko=10.0, mu_o=0.05, gamma_o=2e-4),
+                2: dict(kr=30.0, mu_r=0.06, gamma_r=2e-4, ko=15.0, mu_o=0.08, gamma_o=0.0)})
+
+
+def packing_params(unloading="linear", friction=False, rolling=False):
     """The two grain species of the packing scene (reversible adhesion, damping, kc > 0).
 
     Type 1 is the paper's reference set (k1 = 100, kp = 500, kc = 100 N/m,
@@ -104,9 +118,18 @@ def packing_params(unloading="linear", friction=False):
     spend several steps on that branch.  ``friction``: tangential springs too
     (type 1: kt = 40 N/m, mu = 0.4, gamma_t = 2e-3 kg/s; type 2: 60, 0.25,
     1e-3; the 1-2 pair mixed), soft enough that contacts both stick and slide.
+    ``rolling``: rolling and twisting resistance too (with friction; type 1:
+    kr = 20 N/m, mu_r = 0.1, gamma_r = 5e-4 kg/s, ko = 10 N/m, mu_o = 0.05,
+    gamma_o = 2e-4 kg/s; type 2: 30, 0.06, 2e-4, 15, 0.08, 0), soft enough
+    that contacts both hold and sit on each limit.
     """
-    t1 = dict(kt=40.0, mu=0.4, gamma_t=2e-3) if friction else {}
-    t2 = dict(kt=60.0, mu=0.25, gamma_t=1e-3) if friction else {}
+    if rolling and not friction:
+        raise ValueError("rolling=True needs friction=True (rolling and twisting resistance "
+                         "act with tangential friction)")
+    t1 = dict(kt=40.0, mu=0.4, gamma_t=2e-3, **(_RESISTANCE[1] if rolling else {})) \
+        if friction else {}
+    t2 = dict(kt=60.0, mu=0.25, gamma_t=1e-3, **(_RESISTANCE[2] if rolling else {})) \
+        if friction else {}
     p1 = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, damping=5e-3, unloading=unloading,
                 adhesion="reversible", fa=1e-4, kca=10.0, **t1)
     p2 = Params(k1=150.0, kp=600.0, kc=80.0, phi_f=0.04, damping=4e-3, unloading=unloading,
@@ -135,7 +158,7 @@ def _lattice_grains(n, rng):
 
 
 def packing_scene(n=300, seed=1, *, agitation=2.0, dt_factor=1.0, unloading="linear",
-                  friction=False):
+                  friction=False, rolling=False):
     """A touching, agitated, periodic packing of two species (see crosscheck).
 
     Parameters
@@ -154,12 +177,15 @@ def packing_scene(n=300, seed=1, *, agitation=2.0, dt_factor=1.0, unloading="lin
     friction : bool
         Tangential friction (:func:`packing_params`); the grains then also spin,
         rms angular speed ``agitation v_p / a0`` per axis.
+    rolling : bool
+        Rolling and twisting resistance too (implies ``friction``).
     """
     n = int(n)
     if n < 8:
         raise ValueError(f"n ({n}) must be >= 8 for the packing scene")
     rng = np.random.default_rng(seed)
-    params = packing_params(unloading, friction)
+    friction = friction or rolling
+    params = packing_params(unloading, friction, rolling)
     a0, m, types, radius, x, density = _lattice_grains(n, rng)
     spacing = 2.0 * a0
     mass = sphere_mass(radius, density)
@@ -174,7 +200,8 @@ def packing_scene(n=300, seed=1, *, agitation=2.0, dt_factor=1.0, unloading="lin
     return Scene("packing", np.arange(1, n + 1, dtype=np.int64), types, x, v, radius, density,
                  params, dt, np.array([[0.0, L]] * 3), (True, True, True), np.zeros(n, bool),
                  0.2 * a0, info=dict(seed=seed, agitation=agitation, v_p=vp, lattice=m,
-                                     friction=bool(friction)), omega=omega)
+                                     friction=bool(friction), rolling=bool(rolling)),
+                 omega=omega)
 
 
 def impact_params(adhesion="reversible", damping=5e-3, unloading="linear"):
@@ -219,24 +246,30 @@ def impact_scene(chi=2.0, *, adhesion="reversible", damping=5e-3, unloading="lin
                                               frozen=bool(frozen)))
 
 
-def box_params(unloading="linear", adhesion="reversible"):
+def box_params(unloading="linear", adhesion="reversible", rolling=False):
     """The grain-wall coefficients of the box scene: sticky, plastic, damped, frictional.
 
     Stiffer and more adhesive than the grains' own (k1 = 120, kp = 600, kc = 100
     N/m, phi_f = 0.05, gamma_n = 4e-3 kg/s), with adhesion beyond contact of
     range fa/kca = 1.5e-5 m (fa = 1.5e-4 N, kca = 10 N/m: several steps on that
     branch when a grain leaves a wall) and friction kt = 50 N/m, mu = 0.35,
-    gamma_t = 1.5e-3 kg/s; ``adhesion`` "reversible" or "jumpin".
+    gamma_t = 1.5e-3 kg/s; ``adhesion`` "reversible" or "jumpin".  ``rolling``:
+    rolling and twisting resistance too (kr = 25 N/m, mu_r = 0.08, gamma_r =
+    3e-4 kg/s, ko = 12 N/m, mu_o = 0.06, gamma_o = 1e-4 kg/s).
     """
     if adhesion not in ("reversible", "jumpin"):
         raise ValueError(f"adhesion ({adhesion!r}) must be 'reversible' or 'jumpin' for the box "
                          "scene (its walls adhere beyond contact)")
+    extra = dict(kr=25.0, mu_r=0.08, gamma_r=3e-4, ko=12.0, mu_o=0.06, gamma_o=1e-4) \
+        if rolling else {}
     return Params(k1=120.0, kp=600.0, kc=100.0, phi_f=0.05, damping=4e-3, unloading=unloading,
-                  adhesion=adhesion, fa=1.5e-4, kca=10.0, kt=50.0, mu=0.35, gamma_t=1.5e-3)
+                  adhesion=adhesion, fa=1.5e-4, kca=10.0, kt=50.0, mu=0.35, gamma_t=1.5e-3,
+                  **extra)
 
 
 def box_scene(n=300, seed=1, *, agitation=2.0, pour=0.5, lid_speed=0.05, shear=0.5,
-              gravity=9.81, dt_factor=1.0, unloading="linear", adhesion="reversible"):
+              gravity=9.81, dt_factor=1.0, unloading="linear", adhesion="reversible",
+              rolling=False):
     """Grains poured onto a floor between side walls under a descending, shearing lid.
 
     The two sticky, frictional species of :func:`packing_params` fill n random
@@ -251,14 +284,16 @@ def box_scene(n=300, seed=1, *, agitation=2.0, pour=0.5, lid_speed=0.05, shear=0
     per axis), so that wall contacts load, unload, go tensile, hold by
     adhesion beyond contact, stick and slide within a few hundred steps.  dt
     is ``dt_factor`` times the smallest ``recommended_dt`` of the type pairs and
-    of the wall with the lightest grain (mr = m).
+    of the wall with the lightest grain (mr = m).  ``rolling``: grains and walls
+    with rolling and twisting resistance (:func:`packing_params`,
+    :func:`box_params`).
     """
     n = int(n)
     if n < 8:
         raise ValueError(f"n ({n}) must be >= 8 for the box scene")
     rng = np.random.default_rng(seed)
-    params = packing_params(unloading, friction=True)
-    wall_p = box_params(unloading, adhesion)
+    params = packing_params(unloading, friction=True, rolling=rolling)
+    wall_p = box_params(unloading, adhesion, rolling)
     a0, m, types, radius, x, density = _lattice_grains(n, rng)
     spacing = 2.0 * a0
     vp = params[1, 1].v_p(0.5 * sphere_mass(a0, 2000.0), a0)
@@ -277,7 +312,7 @@ def box_scene(n=300, seed=1, *, agitation=2.0, pour=0.5, lid_speed=0.05, shear=0
                  params, dt, np.array([[0.0, L]] * 3), (False, True, False), np.zeros(n, bool),
                  0.2 * a0, info=dict(seed=seed, agitation=agitation, pour=pour, v_p=vp, lattice=m,
                                      lid_speed=lid_speed * vp, shear=shear * vp, gravity=gravity,
-                                     wall_adhesion=adhesion),
+                                     wall_adhesion=adhesion, rolling=bool(rolling)),
                  omega=omega, walls=walls, gravity=g)
 
 
@@ -347,13 +382,15 @@ def _lammps_input(scene, steps, data, atoms, local, walls_out=None):
             vals += [f"$(f_{wid}[{c + 1}]:%.17g)" for c in range(sl.start, sl.stop)]
             vals += [f"$(f_{wid}:%.17g)", f"$(f_{wid}[7])"]
         cmds.append(f'fix mc_wprint all print 1 "{" ".join(vals)}" file {walls_out} screen no')
+    # with rolling or twisting resistance also their torques on the first atom (p11-p14)
+    pl = ["p1", "p2", "p3", "p4"] + (["p11", "p12", "p13", "p14"] if scene.resistance else [])
     cmds += [
-        "compute mc_pl all pair/local p1 p2 p3 p4",
+        f"compute mc_pl all pair/local {' '.join(pl)}",
         "compute mc_pp all property/local patom1 patom2",
         f"dump mc_atoms all custom 1 {atoms} id x y z vx vy vz fx fy fz{rot}",
         "dump_modify mc_atoms format float %.17g sort id",
         f"dump mc_local all local 1 {local} c_mc_pp[1] c_mc_pp[2] "
-        "c_mc_pl[1] c_mc_pl[2] c_mc_pl[3] c_mc_pl[4]",
+        + " ".join(f"c_mc_pl[{k}]" for k in range(1, len(pl) + 1)),
         "dump_modify mc_local format float %.17g",
         "thermo 0",
         f"run {int(steps)}",
@@ -392,6 +429,7 @@ class _LammpsRun:
     v: np.ndarray
     f: np.ndarray
     local: list            # S+1 arrays (M, 6): id1 id2 delta dmax k2 branch
+    #                        (M, 10) with rolling or twisting: ... then p11 p12 p13 p14
     radius: np.ndarray     # as LAMMPS holds them (by id)
     rmass: np.ndarray
     seconds: float
@@ -430,7 +468,7 @@ def _run_lammps(scene, steps, workdir):
     arr = np.stack([s[1] for s in snaps])
     if not np.array_equal(arr[0, :, 0].astype(np.int64), scene.ids):
         raise RuntimeError("crosscheck: LAMMPS atom IDs differ from the scene's")
-    loc = [s[1] for s in _read_dump(local, 6)]
+    loc = [s[1] for s in _read_dump(local, 10 if scene.resistance else 6)]
     rot = (arr[:, :, 10:13], arr[:, :, 13:16]) if scene.friction else (None, None)
     wc = wv = None
     if nw:

@@ -10,8 +10,9 @@ output of the two engines step by step:
   at the end of step n (the stored value: the fix writes the law's ``dmax``
   there and into its history in a real step; before step 1 the history is
   empty, since setup writes none), jump-in ``touched`` and the springs ``xi``
-  as the reference's own previous synchronised evaluation left them (LAMMPS
-  does not output them);
+  (with rolling and twisting resistance ``xi_r``, ``xi_o``) as the
+  reference's own previous synchronised evaluation left them (LAMMPS does
+  not output them);
 * per grain and wall, the ``contacts`` columns delta, dmax (over the wall
   contact's delta_p, a12 = 2 a), k2 and the normal force fn (over the step's
   largest normal force), and the branch codes: the fix reports the branch of
@@ -58,7 +59,9 @@ class WallCheck:
     whose contact counts differ; branch visits of (wall, grain)-steps per code
     (1-4, 5 = dmax > delta_p) in each engine, distinct (wall, grain) per code
     (LAMMPS), and the branch differences ``{(ref, lammps): count}``; contact
-    steps that ``stick`` and ``slip`` (reference).
+    steps that ``stick`` and ``slip`` (reference); with rolling or twisting
+    resistance on a wall, ``limits`` ``{"rolling": (held, on the limit), ...}``
+    in contact steps (reference).
     """
 
     nwalls: int
@@ -78,6 +81,7 @@ class WallCheck:
     slip: int
     fn_rel: np.ndarray = field(repr=False)          # per step
     contacts: np.ndarray = field(repr=False)        # wall contacts (delta > 0) per step, LAMMPS
+    limits: dict = field(default_factory=dict)
 
     def to_dict(self, names):
         """JSON-ready numbers (``names``: branch code -> name)."""
@@ -90,7 +94,8 @@ class WallCheck:
             branch_reference={names[k]: v for k, v in self.branch_reference.items()},
             branch_grains={names[k]: v for k, v in self.branch_grains.items()},
             branch_mismatch={f"ref{a}->lammps{b}": c for (a, b), c in self.branch_mismatch.items()},
-            stick=self.stick, slip=self.slip)
+            stick=self.stick, slip=self.slip,
+            limits={k: dict(held=v[0], on_limit=v[1]) for k, v in self.limits.items()})
 
     def failures(self, tol, require_branches, names):
         """What failed, as sentences (empty: all agree)."""
@@ -114,6 +119,10 @@ class WallCheck:
                 missing = [names[k] for k, c in counts.items() if c == 0]
                 if missing:
                     out.append(f"wall branches never visited ({who}): " + ", ".join(missing))
+            for name, (held, on) in self.limits.items():
+                if not (held and on):
+                    out.append(f"walls: {name} resistance held {held}, on the limit {on} "
+                               "(contact steps): both must occur")
         return out
 
     def format_lines(self, names):
@@ -127,7 +136,8 @@ class WallCheck:
             f"acting in one engine only: {self.contact_mismatch}; contact counts differing: "
             f"{self.ncontact_mismatch}",
             f"  wall contacts per step {int(self.contacts.min())}..{int(self.contacts.max())}; "
-            f"contact steps sticking {self.stick}, sliding {self.slip}",
+            f"contact steps sticking {self.stick}, sliding {self.slip}"
+            + "".join(f"; {k} held {v[0]}, on the limit {v[1]}" for k, v in self.limits.items()),
             f"{'wall branch visits (wall, grain)-steps':<40} {'LAMMPS':>9} {'reference':>10} "
             f"{'grains':>7}",
         ]
@@ -159,9 +169,16 @@ class WallTally:
         nw, n = len(self.walls), scene.n
         # delta_p of each (wall, grain) contact, a12 = 2 a
         self.dp = np.array([[w.params.delta_p(2.0 * a) for a in run.radius] for w in self.walls])
+        def springs(on, shape):
+            return np.zeros(shape) if on else None
         self.hist = WallHistory(np.zeros((nw, n)), np.zeros((nw, n), np.int8),
-                                np.zeros((nw, n, 3)) if any(w.friction for w in self.walls)
-                                else None)
+                                springs(any(w.friction for w in self.walls), (nw, n, 3)),
+                                springs(any(w.params.kr is not None for w in self.walls),
+                                        (nw, n, 3)),
+                                springs(any(w.params.ko is not None for w in self.walls), (nw, n)))
+        self.limits = {name: [0, 0] for name, on in (
+            ("rolling", self.hist.xi_r is not None), ("twisting", self.hist.xi_o is not None))
+            if on}
         self.per = {k: np.zeros(steps) for k in ("fn", "force", "energy", "delta", "dmax", "k2")}
         self.contacts = np.zeros(steps, np.int64)
         self.blmp = dict.fromkeys(range(1, 6), 0)
@@ -219,10 +236,14 @@ class WallTally:
             contact = wc.delta > 0.0
             self.slip += int(np.count_nonzero(wc.slip & contact))
             self.stick += int(np.count_nonzero(~wc.slip & contact))
+            for name, on in (("rolling", wc.roll_slip), ("twisting", wc.twist_slip)):
+                if on is not None:
+                    self.limits[name][0] += int(np.count_nonzero(~on & contact))
+                    self.limits[name][1] += int(np.count_nonzero(on & contact))
         # LAMMPS's stored history after step n+1 (its contacts array shows dmax as
         # written); touched and xi as the reference wrote them
         h = wc.history
-        self.hist = WallHistory(lm.copy(), h.touched, h.xi)
+        self.hist = WallHistory(lm.copy(), h.touched, h.xi, h.xi_r, h.xi_o)
 
     def result(self) -> WallCheck:
         p = self.per
@@ -235,4 +256,4 @@ class WallTally:
             branch_reference=self.bref,
             branch_grains={k: len(v) for k, v in self.bgrains.items()},
             branch_mismatch=self.bmis, stick=self.stick, slip=self.slip, fn_rel=p["fn"],
-            contacts=self.contacts)
+            contacts=self.contacts, limits={k: tuple(v) for k, v in self.limits.items()})
