@@ -130,7 +130,12 @@ def _params_cases():
             ("sqrt-jumpin", Params.reference(damping=2e-3, unloading="sqrt", adhesion="jumpin",
                                              **WIDE), None),
             ("friction", Params.reference(damping=5e-3, adhesion="reversible",
-                                          kt=40.0, mu=0.4, gamma_t=1e-3, **WIDE), 2e-6)]
+                                          kt=40.0, mu=0.4, gamma_t=1e-3, **WIDE), 2e-6),
+            # rolling and twisting resistance (docs/model.md sec. 12): their springs are
+            # committed history too, and their torques join the "torques"
+            ("rolling", Params.reference(damping=5e-3, adhesion="reversible", kt=40.0, mu=0.4,
+                                         gamma_t=1e-3, kr=20.0, mu_r=0.1, gamma_r=5e-4,
+                                         ko=10.0, mu_o=0.05, gamma_o=2e-4, **WIDE), 2e-6)]
 
 
 CASES = {name: (p, dt) for name, p, dt in _params_cases()}

@@ -806,6 +806,26 @@ def _lmp_subprocess(sc, tmp_path, steps, nproc, newton):
     return snaps[-1][1]
 
 
+def _assert_runs_agree(sc, runs, base, ref, tol=1e-10):
+    """Every run's rows (id, x v f omega torque pe) and the reference's (x v f omega
+    torque) agree with ``base`` to ``tol`` of each column's largest value (x by the
+    minimum image)."""
+    L = sc.box[:, 1] - sc.box[:, 0]
+
+    def diff(a, b):
+        d = np.abs(a - b)
+        d[:, 0:3] = np.abs(d[:, 0:3] - L * np.rint(d[:, 0:3] / L))
+        return d.max(axis=0)
+
+    scale = np.max(np.abs(base[:, 1:]), axis=0)
+    for key, rows in runs.items():
+        assert np.array_equal(rows[:, 0], base[:, 0])
+        rel = diff(rows[:, 1:], base[:, 1:]) / scale
+        assert np.all(rel < tol), (key, rel)
+    ref_rel = diff(ref[:, :15], base[:, 1:16]) / scale[:15]
+    assert np.all(ref_rel < tol), ref_rel
+
+
 def test_newton_on_off_and_one_or_two_ranks_agree_with_friction(tmp_path):
     """The friction packing (periodic, two types, sticky) after 100 steps with
     newton on/off on 1 and 2 MPI ranks (processors 2 1 1, so that pairs span
@@ -823,20 +843,7 @@ def test_newton_on_off_and_one_or_two_ranks_agree_with_friction(tmp_path):
     base = runs[1, "on"]
     eng = sc.reference()
     ref = _atoms_from_reference(_run_reference(eng, [steps]))[-1]
-    L = sc.box[:, 1] - sc.box[:, 0]
-
-    def diff(a, b):                       # columns x v f omega torque [pe]; x min image
-        d = np.abs(a - b)
-        d[:, 0:3] = np.abs(d[:, 0:3] - L * np.rint(d[:, 0:3] / L))
-        return d.max(axis=0)
-
-    scale = np.max(np.abs(base[:, 1:]), axis=0)
-    for key, rows in runs.items():
-        assert np.array_equal(rows[:, 0], base[:, 0])
-        rel = diff(rows[:, 1:], base[:, 1:]) / scale
-        assert np.all(rel < 1e-10), (key, rel)
-    ref_rel = diff(ref[:, :15], base[:, 1:16]) / scale[:15]
-    assert np.all(ref_rel < 1e-10), ref_rel
+    _assert_runs_agree(sc, runs, base, ref)
     # the run did cross ranks: grains moved through the x = L/2 plane
     half = 0.5 * (sc.box[0, 0] + sc.box[0, 1])
     assert np.count_nonzero((sc.x[:, 0] < half) != (base[:, 1] < half)) >= 3
