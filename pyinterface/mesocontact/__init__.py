@@ -22,8 +22,10 @@ The package in four layers; each imports only the layers below it:
 :mod:`mesocontact.ase` (an ASE calculator) stands beside the scenes.
 
 Where the law is: once per language, each a pure function. In C++,
-``lammps_src/luding_contact.h`` (``normal_force``, ``tangential_force``); in
-Python, :mod:`mesocontact.law` (``contact_force``, ``tangential_force``).
+``lammps_src/luding_contact.h`` (``normal_force``, ``tangential_force``,
+``rolling_resistance``, ``twisting_resistance``); in Python,
+:mod:`mesocontact.law` (``contact_force``, ``tangential_force``,
+``resistance_torques``).
 From a LAMMPS input line to a force: ``pair_coeff I J k1 kp kc phi_f ...`` is
 parsed and checked by ``PairGranLuding::coeff`` in
 ``lammps_src/pair_gran_luding.cpp``, mixed and derived when a run starts
