@@ -524,6 +524,13 @@ def test_reference_springs_do_not_depend_on_which_grain_is_first():
         assert np.allclose(ev.torques, ref.torques, rtol=1e-13, atol=0)
         assert np.allclose(ev.roll_new[(1, 2)], ref.roll_new[(1, 2)], rtol=1e-13)
         assert ev.twist_new[(1, 2)] == pytest.approx(ref.twist_new[(1, 2)], rel=1e-13)
+    # the engine's own history takes the springs in either key order, unchanged
+    eng = ReferenceEngine(x, v, [A, A], [M, M], p, 1e-6, omega=w)
+    eng.rolling_history, eng.twisting_history = {(2, 1): roll}, {(2, 1): twist}
+    eng.tangential_history = {(2, 1): -xi_first}
+    assert np.array_equal(eng.rolling_history[(1, 2)], roll)
+    assert eng.twisting_history == {(1, 2): twist}
+    assert np.array_equal(eng.tangential_history[(1, 2)], xi_first)
     # the rolling torque is reported on the lower ID: on x[1] when the IDs swap
     assert np.allclose(out[1].roll_torque[0], -ref.roll_torque[0], rtol=1e-13)
     assert out[1].twist_torque[0] == pytest.approx(ref.twist_torque[0], rel=1e-13)

@@ -12,7 +12,9 @@ reference engine and LAMMPS's own interfaces.
 * bad ``rolling`` / ``twisting`` words are errors naming command, parameter,
   value and rule in ``pair_coeff`` and ``fix wall/gran/luding``; unmixable
   types; ``fix adapt``; LAMMPS's mixing equals Params.mixed and ``write_data``
-  keeps the words; the time-step warning includes the rotational springs.
+  keeps the words; the time-step warning includes the rotational springs;
+* walls roll against their own rotation (a turning ``zcylinder``, a rotating
+  ``region``; the reference engine has plane walls only, which do not turn).
 
 The closed-form checks (stopping distance, twisting deceleration, spring-back
 frequencies, the spring reset) are in test_rolling.py.
@@ -322,3 +324,60 @@ def test_time_step_warning_includes_the_rotational_springs(tmp_path, spring):
     found = tsw.warnings(log)
     assert found and found[0][1] == pytest.approx(t_rot, rel=1e-5)
     assert found[0][2] == pytest.approx(p.recommended_dt(mr), rel=1e-5)
+
+
+# ==================================================== turning walls (C++ only)
+def _wall_torque(words, omega, kind, R=0.01, d=1e-5, vshear=0.1):
+    """The torque on a grain touching a turning wall, at the setup of a run (new
+    contact: the springs are 0, so a resistance acts through its damping alone)."""
+    a = friction.A
+    if kind == "zcylinder":
+        x, pre = (R - a + d, 0.0, 0.0), []
+        wall = f"zcylinder {R!r} shear x {vshear!r}"
+    else:
+        x = (0.0, 0.0, a - d)
+        pre = ["variable th equal 10.0*time",
+               "region r plane 0 0 0 0 0 1 side in rotate v_th 0 0 0 0 0 1"]
+        wall = "region r"
+    w = " ".join(repr(float(c)) for c in omega)
+    lmp = open_lammps()
+    try:
+        lmp.commands_list(
+            walls_lammps.header((-0.02, 0.02, -0.02, 0.02, -0.02, 0.02)).splitlines()
+            + [f"create_atoms 1 single {x[0]!r} {x[1]!r} {x[2]!r} units box",
+               f"set atom 1 diameter {2 * a!r}", "set atom 1 density 2000",
+               f"set atom 1 omega {w}"] + pre
+            + [f"fix w all wall/gran/luding {words} {wall}", "fix 1 all nve/sphere",
+               "timestep 1e-7", "run 0"])
+        return np.array(lmp.numpy.extract_atom("torque")[0])
+    finally:
+        lmp.close()
+
+
+@pytest.mark.parametrize("kind", ["zcylinder", "region"])
+def test_walls_roll_and_twist_against_their_own_rotation(kind):
+    """docs/model.md sec. 11: against a wall, w = w_i - w_wall.  A zcylinder of
+    radius R turned by ``shear x v`` has w_wall = -v/R about z; a region plane
+    rotating about its normal (``rotate v_th``, th = 10 t) w_wall = 10 /s about z.
+    The resistance torque (with minus without the words) on a grain at rest is
+    that of the damping alone, arm a' = a12/2 (a R/(R - a) inside the cylinder, a
+    on the plane): rolling ``a' n x (-gamma_r a' (w x n))`` with n = -x on the
+    cylinder wall, twisting ``a' (-gamma_o a' n.w) n`` with n = z on the plane,
+    each 1e-12 of its value (measured: round-off); a grain turning with the wall
+    (w_i = w_wall) feels none (exactly 0)."""
+    a, R = friction.A, 0.01
+    base = "100 500 100 0.05 tangential 40 0.5 0"
+    words = base + " rolling 10 0.1 1e-3 twisting 10 0.1 1e-3"
+    if kind == "zcylinder":
+        w_wall, n, arm = np.array([0.0, 0.0, -0.1 / R]), np.array([-1.0, 0, 0]), a * R / (R - a)
+    else:
+        w_wall, n, arm = np.array([0.0, 0.0, 10.0]), np.array([0.0, 0, 1.0]), a
+    w = -w_wall                                   # a grain at rest: w_i - w_wall
+    rolling = arm * np.cross(n, -1e-3 * arm * np.cross(w, n))
+    twisting = arm * (-1e-3 * arm * (n @ w)) * n
+    expected = rolling + twisting
+    assert np.linalg.norm(expected) > 1e-9
+    got = _wall_torque(words, np.zeros(3), kind) - _wall_torque(base, np.zeros(3), kind)
+    assert np.allclose(got, expected, rtol=1e-12, atol=1e-12 * np.linalg.norm(expected))
+    with_wall = _wall_torque(words, w_wall, kind) - _wall_torque(base, w_wall, kind)
+    assert np.all(with_wall == 0.0)

@@ -529,31 +529,28 @@ class ReferenceEngine:
             return
         self._set_springs(0, xi)
 
-    @property
-    def rolling_history(self):
-        """``{(id_i, id_j): xi_r}`` of all non-zero rolling springs (the same seen from
-        either grain; empty without rolling resistance). Assignable, keys in any order."""
-        return (self._spring_views()[1] or {}) if self._friction else {}
+    def _resistance(which, name, symbol):   # noqa: N805 - a property factory of the class body
+        """The rolling (which = 1) or twisting (2) spring history as a property."""
+        col = "roll" if which == 1 else "twist"
 
-    @rolling_history.setter
-    def rolling_history(self, roll):
-        if roll and self._layout.roll is None:
-            raise ValueError("rolling history given, but no type pair has rolling resistance")
-        if self._layout.roll is not None:
-            self._set_springs(1, roll)
+        def get(self):
+            return (self._spring_views()[which] or {}) if self._friction else {}
 
-    @property
-    def twisting_history(self):
-        """``{(id_i, id_j): xi_o}`` of all non-zero twisting springs (the same seen from
-        either grain; empty without twisting resistance). Assignable."""
-        return (self._spring_views()[2] or {}) if self._friction else {}
+        def put(self, value):
+            if getattr(self._layout, col) is None:
+                if value:
+                    raise ValueError(f"{name} history given, but no type pair has {name} "
+                                     "resistance")
+                return
+            self._set_springs(which, value)
 
-    @twisting_history.setter
-    def twisting_history(self, twist):
-        if twist and self._layout.twist is None:
-            raise ValueError("twisting history given, but no type pair has twisting resistance")
-        if self._layout.twist is not None:
-            self._set_springs(2, twist)
+        return property(get, put, doc=f"""``{{(id_i, id_j): {symbol}}}`` of all non-zero
+        {name} springs (the same seen from either grain; empty without {name}
+        resistance). Assignable, keys in either order.""")
+
+    rolling_history = _resistance(1, "rolling", "xi_r")
+    twisting_history = _resistance(2, "twisting", "xi_o")
+    del _resistance
 
     @property
     def unwrapped_x(self):
