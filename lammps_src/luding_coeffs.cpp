@@ -18,6 +18,9 @@ const double MY_PI = 3.14159265358979323846;
 
 double parse_number(Error *error, const std::string &command, const char *name, const char *str)
 {
+  const std::string word = utils::lowercase(str);
+  for (const char *infinite : {"inf", "+inf", "-inf", "infinity", "+infinity", "-infinity", "nan"})
+    if (word == infinite) error->all(FLERR, "{}: {} must be finite, got '{}'", command, name, str);
   if (!utils::is_double(str))
     error->all(FLERR, "{}: {} must be a number, got '{}'", command, name, str);
   const double value = std::strtod(str, nullptr);

@@ -3,6 +3,7 @@
 
      k1 kp kc phi_f [damping gamma_n] [unloading linear|sqrt]
      [adhesion none|reversible fa kca|jumpin fa kca] [tangential kt mu gamma_t]
+     [rolling kr mu_r gamma_r] [twisting ko mu_o gamma_o]
 
    read by pair_coeff (after "I J") and by fix wall/gran/luding (before the
    wall style), with one parser and one set of rules (docs/model.md sec. 2),

@@ -1,12 +1,15 @@
 /* -*- c++ -*- ----------------------------------------------------------
    mesocontact: the adhesive elasto-plastic contact law of
    Singh, Magnanimo & Luding, "Mesoscale contact models for sticky particles"
-   (Granular Matter 2014), as specified in shared/design/model.md.
+   (Granular Matter 2014), with the friction, rolling and twisting
+   resistance of Luding, "Cohesive, frictional powders" (Granular Matter
+   2008), as specified in docs/model.md.
 
    This header is the ONLY place in C++ where the force law lives: a pure
    inline function of (coefficients, overlap, normal speed, reduced radius,
    history) returning the force, the energy, the branch and the new history.
-   The pair style (pair_gran_luding.cpp) loops over neighbours and calls it.
+   The pair style (pair_gran_luding.cpp) loops over neighbours and calls it;
+   the wall fix (fix_wall_gran_luding.cpp) calls it with the wall as partner.
 
    Optional terms are selected at compile time (template arguments), so a
    scene without damping or adhesion carries no code for them.

@@ -895,9 +895,14 @@ int PairGranLuding::history_index(int i, int j)
 
 /* ----------------------------------------------------------------------
    one pair, for compute pair/local (history is read, never written):
-   returns the energy (normal part, plus the tangential spring), fforce =
-   f_n / r, svector = delta, dmax, k2, branch, then with friction the
-   tangential force on i (3) and the spring xi seen from i (3)
+   returns the energy (normal part, plus the tangential, rolling and
+   twisting springs), fforce = f_n / r, svector = delta, dmax, k2, branch,
+   then with friction the tangential force on i (3) and the spring xi seen
+   from i (3), the rolling torque on i (3) and the twisting torque on i
+   along n (1).  Between steps LAMMPS holds owned atoms at the full step and
+   ghost atoms at the half step of the last communication, so for a pair
+   with a ghost partner the velocity terms mix the two (as in every LAMMPS
+   granular pair style's single())
 ------------------------------------------------------------------------- */
 
 double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
@@ -1112,8 +1117,9 @@ void PairGranLuding::write_data_all(FILE *fp)
 }
 
 /* ----------------------------------------------------------------------
-   extract("k1" ... "gamma_t"): the per-type-pair values in use (mixed
-   where not set), valid after the first run's init
+   extract("k1" ... "gamma_o", the names of FIELDS, and "damping" for
+   gamma_n): the per-type-pair values in use (mixed where not set), valid
+   after the first run's init
 ------------------------------------------------------------------------- */
 
 void *PairGranLuding::extract(const char *name, int &dim)
