@@ -69,7 +69,7 @@ import math
 import numpy as np
 import pytest
 
-import test_walls_lammps as walls_lammps
+import lammps_helpers as walls_lammps
 from mesocontact import law
 from mesocontact.engines.reference import ReferenceEngine
 from mesocontact.engines.walls import PlaneWall

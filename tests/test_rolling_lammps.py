@@ -28,8 +28,8 @@ import pytest
 
 import test_friction as friction
 import test_lammps_input_errors as input_errors
-import test_timestep_warning as tsw
-import test_walls_lammps as walls_lammps
+import test_pair_warnings as tsw
+import lammps_helpers as walls_lammps
 from mesocontact import cli, law
 from mesocontact.engines.lammps import open_lammps
 from mesocontact.params import Params
@@ -226,7 +226,7 @@ BAD_WORDS = [
     ("rolling 10 0.1 -1", "rolling gamma_r (-1) must be >= 0"),
     ("rolling 10 0.1", "keyword 'rolling' needs three numbers, kr mu_r gamma_r"),
     ("rolling abc 0.1 0", "rolling kr must be a number, got 'abc'"),
-    ("rolling 10 inf 0", "rolling mu_r must be a number, got 'inf'"),
+    ("rolling 10 inf 0", "rolling mu_r must be finite, got 'inf'"),
     ("rolling 10 0.1 0 rolling 10 0.1 0", "keyword 'rolling' given twice"),
     ("twisting 0 0.1 0", "twisting ko (0) must be > 0"),
     ("twisting 10 -0.1 0", "twisting mu_o (-0.1) must be >= 0"),
