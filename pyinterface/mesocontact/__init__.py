@@ -15,8 +15,9 @@ The package in four layers; each imports only the layers below it:
                                LAMMPS step by step), ``exact`` (the event-driven
                                solver of one collision, no time step)
 ``params.py``, ``law.py``,     the core: :class:`Params` (validation, derived
-``theory.py``                  quantities), the contact law in NumPy, the paper's
-                               closed forms (eqs. 17-43, B.3)
+``theory.py``,                 quantities, time-step limits), the contact law in
+``timestep.py``                NumPy, the paper's closed forms (eqs. 17-43, B.3),
+                               the time-step guard of every entry point
 =============================  ==================================================
 
 :mod:`mesocontact.ase` (an ASE calculator) stands beside the scenes.
@@ -45,7 +46,7 @@ import importlib
 
 __version__ = "0.1.0"
 
-_SUBMODULES = {"params", "law", "theory", "engines", "scenes", "plots", "cli", "ase"}
+_SUBMODULES = {"params", "law", "theory", "timestep", "engines", "scenes", "plots", "cli", "ase"}
 #: short names for the engines users name most
 _ALIASES = {"exact": "engines.exact", "reference": "engines.reference"}
 _NAMES = {

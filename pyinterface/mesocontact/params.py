@@ -32,12 +32,21 @@ __all__ = [
     "reduced_mass",
     "REFERENCE_RADIUS",
     "REFERENCE_DENSITY",
+    "ADVISED_DT_FRACTION",
+    "RECOMMENDED_DT_FRACTION",
 ]
 
 #: Grain radius of the paper's reference set (m), docs/model.md sec. 9.
 REFERENCE_RADIUS = 1.1e-3
 #: Grain density of the paper's reference set (kg/m^3), docs/model.md sec. 9.
 REFERENCE_DENSITY = 2000.0
+
+#: LAMMPS warns when dt exceeds this fraction of the shortest contact time
+#: (``UNSAFE_DT_FRACTION`` in lammps_src), docs/model.md sec. 14.1.
+ADVISED_DT_FRACTION = 1.0 / 20.0
+#: The time step LAMMPS and :meth:`Params.recommended_dt` recommend, as a
+#: fraction of the shortest contact time (``RECOMMENDED_DT_FRACTION``).
+RECOMMENDED_DT_FRACTION = 1.0 / 50.0
 
 _UNLOADING = ("linear", "sqrt")
 _ADHESION = ("none", "reversible", "jumpin")
@@ -58,6 +67,18 @@ def _number(name, value):
 
 def _is_array(*xs):
     return any(isinstance(x, np.ndarray) for x in xs)
+
+
+def _verlet_limit(k, gamma, m):
+    """Stability limit of velocity Verlet for a spring k with dashpot gamma on mass m.
+
+    ``dt < 4 / (c + sqrt(c^2 + 4 omega^2))`` with ``omega^2 = k/m``, ``c =
+    gamma/m`` (docs/model.md sec. 14.3), k > 0. Broadcasts over ``m``.
+    """
+    c, w2 = gamma / m, k / m
+    if _is_array(m):
+        return 4.0 / (c + np.sqrt(c * c + 4.0 * w2))
+    return 4.0 / (c + math.sqrt(c * c + 4.0 * w2))
 
 
 def _harmonic(a, b):
@@ -337,34 +358,137 @@ class Params:
             return tc
         return float(tc)
 
-    def recommended_dt(self, mr):
-        """A safe time step for velocity Verlet, time.
+    # ------------------------------------------------------------- time step
+    def _rotational_springs(self):
+        """``(name, k, gamma)`` of the rotational springs that are on.
 
-        ``dt = min(pi sqrt(mr/k), pi mr / damping) / 50``: one fiftieth of the
-        undamped contact time on the stiffest branch (k the largest of kp, kc
-        and, with adhesion, kca: the tensile and adhesive ramps are springs
-        too, unstable ones), capped by the viscous
-        relaxation time mr/damping (times pi) so that heavy (even over-critical)
-        damping, whose explicit update is only stable for dt < 2 mr/damping,
-        stays stable and resolved.
-
-        With tangential friction the half period of the tangential spring
-        with rolling, ``pi sqrt(mr / (3.5 kt))`` (effective tangential mass
-        m_t = (2/7) mr for solid spheres), and the tangential damping time
-        ``pi m_t / gamma_t`` enter the minimum too, as in the LAMMPS
-        time-step warning.
+        The hook for rolling and twisting resistance (docs/model.md sec. 12,
+        ``pair_coeff ... rolling kr mu_r gamma_r twisting ko mu_o gamma_o``):
+        read with ``getattr`` so that they enter the time-step rule of
+        :meth:`time_scales` and :meth:`stability_limits` as soon as Params
+        has the fields ``kr, gamma_r`` and ``ko, gamma_o`` (None when off).
         """
-        mr_ = np.asarray(mr, dtype=float)
-        stiffest = max(self.kp, self.kc, self.kca if self.adhesion != "none" else 0.0)
-        t = np.pi * np.sqrt(mr_ / stiffest)
+        springs = []
+        for name, k, gamma in (("rolling", "kr", "gamma_r"), ("twisting", "ko", "gamma_o")):
+            kv = getattr(self, k, None)
+            if kv is not None:
+                springs.append((name, kv, getattr(self, gamma, None) or 0.0))
+        return springs
+
+    def time_scales(self, mr):
+        """The time scales of the LAMMPS time-step check (docs/model.md sec. 14.1), time.
+
+        A dict ``{what: time}`` for one contact of reduced mass ``mr``, the
+        twin of ``Luding::shortest_contact_time`` (lammps_src/luding_coeffs.cpp):
+
+        - ``pi sqrt(mr / k)``, k the largest of kp, kc and (with adhesion) kca;
+        - ``pi mr / damping`` (damping > 0);
+        - with friction ``pi sqrt(m_t / kt)`` and ``pi m_t / gamma_t``
+          (gamma_t > 0), tangential mass ``m_t = mr / 3.5`` (solid spheres);
+        - with rolling or twisting resistance ``pi sqrt(m_r / k)`` and
+          ``pi m_r / gamma``, ``m_r = 0.4 mr``, for (kr, gamma_r) and (ko, gamma_o).
+
+        Parameters
+        ----------
+        mr : float or ndarray
+            Reduced mass, mass (``m_i`` against a frozen grain or a wall).
+        """
+        mr = np.asarray(mr, dtype=float) if _is_array(mr) else float(mr)
+        sqrt = np.sqrt if _is_array(mr) else math.sqrt
+        stiff = {"kp": self.kp, "kc": self.kc}
+        if self.adhesion != "none":
+            stiff["kca"] = self.kca
+        name = max(stiff, key=stiff.get)      # ties: kp, then kc
+        out = {f"normal contact, stiffest branch {name} = {stiff[name]:g}":
+               math.pi * sqrt(mr / stiff[name])}
         if self.damping > 0.0:
-            t = np.minimum(t, np.pi * mr_ / self.damping)
+            out[f"normal damping gamma_n = {self.damping:g}"] = math.pi * mr / self.damping
+        m_t = mr / 3.5
         if self.kt is not None:
-            t = np.minimum(t, np.pi * np.sqrt(mr_ / (3.5 * self.kt)))
+            out[f"tangential spring kt = {self.kt:g}"] = math.pi * sqrt(m_t / self.kt)
             if self.gamma_t > 0.0:
-                t = np.minimum(t, np.pi * (mr_ / 3.5) / self.gamma_t)
-        dt = t / 50.0
-        return dt if _is_array(mr) else float(dt)
+                out[f"tangential damping gamma_t = {self.gamma_t:g}"] = math.pi * m_t / self.gamma_t
+        m_r = 0.4 * mr
+        for what, k, gamma in self._rotational_springs():
+            out[f"{what} spring {k:g}"] = math.pi * sqrt(m_r / k)
+            if gamma > 0.0:
+                out[f"{what} damping {gamma:g}"] = math.pi * m_r / gamma
+        return out
+
+    def shortest_time(self, mr):
+        """The shortest time scale of a contact of reduced mass ``mr``, time.
+
+        The minimum of :meth:`time_scales`: the time LAMMPS compares the time
+        step with (docs/model.md sec. 14.1). It warns above
+        ``ADVISED_DT_FRACTION`` (1/20) of it and recommends
+        ``RECOMMENDED_DT_FRACTION`` (1/50) of it (:meth:`recommended_dt`).
+        """
+        times = list(self.time_scales(mr).values())
+        return np.minimum.reduce(times) if _is_array(mr) else min(times)
+
+    def recommended_dt(self, mr):
+        """A safe, resolved time step for velocity Verlet, time.
+
+        1/50 of :meth:`shortest_time`: the undamped contact time
+        ``pi sqrt(mr/k)`` of the stiffest branch (k the largest of kp, kc and,
+        with adhesion, kca: the tensile and adhesive ramps are springs too,
+        unstable ones), capped by the viscous time ``pi mr / damping`` and,
+        with friction, by the tangential times ``pi sqrt(m_t / kt)`` and
+        ``pi m_t / gamma_t`` (``m_t = mr/3.5``), as in the LAMMPS time-step
+        warning (docs/model.md sec. 14.1).
+        """
+        return self.shortest_time(mr) * RECOMMENDED_DT_FRACTION
+
+    def stability_limits(self, mr):
+        """Largest stable time step of velocity Verlet on each oscillating branch, time.
+
+        A dict ``{what: dt_max}`` (docs/model.md sec. 14.3).  A branch is a
+        spring ``k`` with a dashpot ``gamma`` on an effective mass ``m``:
+        with ``omega^2 = k/m`` and ``c = gamma/m``, the update of
+        ``fix nve/sphere`` (the force sees the half-step velocity) is stable
+        for ``omega^2 dt^2 + 2 c dt < 4``, i.e.
+
+            dt < 4 / (c + sqrt(c^2 + 4 omega^2)),
+
+        which is ``2/omega`` undamped and ``2/c`` without a spring.  The
+        branches: normal (kp, damping, m = mr; ``k2 <= kp`` and ``k1 <= kp``),
+        tangential (kt, gamma_t, ``m_t = mr/3.5``), and rolling and twisting
+        (kr, gamma_r and ko, gamma_o, ``m_r = 0.4 mr``).  The tensile and
+        adhesive ramps (``-kc``, ``-kca``) have a negative stiffness: they
+        grow in the exact solution too, and set no stability limit (they
+        enter the advised step of :meth:`time_scales`).
+
+        Parameters
+        ----------
+        mr : float or ndarray
+            Reduced mass, mass.
+        """
+        mr = np.asarray(mr, dtype=float) if _is_array(mr) else float(mr)
+        out = {f"normal contact kp = {self.kp:g}"
+               + (f" with damping gamma_n = {self.damping:g}" if self.damping > 0.0 else ""):
+               _verlet_limit(self.kp, self.damping, mr)}
+        if self.kt is not None:
+            out[f"tangential spring kt = {self.kt:g}"
+                + (f" with gamma_t = {self.gamma_t:g}" if self.gamma_t > 0.0 else "")
+                + " (m_t = mr/3.5)"] = _verlet_limit(self.kt, self.gamma_t, mr / 3.5)
+        for what, k, gamma in self._rotational_springs():
+            out[f"{what} spring {k:g}" + (f" with damping {gamma:g}" if gamma > 0.0 else "")
+                + " (0.4 mr)"] = _verlet_limit(k, gamma, 0.4 * mr)
+        return out
+
+    def stable_dt(self, mr):
+        """The stability limit of velocity Verlet for the stiffest branch, time.
+
+        The minimum of :meth:`stability_limits`; a time step at or above it
+        makes a contact blow up (docs/model.md sec. 14.3).  Undamped and
+        frictionless it is ``2 sqrt(mr/kp) = (2/pi) t_c(kp)``.  It is never
+        below ``shortest_time(mr) / pi``, i.e. 20/pi = 6.4 times the advised
+        step: a limit ``4/(c + sqrt(c^2 + 4 omega^2))`` is at least
+        ``1/max(c, omega)``, while the branch's own time scales ``pi/omega``
+        and ``pi/c`` are among those of :meth:`time_scales`.
+        """
+        limits = list(self.stability_limits(mr).values())
+        return np.minimum.reduce(limits) if _is_array(mr) else min(limits)
 
     # ----------------------------------------------------------- LAMMPS text
     def pair_coeff(self):
