@@ -8,6 +8,8 @@ persistent in-process LAMMPS instance running the pair style itself.
 
 from __future__ import annotations
 
+import os
+import tempfile
 from typing import NamedTuple
 
 import numpy as np
@@ -15,6 +17,7 @@ from ase import units as _u
 from ase.calculators.calculator import Calculator, all_changes, compare_atoms
 
 from .params import Params
+from .timestep import check_time_step, grain_contacts, time_step_limits, warn_once
 
 __all__ = ["LudingCalculator"]
 
@@ -106,6 +109,13 @@ class LudingCalculator(Calculator):
     dt : float, optional
         Time step in the calculator's time unit; needed (only) with friction,
         for the spring increment ``v_t dt``. Use the time step of your dynamics.
+        When given it is checked at the first evaluation and whenever the
+        radii, masses or cell change (docs/model.md sec. 14.4; mr of the two
+        lightest Atoms):
+        a :class:`~mesocontact.timestep.TimestepWarning` above 1/20 of the
+        shortest contact time, a ValueError at or beyond the stability limit
+        of velocity Verlet. The calculator cannot see the step of an ASE
+        dynamics it is not told: give ``dt`` to have it checked.
     velocity_changes : {"recompute", "cached"}
         What a change of the momenta (or of omega) at unchanged positions does
         when the law reads velocities (damping ``gamma_n`` or ``gamma_t`` > 0).
@@ -195,6 +205,9 @@ class LudingCalculator(Calculator):
                 raise ValueError(f"dt ({dt!r}): friction needs the time step (> 0) of the "
                                  "dynamics for the tangential spring increment v_t dt")
             self.implemented_properties = self.implemented_properties + ["torques"]
+        if dt is not None and (isinstance(dt, bool) or not isinstance(dt, (int, float, np.number))
+                               or not (np.isfinite(dt) and dt > 0.0)):
+            raise ValueError(f"dt ({dt!r}) must be a finite time step > 0")
         self.dt = None if dt is None else float(dt)
         velocity_law = params.damping > 0.0 or (self.friction and params.gamma_t > 0.0)
         self._watched = ["radius", "masses"]
@@ -204,6 +217,7 @@ class LudingCalculator(Calculator):
         self.skin = skin
         self.log = log
         self._engine = None          # backend object, built at the first evaluation
+        self._dt_warned = False      # the time-step guard warned about dt
         self._committed = None       # positions of the last real step
         self.ncommits = 0            # real steps (history commits) since the last reset
 
@@ -337,23 +351,44 @@ class LudingCalculator(Calculator):
         return st
 
     def _prepare(self, st):
-        """(Re)build the backend when the system changed; carry static updates."""
+        """(Re)build the backend when the system changed; carry static updates.
+
+        The time step is checked whenever the backend is built or the
+        radii, masses or cell change (the reference engine, rebuilt then,
+        checks it too: one warning, :func:`~mesocontact.timestep.warn_once`)."""
         eng = self._engine
         if eng is not None and (eng.n != len(st.x) or eng.pbc != st.pbc):
             eng.close()              # a new system: start afresh, empty history
             eng = self._engine = None
             self.ncommits = 0
-        if eng is None:
-            skin = None if self.skin is None else self.skin * self._si["length"]
+        with warn_once():
             dt = None if self.dt is None else self.dt * self._si["time"]
-            cls = _ReferenceBackend if self.backend == "reference" else _LammpsBackend
-            self._engine = cls(self.params, st, dt, skin=skin, log=self.log)
-            self._committed = None
-        else:
-            eng.update_static(st)
+            if eng is None or _static_changed(eng.static, st):
+                self._dt_warned = dt is not None and check_time_step(
+                    dt, _contacts(self.params, st), where="LudingCalculator")
+            if eng is None:
+                skin = None if self.skin is None else self.skin * self._si["length"]
+                cls = _ReferenceBackend if self.backend == "reference" else _LammpsBackend
+                self._engine = cls(self.params, st, dt, skin=skin, log=self.log,
+                                   dt_warned=self._dt_warned)
+                self._committed = None
+            else:
+                eng.update_static(st, dt_warned=self._dt_warned)
 
 
 # ----------------------------------------------------------------- backends
+def _contacts(params, st):
+    """The contacts of the Atoms for the time-step check: one type, none frozen."""
+    return grain_contacts({(1, 1): params}, np.ones(len(st.mass), np.int64), st.mass)
+
+
+def _safe_dt(params, st):
+    """The recommended step of the Atoms (1/50 of the shortest contact time), for a
+    backend that needs some dt when the calculator was given none."""
+    lim = time_step_limits(_contacts(params, st))
+    return lim.recommended_dt if lim is not None else params.recommended_dt(float(st.mass.min()))
+
+
 def _static_changed(old, st):
     return (old is None or not np.array_equal(old.radius, st.radius)
             or not np.array_equal(old.mass, st.mass)
@@ -363,24 +398,25 @@ def _static_changed(old, st):
 class _ReferenceBackend:
     """:meth:`ReferenceEngine.evaluate` with the history kept here (by atom ID)."""
 
-    def __init__(self, params, st, dt, *, skin=None, log=None):
+    def __init__(self, params, st, dt, *, skin=None, log=None, dt_warned=False):
         self.params, self.dt = params, dt
         self.n, self.pbc = len(st.x), st.pbc
         self.dmax = {}               # {(id_i, id_j): (dmax, touched)}
         self.xi = {}                 # {(id_i, id_j): spring seen from id_i}
-        self._static = None
+        self.static = None
         self.update_static(st)
 
-    def update_static(self, st):
-        if not _static_changed(self._static, st):
+    def update_static(self, st, dt_warned=False):
+        if not _static_changed(self.static, st):
             return
         from .engines.reference import ReferenceEngine  # noqa: PLC0415
 
         box = [(0.0, st.length[k]) if st.pbc[k] else None for k in range(3)]
+        # without a dt (no friction) the engine's dt is never used: any stable one will do
+        dt = self.dt if self.dt is not None else _safe_dt(self.params, st)
         self.engine = ReferenceEngine(st.x, st.v, st.radius, st.mass, self.params,
-                                      self.dt or 1.0, box=box if any(st.pbc) else None,
-                                      skin=0.0)
-        self._static = st
+                                      dt, box=box if any(st.pbc) else None, skin=0.0)
+        self.static = st
 
     def evaluate(self, st, update):
         fric = self.engine._friction
@@ -402,16 +438,15 @@ class _ReferenceBackend:
 class _LammpsBackend:
     """A persistent LAMMPS instance: atoms by ID (index + 1), no integrator fix."""
 
-    def __init__(self, params, st, dt, *, skin=None, log=None):
-        from .engines.lammps import open_lammps  # noqa: PLC0415 - lammps imported on use
+    def __init__(self, params, st, dt, *, skin=None, log=None, dt_warned=False):
+        from .engines.lammps import LogForwarder, open_lammps  # noqa: PLC0415 - lammps on use
 
         self.params, self.n, self.pbc = params, len(st.x), st.pbc
         n = self.n
         rmax, reach = float(st.radius.max()), -params.delta_a
         skin = 0.1 * float(np.median(st.radius)) if skin is None else float(skin)
         if dt is None:
-            mr = 0.5 * float(st.mass.min())
-            dt = params.recommended_dt(mr)
+            dt = _safe_dt(params, st)
         self._length = st.length.copy()
         x = self._wrap(st.x)
         lo, hi = x.min(axis=0), x.max(axis=0)
@@ -420,7 +455,13 @@ class _LammpsBackend:
         for k in range(3):
             a, b = (0.0, st.length[k]) if st.pbc[k] else (lo[k] - pad, hi[k] + pad)
             region += [repr(float(a)), repr(float(b))]
-        self.lmp = open_lammps(log=log)
+        # LAMMPS's warnings reach Python (LammpsWarning) through a log file
+        self._tmp = tempfile.TemporaryDirectory(prefix="mesocontact-ase-")
+        path = log or os.path.join(self._tmp.name, "log.lammps")
+        self.lmp = open_lammps(log=path)
+        # no integrator fix on purpose: the calculator only evaluates forces
+        self._warnings = LogForwarder(self.lmp, path, timestep_warned=dt_warned,
+                                      expected=("No fixes with time integration, atoms won't move",))
         try:
             self.lmp.commands_list([
                 "units si", "atom_style sphere", "atom_modify map array", "dimension 3",
@@ -441,10 +482,12 @@ class _LammpsBackend:
                 "compute mc_pp all property/local patom1 patom2",
             ])
         except Exception:
+            self._warnings.forward()
             self.lmp.close()
+            self._tmp.cleanup()
             raise
-        self._static = None
-        self.update_static(st)
+        self.static = None
+        self.update_static(st, dt_warned=dt_warned)
 
     def _wrap(self, x):
         x = np.array(x, dtype=float)
@@ -463,28 +506,32 @@ class _LammpsBackend:
     def _gather(self, name):
         return np.ctypeslib.as_array(self.lmp.gather_atoms(name, 1, 3)).reshape(self.n, 3).copy()
 
-    def update_static(self, st):
-        if not _static_changed(self._static, st):
+    def update_static(self, st, dt_warned=False):
+        if not _static_changed(self.static, st):
             return
-        if self._static is not None and not np.array_equal(self._static.length, st.length):
+        self._warnings.timestep_warned = dt_warned
+        if self.static is not None and not np.array_equal(self.static.length, st.length):
             self._length = st.length.copy()
             axes = [f"{'xyz'[k]} final 0 {float(st.length[k])!r}" for k in range(3) if st.pbc[k]]
             self.lmp.command("change_box all " + " ".join(axes) + " units box")
         self._scatter("radius", st.radius)
         self._scatter("rmass", st.mass)
-        self._static = st
+        self.static = st
         self._need_setup = True      # new radii or box: LAMMPS must re-init
 
     def evaluate(self, st, update):
         self._scatter("x", self._wrap(st.x))
         self._scatter("v", st.v)
         self._scatter("omega", st.omega)
-        if update:
-            if self._need_setup:
-                self.lmp.command("run 0 post no")
-            self.lmp.command("run 1 pre no post no")   # a real step: history advanced
-        else:
-            self.lmp.command("run 0 post no")          # setup: history read, not written
+        try:
+            if update:
+                if self._need_setup:
+                    self.lmp.command("run 0 post no")
+                self.lmp.command("run 1 pre no post no")   # a real step: history advanced
+            else:
+                self.lmp.command("run 0 post no")          # setup: history read, not written
+        finally:
+            self._warnings.forward()
         self._need_setup = False
         torques = self._gather("torque") if getattr(self.params, "kt", None) is not None \
             else None
@@ -508,3 +555,4 @@ class _LammpsBackend:
         if self.lmp is not None:
             self.lmp.close()
             self.lmp = None
+            self._tmp.cleanup()

@@ -36,5 +36,8 @@ def main(argv=None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    return int(args.func(args) or 0)
+    from .common import plain_warnings  # noqa: PLC0415
+
+    with plain_warnings(args.command):
+        return int(args.func(args) or 0)
 

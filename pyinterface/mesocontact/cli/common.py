@@ -1,11 +1,14 @@
-"""What the subcommands share: argument types, help format, error handling, JSON output."""
+"""What the subcommands share: argument types, help format, error handling, warnings,
+JSON output."""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
+import warnings
 
 
 def _plain(obj):
@@ -53,6 +56,30 @@ def guarded(func):
             return 2
     wrapped.__doc__ = func.__doc__
     return wrapped
+
+
+@contextlib.contextmanager
+def plain_warnings(command: str):
+    """Around a subcommand: the package's own warnings (the time-step guard's
+    ``TimestepWarning``, LAMMPS's ``LammpsWarning``) print as one line
+    ``mesocontact COMMAND: warning: ...`` on stderr, each time step warned
+    about once (:func:`mesocontact.timestep.warn_once`)."""
+    from ..engines.lammps import LammpsWarning  # noqa: PLC0415 - does not import lammps
+    from ..timestep import TimestepWarning, warn_once  # noqa: PLC0415
+
+    original = warnings.formatwarning
+
+    def one_line(message, category, filename, lineno, line=None):
+        if issubclass(category, (TimestepWarning, LammpsWarning)):
+            return f"mesocontact {command}: warning: {message}\n"
+        return original(message, category, filename, lineno, line)
+
+    warnings.formatwarning = one_line
+    try:
+        with warn_once():
+            yield
+    finally:
+        warnings.formatwarning = original
 
 
 def emit_json(obj) -> None:

@@ -64,11 +64,19 @@ def _add_grains(p, frozen=True):
                         "--radius2, --density2, --frozen")
 
 
+#: what the time-step options are checked against, for their help
+STEP_CHECK = ("checked: above 1/20 of the shortest contact time a warning, at or beyond the "
+              "stability limit of velocity Verlet (2 sqrt(mr/kp) undamped) an error; "
+              "docs/model.md sec. 14")
+
+
 def _add_step(p, default_note="t_c(kp)/100"):
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--dt", type=positive_number, default=None, help="time step, s")
+    g.add_argument("--dt", type=positive_number, default=None,
+                   help=f"time step, s ({STEP_CHECK})")
     g.add_argument("--steps-per-tc", type=positive_number, default=None, metavar="N",
-                   help=f"time step dt = t_c(kp)/N (default {default_note})")
+                   help=f"time step dt = t_c(kp)/N (default {default_note}; undamped, N < 20 "
+                        "warns and N <= pi/2 is refused)")
 
 
 def _add_common(p):

@@ -10,7 +10,10 @@ energy, stepping with ``run N pre no post no`` so the caller can stop as soon
 as the outcome is known. :func:`lammps_session` is :func:`open_lammps` for the
 scenes that drive LAMMPS themselves (the many-grain scenes), closed on exit.
 All of them pass LAMMPS's warnings (time step, deep overlaps) on as Python
-warnings (:class:`LammpsWarning`, :func:`warn_lammps`): the screen is off.
+warnings (:class:`LammpsWarning`, :func:`warn_lammps`, :class:`LogForwarder`):
+the screen is off.  The impact drivers check the time step in Python first
+(:func:`mesocontact.timestep.check_time_step`) and then leave out LAMMPS's
+own time-step warning, so that a call warns once (docs/model.md sec. 14.4).
 """
 
 from __future__ import annotations
@@ -18,14 +21,14 @@ from __future__ import annotations
 import contextlib
 import os
 import re
-import sys
 import tempfile
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._warn import warn_caller
 from ..params import Params
+from ..timestep import Contact, check_time_step
 
 LAMMPS_VERSION = 20250722
 
@@ -50,6 +53,9 @@ class LammpsWarning(RuntimeWarning):
 
 
 _WARNING_LINE = re.compile(r"^WARNING: (.*?)(?: \([^()]*:\d+\))?\s*$")
+#: the time-step warnings of the pair style and the wall fix (docs/model.md sec. 14.1)
+_TIMESTEP_WARNING = re.compile(r"^(pair gran/luding|fix wall/gran/luding): timestep \S+ exceeds "
+                               r"1/20 of the shortest")
 
 
 def lammps_warnings(text: str) -> list[tuple[str, int]]:
@@ -64,35 +70,57 @@ def lammps_warnings(text: str) -> list[tuple[str, int]]:
     return list(counts.items())
 
 
-_PACKAGE = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + os.sep
-
-
-def _warn_caller(message: str) -> None:
-    """``warnings.warn`` attributed to the first caller outside this package (and
-    outside :mod:`contextlib`, whose ``__exit__`` runs :func:`lammps_session`'s end)."""
-    frame, level = sys._getframe(0), 1
-    while frame is not None and (frame.f_code.co_filename.startswith(_PACKAGE)
-                                 or frame.f_code.co_filename == contextlib.__file__):
-        frame, level = frame.f_back, level + 1
-    warnings.warn(message, LammpsWarning, stacklevel=level)
-
-
-def warn_lammps(text: str) -> None:
+def warn_lammps(text: str, *, timestep_warned: bool = False, expected=()) -> None:
     """Issue each distinct LAMMPS warning of ``text`` (log lines) once as a
-    :class:`LammpsWarning`, attributed to the caller outside mesocontact."""
+    :class:`LammpsWarning`, attributed to the caller outside mesocontact.
+
+    ``timestep_warned``: Python's guard (:func:`mesocontact.timestep.check_time_step`)
+    has already warned about this run's time step, so LAMMPS's own time-step
+    warning (the same rule, the same grains) is not repeated.  ``expected``:
+    messages the driver causes on purpose (e.g. no time integration fix), not
+    passed on."""
     for message, count in lammps_warnings(text):
+        if (timestep_warned and _TIMESTEP_WARNING.match(message)) or message in expected:
+            continue
         again = f" (printed {count} times)" if count > 1 else ""
-        _warn_caller(f"LAMMPS: {message}{again}")
+        warn_caller(f"LAMMPS: {message}{again}", LammpsWarning)
+
+
+class LogForwarder:
+    """Hands on the warnings LAMMPS wrote to its log since the last call.
+
+    ``forward()`` reads the log from where it stopped and issues each new
+    distinct ``WARNING`` as a :class:`LammpsWarning` (:func:`warn_lammps`,
+    whose ``timestep_warned`` and ``expected`` it passes on), for drivers
+    that keep an instance open and run it many times.
+    """
+
+    def __init__(self, lmp, path: str, *, timestep_warned: bool = False, expected=()):
+        self.lmp, self.path, self.timestep_warned = lmp, path, timestep_warned
+        self.expected = tuple(expected)
+        self._offset = 0
+
+    def forward(self) -> None:
+        if self.lmp is not None:
+            self.lmp.flush_buffers()
+        if not os.path.exists(self.path):
+            return
+        with open(self.path, errors="replace") as fh:
+            fh.seek(self._offset)
+            text = fh.read()
+            self._offset = fh.tell()
+        warn_lammps(text, timestep_warned=self.timestep_warned, expected=self.expected)
 
 
 @contextlib.contextmanager
-def lammps_session(*, log: str | None = None):
+def lammps_session(*, log: str | None = None, timestep_warned: bool = False):
     """:func:`open_lammps` as a context: closed on exit, its warnings forwarded.
 
     LAMMPS writes its log to ``log`` (or to a temporary file); on exit, also
     after an error, the instance is closed and every distinct ``WARNING`` line
     of the log becomes one Python warning (:class:`LammpsWarning`), since the
-    caller never sees LAMMPS's screen.
+    caller never sees LAMMPS's screen.  ``timestep_warned``: see
+    :func:`warn_lammps`.
     """
     with tempfile.TemporaryDirectory(prefix="mesocontact-") as tmp:
         path = log or os.path.join(tmp, "log.lammps")
@@ -101,9 +129,7 @@ def lammps_session(*, log: str | None = None):
             yield lmp
         finally:
             lmp.close()
-            if os.path.exists(path):
-                with open(path, errors="replace") as fh:
-                    warn_lammps(fh.read())
+            LogForwarder(None, path, timestep_warned=timestep_warned).forward()
 
 
 def _start_gap(params: Params, v_inf: float, dt: float) -> float:
@@ -132,6 +158,14 @@ class TwoGrainSetup:
     def reach(self) -> float:
         """Distance beyond contact over which the grains interact: |delta_a|."""
         return -self.params.delta_a
+
+    def contacts(self) -> list[Contact]:
+        """The one contact of the collision, for the time-step check: mr = m1 m2/(m1 + m2),
+        or m1 against a frozen grain 2 (docs/model.md sec. 14.1)."""
+        if self.frozen2:
+            return [Contact(self.params, self.mass1, "a grain on a frozen grain")]
+        mr = self.mass1 * self.mass2 / (self.mass1 + self.mass2)
+        return [Contact(self.params, mr, "two grains")]
 
     def initial_state(self):
         """Positions and velocities: the gap starts one step of travel outside
@@ -172,6 +206,10 @@ class WallSetup:
     def reach(self) -> float:
         """Distance beyond contact over which grain and wall interact: |delta_a|."""
         return -self.params.delta_a
+
+    def contacts(self) -> list[Contact]:
+        """The grain-wall contact, for the time-step check: mr = m (docs/model.md sec. 11)."""
+        return [Contact(self.params, self.mass, "a grain on a plane wall")]
 
     def initial_state(self):
         """Position and velocity (x components) of the grain: the gap starts
@@ -247,36 +285,33 @@ class _ChunkedRun:
     ``advance(n)`` returns the new rows, one per step.  With ``pre no`` LAMMPS
     skips the setup (no force re-evaluation between chunks, see src/run.cpp),
     so the chunks join into exactly one long run; only the first ``run 0`` has
-    a setup.  Each distinct ``WARNING`` LAMMPS writes to its log during a chunk
-    is raised as a :class:`LammpsWarning` (a RuntimeWarning; the screen is off).
+    a setup.  The time step is checked first
+    (:func:`mesocontact.timestep.check_time_step`: an error if unstable, a
+    warning above the advised step); then each distinct ``WARNING`` LAMMPS
+    writes to its log during a chunk is raised as a :class:`LammpsWarning`
+    (a RuntimeWarning; the screen is off), except its time-step warning when
+    Python has already warned.
     """
 
     def __init__(self, setup, *, log: str | None = None):
         self.setup = setup
+        warned = check_time_step(setup.dt, setup.contacts(), where=type(self).__name__)
         self._dir = tempfile.TemporaryDirectory(prefix="mesocontact-")
         self._path = os.path.join(self._dir.name, "series.txt")
         self._log = log or os.path.join(self._dir.name, "log.lammps")
-        self._log_offset = 0
         self.lmp = open_lammps(log=self._log)
+        self._warnings = LogForwarder(self.lmp, self._log, timestep_warned=warned)
         try:
             self.lmp.commands_list(self._commands(self._path))
             self.lmp.command("run 0 post no")  # builds lists and history once, prints step 0
         finally:
-            self._forward_warnings()
+            self._warnings.forward()
         self._offset = 0
         self._last_step = -1
         self._read_new()
 
     def _commands(self, path: str) -> list[str]:
         raise NotImplementedError
-
-    def _forward_warnings(self) -> None:
-        self.lmp.flush_buffers()
-        with open(self._log, errors="replace") as fh:
-            fh.seek(self._log_offset)
-            text = fh.read()
-            self._log_offset = fh.tell()
-        warn_lammps(text)
 
     def _read_new(self) -> np.ndarray:
         with open(self._path) as fh:
@@ -294,7 +329,7 @@ class _ChunkedRun:
         try:
             self.lmp.command(f"run {int(nsteps)} pre no post no")
         finally:
-            self._forward_warnings()
+            self._warnings.forward()
         rows = self._read_new()
         if rows.shape[0] != nsteps:
             raise RuntimeError(f"expected {nsteps} recorded steps from LAMMPS, got {rows.shape[0]}")

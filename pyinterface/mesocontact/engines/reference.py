@@ -62,6 +62,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import law
+from ..timestep import check_time_step, grain_contacts
 from ._arrays import check_array, cross_rows
 from .neighbours import (find_pairs, history_arrays, history_to, history_view, periodic_box,
                          xi_arrays, xi_to, xi_view)
@@ -279,6 +280,9 @@ class ReferenceEngine:
         self._pair_f = np.zeros((n, dim))
         self._inv_m = np.zeros(n)
         self._inv_m[mob] = 1.0 / self.mass[mob]   # 0 for frozen atoms: they never move
+        # what the time step is checked for (docs/model.md sec. 14.4), as in LAMMPS
+        self._contacts = grain_contacts(self.pair_params, self.types, self.mass, self.frozen,
+                                        [w.params for w in walls or ()])
         self.dt = dt
         self.image = np.zeros((n, dim), np.int64)
         self._key_base = int(self.ids.max()) + 1
@@ -298,7 +302,12 @@ class ReferenceEngine:
 
     @property
     def dt(self):
-        """Time step (may be changed between runs, like LAMMPS ``timestep``)."""
+        """Time step (may be changed between runs, like LAMMPS ``timestep``).
+
+        Checked for the lightest grains of each type pair and each wall
+        (:func:`mesocontact.timestep.check_time_step`): a ``TimestepWarning``
+        above 1/20 of the shortest contact time, a ``ValueError`` at or beyond
+        the stability limit of velocity Verlet."""
         return self._dt
 
     @dt.setter
@@ -306,6 +315,7 @@ class ReferenceEngine:
         dt = float(value)
         if not (np.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt ({value!r}) must be > 0")
+        check_time_step(dt, self._contacts, where="ReferenceEngine")
         self._dt = dt
         self._dtfm = 0.5 * dt * self._inv_m       # LAMMPS dtf / rmass
         # fix nve/sphere: dtirotate = (dtf / inertia) / (radius^2 rmass), inertia 0.4

@@ -94,6 +94,7 @@ import numpy as np
 
 from ..params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
                      sphere_mass)
+from ..timestep import warn_once
 
 __all__ = ["Case", "CASES", "ENGINES", "EXPECTED_ORDER", "sweep_ns", "tc_stiff", "run_case",
            "fit_order", "convergence", "table"]
@@ -213,8 +214,6 @@ def run_case(case: Case | str, ns=None, engines=ENGINES, progress: bool = False)
     ns = sweep_ns() if ns is None else np.asarray(ns, dtype=float)
     tc = tc_stiff(case.params, case.mr)
     e_exact, w_exact = exact_solution(case)
-    for eng in engines:                       # warm-up: library loads, first instance
-        _impact(case, eng, tc / 10.0)
     jobs = [(eng, n) for n in ns for eng in engines]
     it = jobs
     if progress:
@@ -222,11 +221,16 @@ def run_case(case: Case | str, ns=None, engines=ENGINES, progress: bool = False)
 
         it = tqdm(jobs, desc=f"convergence {case.name}", unit="impact", leave=False)
     rows = []
-    for eng, n in it:
-        r, w = _impact(case, eng, tc / n)
-        rows.append(dict(engine=eng, case=case.name, n=float(n), dt_over_tc=1.0 / float(n),
-                         dt=tc / float(n), e=r.e, error=abs(r.e - e_exact), wall_s=w,
-                         steps=r.steps))
+    # dt above t_c/20 on purpose (N < 20): each such step is warned about once, not
+    # once per engine and warm-up (docs/model.md sec. 14.4)
+    with warn_once():
+        for eng in engines:                       # warm-up: library loads, first instance
+            _impact(case, eng, tc / 10.0)
+        for eng, n in it:
+            r, w = _impact(case, eng, tc / n)
+            rows.append(dict(engine=eng, case=case.name, n=float(n), dt_over_tc=1.0 / float(n),
+                             dt=tc / float(n), e=r.e, error=abs(r.e - e_exact), wall_s=w,
+                             steps=r.steps))
     order = {eng: fit_order([r for r in rows if r["engine"] == eng], e_exact) for eng in engines}
     return dict(case=case.name, tc=tc, exact=dict(e=e_exact, wall_s=w_exact), rows=rows,
                 order=order)

@@ -102,6 +102,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..timestep import check_time_step, warn_once
 from .crosscheck_scenes import Scene, _run_lammps, box_scene, impact_scene, packing_scene
 from .crosscheck_walls import WallCheck, WallTally
 from .crosscheck_walls import relative as _relative
@@ -511,14 +512,16 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
     if require_branches is None:
         require_branches = sc.name in ("packing", "box")
 
-    if keep:
-        os.makedirs(keep, exist_ok=True)
-        run = _run_lammps(sc, steps, keep)
-    else:
-        with tempfile.TemporaryDirectory(prefix="mesocontact-crosscheck-") as tmp:
-            run = _run_lammps(sc, steps, tmp)
-    sync = _synchronised(sc, run, steps)
-    free = _free_running(sc, run, steps)
+    with warn_once():     # checked before LAMMPS runs; the reference engines check again
+        warned = check_time_step(sc.dt, sc.contacts(), where="crosscheck")
+        if keep:
+            os.makedirs(keep, exist_ok=True)
+            run = _run_lammps(sc, steps, keep, timestep_warned=warned)
+        else:
+            with tempfile.TemporaryDirectory(prefix="mesocontact-crosscheck-") as tmp:
+                run = _run_lammps(sc, steps, tmp, timestep_warned=warned)
+        sync = _synchronised(sc, run, steps)
+        free = _free_running(sc, run, steps)
     if tol_free is None:
         tol_free = _free_bound(sc, run, sync, FREE_STEPS, tol) / float(run.radius.min())
 

@@ -26,6 +26,7 @@ import numpy as np
 
 from ..engines.walls import PlaneWall
 from ..params import Params, reduced_mass, reduced_radius, sphere_mass
+from ..timestep import grain_contacts
 
 __all__ = ["Scene", "box_params", "box_scene", "packing_params", "packing_scene",
            "impact_params", "impact_scene"]
@@ -78,6 +79,14 @@ class Scene:
         if key in self.params:
             return self.params[key]
         return self.params[ti, ti].mixed(self.params[tj, tj])
+
+    def contacts(self):
+        """The contacts of the scene, for the time-step check: the lightest grains of
+        each type pair and on each wall, as LAMMPS checks them (docs/model.md sec. 14.1)."""
+        ut = [int(t) for t in np.unique(self.types)]
+        pairs = {(a, b): self.pair_params(a, b) for a in ut for b in ut if a <= b}
+        return grain_contacts(pairs, self.types, sphere_mass(self.radius, self.density),
+                              self.frozen, [w.params for w in self.walls])
 
 
 def _lightest_pair_dt(params, types, radius, density):
@@ -403,8 +412,10 @@ class _LammpsRun:
     wall_vector: np.ndarray | None = None
 
 
-def _run_lammps(scene, steps, workdir):
-    from ..engines.lammps import open_lammps  # noqa: PLC0415 - lammps imported on use
+def _run_lammps(scene, steps, workdir, *, timestep_warned=False):
+    """Run the scene in LAMMPS; its warnings reach Python as LammpsWarning (the
+    time-step one left out if ``timestep_warned``: Python's guard has said it)."""
+    from ..engines.lammps import lammps_session  # noqa: PLC0415 - lammps imported on use
 
     data = os.path.join(workdir, "scene.data")
     atoms = os.path.join(workdir, "atoms.dump")
@@ -412,15 +423,12 @@ def _run_lammps(scene, steps, workdir):
     walls_out = os.path.join(workdir, "walls.txt")
     _write_data(scene, data)
     t0 = time.perf_counter()
-    lmp = open_lammps()
-    try:
+    with lammps_session(timestep_warned=timestep_warned) as lmp:
         lmp.commands_list(_lammps_input(scene, steps, data, atoms, local, walls_out))
         ids = np.array(lmp.numpy.extract_atom("id"), dtype=np.int64)[:scene.n]
         order = np.argsort(ids)
         radius = np.array(lmp.numpy.extract_atom("radius"))[:scene.n][order]
         rmass = np.array(lmp.numpy.extract_atom("rmass"))[:scene.n][order]
-    finally:
-        lmp.close()
     t_run = time.perf_counter() - t0
     nw = len(scene.walls)
     ncol = (16 if scene.friction else 10) + 5 * nw

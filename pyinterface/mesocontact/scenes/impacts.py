@@ -28,6 +28,7 @@ import numpy as np
 from ..engines.lammps import TwoGrainSetup, WallSetup
 from ..engines.runners import impact_runner
 from ..params import Params, reduced_mass, reduced_radius, sphere_mass
+from ..timestep import check_time_step, warn_once
 
 ENGINES = ("lammps", "reference", "exact")
 #: what the grain hits: ImpactResult.partner
@@ -190,7 +191,11 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
         Relative approach speed before the grains interact (m/s), v_i^inf.
     engine : {"lammps", "reference", "exact"}
     dt : float, optional
-        Time step; default ``params.recommended_dt(mr)`` (t_c(kp)/50).
+        Time step; default ``params.recommended_dt(mr)`` (1/50 of the shortest
+        contact time).  Above 1/20 of that time a
+        :class:`~mesocontact.timestep.TimestepWarning`; at or beyond the
+        stability limit of velocity Verlet (``params.stable_dt(mr)``) a
+        ValueError (docs/model.md sec. 14.4).
     frozen : bool
         Hold grain 2 fixed (``fix freeze``), e.g. a large substrate grain;
         then mr = m_1.
@@ -241,7 +246,9 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
     t_c = math.pi * math.sqrt(mr / params.k1)  # undamped: the damped t_c diverges at critical damping
     t_max = 2000.0 * t_c if t_max is None else t_max
     chunk = max(64, int(math.ceil(t_c / dt)))
-    out, rows, steps = _time_series(engine, setup, mr, chunk, int(t_max / dt) + chunk, log)
+    with warn_once():   # the engine checks again: one warning per call
+        check_time_step(dt, setup.contacts(), where="impact")
+        out, rows, steps = _time_series(engine, setup, mr, chunk, int(t_max / dt) + chunk, log)
 
     series = {}
     if record:

@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import theory
 from ..params import Params
+from ..timestep import warn_once
 from .sweeps import (ADHESIVE_STEPS_PER_TC, Grains, _progress, demo_chis, exact_sweep,
                      first_outward_stop, restitution_sweep, theory_sweep, trajectory)
 
@@ -314,4 +315,5 @@ def figure_data(number: int, *, quick=False, steps_per_tc=None, progress=False) 
     """The data of paper figure ``number`` (5-16), computed with LAMMPS and the lines."""
     if number not in FIGURES:
         raise ValueError(f"figure ({number!r}) must be one of {sorted(FIGURES)}")
-    return FIGURES[number](quick=quick, steps_per_tc=steps_per_tc, progress=progress)
+    with warn_once():     # several sweeps at one step: one time-step warning
+        return FIGURES[number](quick=quick, steps_per_tc=steps_per_tc, progress=progress)

@@ -31,6 +31,7 @@ import numpy as np
 from .. import theory
 from ..params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
                      sphere_mass)
+from ..timestep import check_time_step, warn_once
 from .impacts import impact, impact_geometry, impact_setup
 
 __all__ = [
@@ -230,11 +231,16 @@ def restitution_sweep(params: Params, grains: Grains | None = None, *, chi=None,
     out = {k: np.empty(n) for k in ("chi", "e", "e_n", "dmax")}
     out["stuck"] = np.zeros(n, dtype=bool)
     it = _progress(range(n), total=n, desc=desc or f"impacts ({engine})", progress=progress)
-    for i in it:
-        r = impact(params, velocity=float(velocity[i]), engine=engine, dt=step,
-                   **grains.impact_kwargs())
-        out["chi"][i], out["e"][i], out["e_n"][i], out["dmax"][i] = r.chi, r.e, r.e_n, r.dmax
-        out["stuck"][i] = r.stuck
+    with warn_once():     # checked before the first impact, warned about once
+        if step is not None and n:     # the contact does not depend on the speed
+            setup = impact_setup(params, velocity=float(velocity[0]), dt=step,
+                                 **grains.impact_kwargs())
+            check_time_step(step, setup.contacts(), where="restitution_sweep")
+        for i in it:
+            r = impact(params, velocity=float(velocity[i]), engine=engine, dt=step,
+                       **grains.impact_kwargs())
+            out["chi"][i], out["e"][i], out["e_n"][i], out["dmax"][i] = r.chi, r.e, r.e_n, r.dmax
+            out["stuck"][i] = r.stuck
     if chi is not None:
         out["chi"] = chi
     if params.elastic:
@@ -362,12 +368,14 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
         from ..engines.runners import impact_runner  # noqa: PLC0415
 
         step = time_step(params, grains, dt=dt, steps_per_tc=steps_per_tc)
-        runner = impact_runner(engine, impact_setup(params, velocity=velocity, dt=step,
-                                                    **grains.impact_kwargs()))
-        try:
-            rows = runner.advance(int(math.ceil(duration / step)) + 1)
-        finally:
-            runner.close()
+        setup = impact_setup(params, velocity=velocity, dt=step, **grains.impact_kwargs())
+        with warn_once():     # the engine checks again: one warning per call
+            check_time_step(step, setup.contacts(), where="trajectory")
+            runner = impact_runner(engine, setup)
+            try:
+                rows = runner.advance(int(math.ceil(duration / step)) + 1)
+            finally:
+                runner.close()
         # the run starts one step of travel outside the range: shift t so 0 is entry
         t = step * np.arange(rows.shape[0])
         delta, vn, fn, pe = rows.T
