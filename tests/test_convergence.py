@@ -23,16 +23,25 @@ import pytest
 
 import mesocontact
 from mesocontact.engines.lammps import LammpsWarning
+from mesocontact.timestep import TimestepWarning
 from mesocontact.scenes import convergence as cv
 
 N_FINEST = 1e4
 
 
-def coarse_sweep(*args, **kwargs):
-    """A LAMMPS sweep that starts above the advised time step (t_c/20) on
-    purpose: LAMMPS's time-step warning must reach Python."""
-    with pytest.warns(LammpsWarning, match="exceeds 1/20 of the shortest contact time"):
-        return cv.run_case(*args, **kwargs)
+def coarse_sweep(case, ns, **kwargs):
+    """A LAMMPS sweep that goes above the advised time step (t_c/20) on purpose
+    (its warm-up impact is at t_c/10): the time-step warning must reach Python,
+    once for each such step (Python's guard, docs/model.md sec. 14.4; LAMMPS's
+    own is not repeated)."""
+    with pytest.warns(TimestepWarning, match="exceeds 1/20 of the shortest contact time") as rec:
+        res = cv.run_case(case, ns, **kwargs)
+    assert not [w for w in rec if issubclass(w.category, LammpsWarning)
+                and "timestep" in str(w.message)]
+    above = {round(float(n), 9) for n in list(ns) + [10.0] if n < 20.0}   # kp is the stiffest
+    warned = [w for w in rec if issubclass(w.category, TimestepWarning)]
+    assert len(warned) == len(above), [str(w.message) for w in warned]
+    return res
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +49,7 @@ def default_sweep():
     # LAMMPS densely (4 per decade), the slower reference engine on every other
     # decade-half (a subset of the same N), both down to dt = t_c(kp)/10^4
     lmp = coarse_sweep("default", cv.sweep_ns(10, N_FINEST, 4), engines=("lammps",))
-    ref = cv.run_case("default", cv.sweep_ns(10, N_FINEST, 2), engines=("reference",))
+    ref = coarse_sweep("default", cv.sweep_ns(10, N_FINEST, 2), engines=("reference",))
     return lmp, ref
 
 

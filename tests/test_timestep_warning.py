@@ -113,12 +113,15 @@ def test_overcritical_damping_shortens_the_recommended_step(tmp_path):
 
 
 def test_lightest_grains_set_the_time_step(tmp_path):
-    # grain 2 is 8x heavier; the check takes two of the lightest grains
-    # (mr = m1/2), the smallest reduced mass any pair of present grains has
+    # grain 2 is 8x heavier and each type has one grain: the only pair that can
+    # meet is 1-2, mr = m1 m2/(m1 + m2) = 8 m/9 (two grains of one type only if the
+    # type has two); Params.shortest_time gives the same for that mr
     log, _ = run_lmp(tmp_path, TC_KP / 10, radius2=2 * REFERENCE_RADIUS)
     found = warnings(log)
     assert len(found) == RUNS_WITH_INIT
-    assert found[0][1] == pytest.approx(math.pi * math.sqrt(REFERENCE_MASS / 2 / REF.kp), rel=1e-5)
+    mr = REFERENCE_MASS * 8 * REFERENCE_MASS / (9 * REFERENCE_MASS)
+    assert found[0][1] == pytest.approx(math.pi * math.sqrt(mr / REF.kp), rel=1e-5)
+    assert found[0][1] == pytest.approx(REF.shortest_time(mr), rel=1e-5)
 
 
 def test_mpi_two_ranks_warn_once_per_run_from_rank_0(tmp_path):
@@ -135,15 +138,19 @@ def test_mpi_two_ranks_warn_once_per_run_from_rank_0(tmp_path):
 
 
 def test_impact_driver_warns_once_in_its_log_and_in_python(tmp_path):
-    # mesocontact.impact runs "run 0" then chunks with "pre no": one init, one warning,
-    # which also reaches the caller as a Python warning (LammpsWarning)
+    # mesocontact.impact runs "run 0" then chunks with "pre no": one init, one LAMMPS
+    # warning in its log; the caller gets one Python warning, the guard's
+    # (TimestepWarning, docs/model.md sec. 14.4), and not LAMMPS's again
     from mesocontact.engines.lammps import LammpsWarning
+    from mesocontact.timestep import TimestepWarning
 
     log = tmp_path / "impact.log"
     v = 0.34 * REF.v_p(REFERENCE_MR, REFERENCE_RADIUS)
-    with pytest.warns(LammpsWarning, match="exceeds 1/20 of the shortest contact time"):
+    with pytest.warns(TimestepWarning, match="exceeds 1/20 of the shortest contact time") as rec:
         impact(REF, REFERENCE_RADIUS, REFERENCE_DENSITY, v, engine="lammps", dt=TC_KP / 10,
                log=str(log))
+    assert [w.category for w in rec] == [TimestepWarning]
+    assert not any(issubclass(w.category, LammpsWarning) for w in rec)
     assert len(warnings(log.read_text())) == 1
     log2 = tmp_path / "impact_safe.log"
     impact(REF, REFERENCE_RADIUS, REFERENCE_DENSITY, v, engine="lammps", log=str(log2))
