@@ -150,15 +150,19 @@ def test_mpi_two_ranks_warn_once_per_run_from_rank_0(tmp_path):
 
 
 def test_impact_driver_warns_once_in_its_log_and_in_python(tmp_path):
-    # mesocontact.impact runs "run 0" then chunks with "pre no": one init, one warning,
-    # which also reaches the caller as a Python warning (LammpsWarning)
+    # mesocontact.impact runs "run 0" then chunks with "pre no": one init, one LAMMPS
+    # warning in its log; the caller gets one Python warning, the guard's
+    # (TimestepWarning, docs/model.md sec. 14.4), and not LAMMPS's again
     from mesocontact.engines.lammps import LammpsWarning
+    from mesocontact.timestep import TimestepWarning
 
     log = tmp_path / "impact.log"
     v = 0.34 * REF.v_p(REFERENCE_MR, REFERENCE_RADIUS)
-    with pytest.warns(LammpsWarning, match="exceeds 1/20 of the shortest contact time"):
+    with pytest.warns(TimestepWarning, match="exceeds 1/20 of the shortest contact time") as rec:
         impact(REF, REFERENCE_RADIUS, REFERENCE_DENSITY, v, engine="lammps", dt=TC_KP / 10,
                log=str(log))
+    assert [w.category for w in rec] == [TimestepWarning]
+    assert not any(issubclass(w.category, LammpsWarning) for w in rec)
     assert len(warnings(log.read_text())) == 1
     log2 = tmp_path / "impact_safe.log"
     impact(REF, REFERENCE_RADIUS, REFERENCE_DENSITY, v, engine="lammps", log=str(log2))
