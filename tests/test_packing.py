@@ -5,13 +5,18 @@ Small beds keep the file under a minute: 200 grains on a 5 x 5 rough floor make 
 bed about 7 d high, so the bulk slab (2 d above the floor, 2 d below the free
 surface) is about 3 d thick and holds ~60 grains. Measured on this scene
 (seeds 1-4): dry phi = 0.576-0.593 (seed-to-seed standard deviation ~0.007),
-Z = 5.0-5.3; Bo = 10: phi = 0.466-0.471, Z ~ 4.9-5.0. About 3-4 s per pour.
+Z = 5.0-5.3; Bo = 10: phi = 0.466-0.471, Z ~ 4.9-5.0 (seeds 1-8: 0.446-0.493,
+standard deviation 0.0155); Bo = 10 with rolling resistance mu_r = 0.3: phi =
+0.366-0.407, Z = 3.5-3.8 (seeds 1-8). About 3-4 s per pour, twice that with rolling
+resistance (its damping halves the time step).
 """
 
 import contextlib
 import io
 import json
 import math
+import warnings
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -24,6 +29,7 @@ SMALL = dict(n=200, floor_cells=5)
 DRY_SEEDS = (1, 2, 3)
 STICKY_SEEDS = (1, 2)
 BOND = 10.0
+ROLLING = 0.3
 
 
 def _cli_json(argv):
@@ -53,6 +59,15 @@ def dry(dry_cli):
 @pytest.fixture(scope="module")
 def sticky():
     return [packing.pack(seed=s, bond=BOND, **SMALL) for s in STICKY_SEEDS]
+
+
+@pytest.fixture(scope="module")
+def sticky_rolling():
+    """The sticky beds of ``sticky`` (same seeds, Bo), with rolling resistance mu_r = 0.3."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        beds = [packing.pack(seed=s, bond=BOND, rolling=ROLLING, **SMALL) for s in STICKY_SEEDS]
+    return beds, caught
 
 
 @pytest.fixture(scope="module")
@@ -136,6 +151,111 @@ def test_settled_dry_bed_exceeds_frictional_isostatic_coordination(dry):
     for r in results:
         assert r.settled
         assert 4.0 < r.coordination < 6.5, r.coordination
+
+
+# ------------------------------------------------------- rolling resistance
+def test_rolling_words_are_kt_and_the_critical_damping_of_two_mean_grains():
+    """pair_coeff ... rolling kr mu_r gamma_r (docs/model.md sec. 12) with kr = kt and
+    gamma_r = 2 sqrt(kr m_rot): two equal grains turning against each other
+    (w_j = -w_i: no slip at the contact point) feel a'^2 (kr theta + gamma_r theta')
+    each, so I theta''/2 = -a'^2 (...), a spring-dashpot of mass I / (2 a'^2) with
+    I = 2/5 m0 a0^2, a' = a0/2: 0.8 m0. Twisting the same with ko = kt. The floor of
+    the box gets the same words; frictionless side walls none (they need
+    tangential); without rolling the words are today's."""
+    cfg = packing.PackConfig(bond=BOND, rolling=ROLLING, twisting=0.1, box=True, side_mu=0.2)
+    kt = 2.0 / 7.0 * cfg.k1
+    m0 = 4.0 / 3.0 * math.pi * cfg.radius ** 3 * cfg.density
+    m_rot = (0.4 * m0 * cfg.radius ** 2) / (2.0 * (cfg.radius / 2.0) ** 2)
+    gamma = 2.0 * math.sqrt(kt * m_rot)
+    for p in (cfg.params, cfg.floor_params, cfg.side_params):
+        words = cfg.coefficients(p).split()
+        r, t = words.index("rolling"), words.index("twisting")
+        assert [float(w) for w in words[r + 1:r + 4]] == pytest.approx([kt, ROLLING, gamma],
+                                                                        rel=1e-14)
+        assert [float(w) for w in words[t + 1:t + 4]] == pytest.approx([kt, 0.1, gamma],
+                                                                        rel=1e-14)
+        assert cfg.coefficients(p).startswith(p.pair_coeff() + " rolling ")
+    frictionless = replace(cfg, side_mu=0.0)
+    assert frictionless.coefficients(frictionless.side_params) == \
+        frictionless.side_params.pair_coeff()
+    plain = packing.PackConfig(bond=BOND)
+    assert plain.coefficients(plain.params) == plain.params.pair_coeff()
+    assert "rolling" not in packing.pour_input(plain)
+    line = next(t for t in packing.pour_input(replace(plain, rolling=ROLLING)).splitlines()
+                if t.startswith("pair_coeff * * "))
+    words = line.split()
+    r = words.index("rolling")
+    assert [float(w) for w in words[r + 1:]] == pytest.approx([kt, ROLLING, gamma], rel=1e-14)
+
+
+@pytest.mark.parametrize("kw, fragment", [
+    (dict(rolling=0.1, mu=0.0), "rolling (0.1) resistance acts at contacts held by the "
+                                "tangential spring: it needs mu > 0"),
+    (dict(twisting=0.1, mu=0.0), "twisting (0.1) resistance"),
+    (dict(rolling=-0.1), "rolling (-0.1) must be a finite number >= 0"),
+    (dict(twisting=math.inf), "twisting (inf) must be a finite number >= 0"),
+])
+def test_bad_rolling_or_twisting_is_an_error_naming_it(kw, fragment):
+    with pytest.raises(ValueError) as err:
+        packing.PackConfig(**kw)
+    assert fragment in str(err.value)
+
+
+def test_time_step_resolves_the_rolling_damping_as_lammps_asks():
+    """LAMMPS's check (docs/model.md sec. 14.1) also takes pi sqrt(m / kr) and
+    pi m / gamma_r with m = 0.4 mr of the lightest pair; with the critical gamma_r the
+    damping time (1.6e-4 s) is shorter than t_c(kp) = 2.8e-4 s. At 21 steps per t_c
+    the scene's dt is below LAMMPS's limit t/20 (no warning), while the dt of the same
+    bed without rolling is above it (LAMMPS warns): the scene's dt is the one that
+    counts the rolling spring."""
+    from mesocontact.engines.lammps import lammps_session
+
+    cfg = packing.PackConfig(bond=BOND, rolling=ROLLING, steps_per_tc=21.0, **SMALL)
+    naive = replace(cfg, rolling=0.0).dt
+    assert cfg.dt < naive
+    for dt, warns in ((cfg.dt, False), (naive, True)):
+        text = packing.pour_input(cfg).replace(f"timestep {cfg.dt!r}", f"timestep {dt!r}")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            with lammps_session() as lmp:
+                lmp.commands_string(text + "run 0 post no\n")
+        found = [str(w.message) for w in caught if "exceeds 1/20" in str(w.message)]
+        assert bool(found) == warns, (dt, found)
+
+
+def test_rolling_resistance_loosens_the_sticky_bed_beyond_seed_scatter(sticky, sticky_rolling):
+    """With rolling resistance a sticky grain that lands on the bed cannot roll into a
+    pocket either: it stays where it first touched, held by the sliding and the
+    rolling limits (both shifted by the adhesion), and the beds are looser still.
+    Measured on this scene (Bo = 10, seeds 1-8): mu_r = 0: phi = 0.446-0.493
+    (seed-to-seed standard deviation 0.0155); mu_r = 0.3: phi = 0.366-0.407 (0.015);
+    the drop with the same seed 0.064-0.107, i.e. 4-7 standard deviations.
+    Required: with the same seed the rolling bed looser by more than twice the
+    larger standard deviation (0.031), and every rolling bed looser than every bed
+    without. The pours run without LAMMPS warnings."""
+    beds, caught = sticky_rolling
+    assert not caught, [str(w.message) for w in caught]
+    sigma = 0.0155
+    for plain, rolled in zip(sticky, beds):
+        assert rolled.settled and rolled.config.seed == plain.config.seed
+        assert rolled.packing_fraction < plain.packing_fraction - 2 * sigma, \
+            (plain.packing_fraction, rolled.packing_fraction)
+    assert max(r.packing_fraction for r in beds) < min(r.packing_fraction for r in sticky)
+
+
+def test_rolling_torques_carry_the_bed_below_the_frictional_isostatic_coordination(
+        sticky, sticky_rolling):
+    """Counting (rattlers excluded): force and torque balance are 6 equations per grain;
+    a frictional contact carries 3 force components, so a rigid bed needs Z >= 4
+    without rolling resistance; rolling torques add 2 unknowns per contact, so
+    Z >= 12/5 = 2.4 with them. Measured (Bo = 10, seeds 1-8): Z = 4.8-5.2 without,
+    3.5-3.8 with mu_r = 0.3 (standard deviations 0.12, 0.11): below 4 only because the
+    rolling torques carry load. Required: Z > 4 without and 2.4 < Z < 4 with, seed by
+    seed."""
+    beds, _ = sticky_rolling
+    for plain, rolled in zip(sticky, beds):
+        assert plain.coordination > 4.0, plain.coordination
+        assert 2.4 < rolled.coordination < 4.0, rolled.coordination
 
 
 # ---------------------------------------------------------------- compaction

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+from dataclasses import replace
 
 from .common import DefaultsHelp, emit_json, guarded, positive_number
 
@@ -47,9 +48,9 @@ def _finish(args, summary, plot, result):
     return 0
 
 
-def _common(p, output):
+def _common(p, output, seed_help="random seed (positions, radii)", **seed_kw):
     p.add_argument("--n", type=_count, default=p.get_default("n"), help="number of grains")
-    p.add_argument("--seed", type=_count, default=1, help="random seed (positions, radii)")
+    p.add_argument("--seed", type=_count, default=1, help=seed_help, **seed_kw)
     p.add_argument("--beta", type=_nonneg, default=p.get_default("beta"),
                    help="contact adhesion kc = beta k1")
     p.add_argument("--steps-per-tc", type=positive_number, default=50.0, metavar="N",
@@ -64,16 +65,22 @@ def _common(p, output):
 
 
 # ------------------------------------------------------------------ pack
+_PACK_PNG, _SWEEP_PNG = "pack.png", "pack_sweep.png"
+
 def cmd_pack(args):
-    """Pour, settle and measure a bed; --plot writes pack.png."""
+    """Pour, settle and measure a bed; --plot writes pack.png. Several Bond numbers,
+    rolling coefficients or seeds: every combination, a table, --plot writes the
+    sweep figure instead."""
     from ..plots.packing import plot_pack  # noqa: PLC0415
     from ..scenes import packing  # noqa: PLC0415
 
     cfg = packing.PackConfig(
-        n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
+        n=args.n, bond=args.bond[0], mu=args.mu, seed=args.seed[0], beta=args.beta,
         floor_cells=args.floor, drag_speed=args.drag_speed or None, ke_tol=args.ke_tol,
         max_time=args.max_time, steps_per_tc=args.steps_per_tc, box=args.box,
-        side_mu=args.side_mu)
+        side_mu=args.side_mu, rolling=args.rolling[0], twisting=args.twisting)
+    if len(args.bond) * len(args.rolling) * len(args.seed) > 1:
+        return _pack_sweep(args, cfg)
     c = cfg
     where = (f"into a box with flat walls ({c.width * 1e3:.2f} mm = {c.floor_cells} d wide, "
              "non-periodic)" if c.box else
@@ -81,11 +88,12 @@ def cmd_pack(args):
              f"(periodic x, y; box {c.width * 1e3:.2f} mm wide)")
     print(f"pour: {c.n} grains, radius {c.radius:g} m (+-{100 * c.polydispersity:g} %), density "
           f"{c.density:g} kg/m^3, {where}")
-    print(f"pair_coeff * * {c.params.pair_coeff()}")
+    print(f"pair_coeff * * {c.coefficients(c.params)}")
     if c.box:
-        print(f"floor:      fix wall/gran/luding {c.floor_params.pair_coeff()} zplane 0 NULL")
-        print(f"side walls: fix wall/gran/luding {c.side_params.pair_coeff()} xplane|yplane "
+        print(f"floor:      fix wall/gran/luding {c.coefficients(c.floor_params)} zplane 0 NULL")
+        print(f"side walls: fix wall/gran/luding {c.coefficients(c.side_params)} xplane|yplane "
               f"0 {c.width:g}")
+    _print_resistance(c)
     adh = f"fa = {c.fa:.4g} N, kca = {c.kca:.4g} N/m (range {c.adhesion_range:g} a)" \
         if c.bond > 0 else "no adhesion"
     drag = f"drag: terminal speed {c.drag_speed:g} m/s" if c.drag_speed else "no drag (free fall)"
@@ -113,6 +121,50 @@ def cmd_pack(args):
         print(f"floor grains moved at most {r.floor_displacement / d0:.2e} d")
     print(f"wall time {r.wall_time:.1f} s")
     return _finish(args, s, plot_pack, r)
+
+
+def _print_resistance(c):
+    if c.rolling > 0 or c.twisting > 0:
+        on = " and ".join(f"{name} mu = {v:g}" for name, v in
+                          (("rolling", c.rolling), ("twisting", c.twisting)) if v > 0)
+        print(f"{on}: kr = ko = kt = {c.resistance_stiffness:.4g} N/m, gamma_r = gamma_o = "
+              f"{c.resistance_damping:.4g} kg/s (critical for two mean grains, "
+              f"m_rot = I/(2 a'^2) = {c.resistance_mass:.4g} kg)")
+
+
+def _pack_sweep(args, cfg):
+    """mesocontact pack with several --bond, --rolling or --seed values."""
+    from ..plots.packing import plot_pack_sweep  # noqa: PLC0415
+    from ..scenes.packing_sweep import pack_sweep  # noqa: PLC0415
+
+    total = len(args.bond) * len(args.rolling) * len(args.seed)
+    if args.output == _PACK_PNG:
+        args.output = _SWEEP_PNG
+    print(f"pour {total} beds of {cfg.n} grains onto a rough floor of {cfg.floor_cells}x"
+          f"{cfg.floor_cells} frozen grains{' (box)' if cfg.box else ''}: Bo = "
+          f"{', '.join(f'{b:g}' for b in args.bond)}; rolling mu_r = "
+          f"{', '.join(f'{r:g}' for r in args.rolling)}; seeds "
+          f"{', '.join(str(s) for s in args.seed)}; mu = {cfg.mu:g}")
+    if any(r > 0 for r in args.rolling) or cfg.twisting > 0:
+        _print_resistance(replace(cfg, rolling=max(args.rolling)))
+    print(f"{'mu_r':>5} {'Bo':>6} {'seed':>4} {'phi':>7} {'Z':>6} {'slab':>5} {'wall s':>7}")
+
+    def report(k, n, r):
+        c = r.config
+        print(f"{c.rolling:5g} {c.bond:6g} {c.seed:4d} {r.packing_fraction:7.4f} "
+              f"{r.coordination:6.3f} {r.n_slab:5d} {r.wall_time:7.1f}"
+              f"{'' if r.settled else '  NOT settled (time cap)'}", flush=True)
+
+    sweep = pack_sweep(args.bond, args.rolling, args.seed, cfg, progress=report, log=args.log)
+    print()
+    print(f"mean over {sweep.seeds.size} seed(s) +- seed-to-seed standard deviation")
+    print(f"{'mu_r':>5} {'Bo':>6} {'phi':>16} {'Z':>14}")
+    for i, mu_r in enumerate(sweep.rollings):
+        for j, bo in enumerate(sweep.bonds):
+            print(f"{mu_r:5g} {bo:6g} {sweep.phi_mean[i, j]:8.4f} +- {sweep.phi_std[i, j]:.4f} "
+                  f"{sweep.z_mean[i, j]:6.3f} +- {sweep.z_std[i, j]:.3f}")
+    print(f"wall time {sweep.wall_time:.1f} s")
+    return _finish(args, sweep.summary(), plot_pack_sweep, sweep)
 
 
 # ---------------------------------------------------------------- compact
@@ -178,11 +230,23 @@ def register(subparsers):
                     "--box pours into a box with flat walls (fix wall/gran/luding, the "
                     "grains' law) instead, measures 2 d away from the side walls too and "
                     "reports the wall forces (the floor carries the weight). "
-                    "The default (N = 400) takes about 10-20 s.")
+                    "--rolling adds rolling resistance (docs/model.md sec. 12), which "
+                    "loosens the beds further. Several values of --bond, --rolling or "
+                    "--seed pour one bed for each combination, print a table (mean and "
+                    "seed-to-seed spread) and with --plot draw phi and Z against Bo "
+                    "(pack_sweep.png). The default (N = 400) takes about 10-20 s per bed, "
+                    "about twice that with rolling resistance (its damping shortens the "
+                    "time step).")
     p.set_defaults(n=pk.n, beta=pk.beta)
-    p.add_argument("--bond", type=_nonneg, default=0.0, metavar="BO",
-                   help="Bond number fa/(m0 g); 0 = dry")
+    p.add_argument("--bond", type=_nonneg, nargs="+", default=[0.0], metavar="BO",
+                   help="Bond number fa/(m0 g); 0 = dry (several: one bed each)")
     p.add_argument("--mu", type=_nonneg, default=pk.mu, help="Coulomb friction coefficient")
+    p.add_argument("--rolling", type=_nonneg, nargs="+", default=[pk.rolling], metavar="MU_R",
+                   help="rolling resistance mu_r (pair_coeff ... rolling kr mu_r gamma_r, "
+                        "kr = kt, gamma_r critical; needs mu > 0); 0 = none (several: one "
+                        "bed each)")
+    p.add_argument("--twisting", type=_nonneg, default=pk.twisting, metavar="MU_O",
+                   help="twisting resistance mu_o (ko = kt, gamma_o critical); 0 = none")
     p.add_argument("--floor", type=_count, default=pk.floor_cells, metavar="CELLS",
                    help="box width CELLS x 2a (rough floor: CELLS floor grains per side)")
     p.add_argument("--box", action="store_true",
@@ -198,8 +262,9 @@ def register(subparsers):
     p.add_argument("--max-time", type=positive_number, default=None,
                    help="time cap of the settling, s (default: the larger of 1 s and three "
                         "times the landing time of the column)")
-    _common(p, "pack.png")
-    p.set_defaults(func=guarded(cmd_pack))
+    _common(p, _PACK_PNG, seed_help="random seed (positions, radii); several: one bed each",
+            nargs="+")
+    p.set_defaults(func=guarded(cmd_pack), seed=[1])
 
     cc = CompactConfig()
     p = subparsers.add_parser(

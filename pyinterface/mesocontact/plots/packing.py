@@ -1,6 +1,7 @@
 """Plots of the many-grain scenes (the poured bed, the compaction cycle, the die) as PNG files.
 
 They take the results of :func:`mesocontact.scenes.packing.pack`,
+:func:`mesocontact.scenes.packing_sweep.pack_sweep`,
 :func:`mesocontact.scenes.compaction.compact` and :func:`mesocontact.scenes.die.die`.
 
 Like :mod:`mesocontact.plots.impacts`: matplotlib's object API on the Agg canvas,
@@ -15,7 +16,7 @@ from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
-__all__ = ["plot_pack", "plot_compaction", "plot_die"]
+__all__ = ["plot_pack", "plot_pack_sweep", "plot_compaction", "plot_die"]
 
 
 def _figure(ncols, size):
@@ -71,6 +72,40 @@ def plot_pack(result, path):
     bx.set_xlabel("horizontal solid fraction phi(z)")
     bx.legend(loc="upper right", fontsize=8)
     bx.set_title(f"Z = {result.coordination:.2f} (rattlers excluded)")
+    fig.savefig(path, dpi=120)
+    return str(path)
+
+
+def plot_pack_sweep(sweep, path):
+    """Packing fraction and coordination of the poured beds against the Bond number,
+    one line per rolling coefficient mu_r: every seed (dots) and the mean with the
+    seed-to-seed standard deviation (error bars)."""
+    c = sweep.config
+    fig, (ax, bx) = _figure(2, (10.0, 4.2))
+    bonds = sweep.bonds
+    ns = sweep.seeds.size
+    colours = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange")
+    for i, mu_r in enumerate(sweep.rollings):
+        colour = colours[i % len(colours)]
+        label = "no rolling resistance" if mu_r == 0 else f"rolling mu_r = {mu_r:g}"
+        for axis, data in ((ax, sweep.packing_fraction), (bx, sweep.coordination)):
+            vals = data[i]
+            std = vals.std(axis=-1, ddof=1) if ns > 1 else None
+            axis.errorbar(bonds, vals.mean(axis=-1), yerr=std, fmt="o-", color=colour,
+                          ms=4, capsize=3, lw=1.2, label=f"{label} (mean of {ns})")
+            for k in range(ns):
+                axis.plot(bonds, vals[:, k], ".", color=colour, ms=3, alpha=0.45)
+    lin = max(float(np.min(bonds[bonds > 0])) if np.any(bonds > 0) else 1.0, 0.1)
+    for axis in (ax, bx):
+        axis.set_xscale("symlog", linthresh=lin, linscale=0.6)
+        axis.set_xlabel("Bond number Bo = fa / (m0 g)")
+        axis.grid(alpha=0.3)
+        axis.legend(fontsize=8)
+    twist = f", twisting mu_o = {c.twisting:g}" if c.twisting > 0 else ""
+    ax.set_ylabel("packing fraction phi (bulk slab)")
+    ax.set_title(f"poured beds: N = {c.n}, mu = {c.mu:g}{twist}")
+    bx.set_ylabel("contacts per grain Z (rattlers excluded)")
+    bx.set_title("coordination in the bulk slab")
     fig.savefig(path, dpi=120)
     return str(path)
 

@@ -66,6 +66,8 @@ class PackConfig(_Pour):
     box: bool = False
     side_mu: float = 0.0
     measure_time: float = 0.02
+    rolling: float = 0.0
+    twisting: float = 0.0
 
     def __post_init__(self):
         super().__post_init__()
@@ -81,6 +83,13 @@ class PackConfig(_Pour):
                              "walls: it needs box=True")
         if not self.measure_time > 0:
             raise ValueError(f"measure_time ({self.measure_time!r}) must be > 0")
+        for name in ("rolling", "twisting"):
+            value = getattr(self, name)
+            if not (value >= 0.0 and math.isfinite(value)):
+                raise ValueError(f"{name} ({value!r}) must be a finite number >= 0")
+            if value > 0 and not self.mu > 0:
+                raise ValueError(f"{name} ({value!r}) resistance acts at contacts held by "
+                                 f"the tangential spring: it needs mu > 0 (mu = {self.mu!r})")
 
     @property
     def width(self) -> float:
@@ -129,6 +138,64 @@ class PackConfig(_Pour):
         """Steps of the wall-force average (box), a whole number of settling chunks."""
         return self.chunk_steps * max(1, int(round(self.measure_time / self.check_every)))
 
+    # rolling and twisting resistance (docs/model.md sec. 12) ----------------
+    @property
+    def resistance_mass(self) -> float:
+        """m_rot = I / (2 a'^2) = 0.8 m0 (kg): the mass of the rolling (and twisting) mode
+        of two mean grains.
+
+        Two equal grains (I = 2/5 m0 a0^2, a' = a0/2) turning against each other,
+        w_j = -w_i, do not slip at the contact point, so only the rolling spring
+        acts: with xi_r = a' theta (theta the relative angle) each feels the
+        torque a'^2 (kr theta + gamma_r theta'), and I theta''/2 = -a'^2 (kr theta
+        + gamma_r theta'), a spring-dashpot of mass I / (2 a'^2). Twisting about
+        n is the same with n . w."""
+        return 0.4 * self.mass * self.radius ** 2 / (2.0 * (0.5 * self.radius) ** 2)
+
+    @property
+    def resistance_stiffness(self) -> float | None:
+        """kr = ko = kt of the grains' friction (2/7 k1), N/m; None without friction."""
+        return self.params.kt
+
+    @property
+    def resistance_damping(self) -> float | None:
+        """gamma_r = gamma_o = 2 sqrt(kr m_rot), kg/s: the rolling and twisting springs
+        of two mean grains critically damped; None without friction."""
+        k = self.resistance_stiffness
+        return None if k is None else 2.0 * math.sqrt(k * self.resistance_mass)
+
+    def _resistance_words(self, p) -> str:
+        """``rolling kr mu_r gamma_r`` and ``twisting ko mu_o gamma_o`` for a law with
+        tangential friction (kr = ko = its kt, the walls' too), "" without."""
+        if p.kt is None:
+            return ""
+        g = repr(float(self.resistance_damping))
+        words = [f"rolling {p.kt!r} {float(self.rolling)!r} {g}"] if self.rolling > 0 else []
+        words += [f"twisting {p.kt!r} {float(self.twisting)!r} {g}"] if self.twisting > 0 else []
+        return "".join(" " + w for w in words)
+
+    def coefficients(self, p) -> str:
+        """The pair_coeff / fix words of the law ``p`` with this bed's rolling and twisting
+        resistance (where ``p`` has friction)."""
+        return p.pair_coeff() + self._resistance_words(p)
+
+    def _pair_lines(self) -> list[str]:
+        return ["pair_style gran/luding", f"pair_coeff * * {self.coefficients(self.params)}"]
+
+    @property
+    def dt(self) -> float:
+        """As :attr:`_Grains.dt`, with the rolling and twisting time scales of the LAMMPS
+        time-step check (docs/model.md sec. 14.1): ``pi sqrt(m / kr)`` and ``pi m /
+        gamma_r`` with m = 0.4 mr of the lightest pair (the smallest I_eff / a'^2 over
+        size ratios), over ``steps_per_tc``."""
+        dt = super().dt
+        if self.rolling > 0 or self.twisting > 0:
+            m = 0.4 * self.lightest_pair_mass
+            t = min(math.pi * math.sqrt(m / self.resistance_stiffness),
+                    math.pi * m / self.resistance_damping)
+            dt = min(dt, t / self.steps_per_tc)
+        return dt
+
 
 def _floor_lines(cfg: PackConfig) -> list[str]:
     """The rough floor: frozen type-2 grains on a jittered square lattice."""
@@ -147,7 +214,7 @@ def _floor_lines(cfg: PackConfig) -> list[str]:
 def _box_wall_lines(cfg: PackConfig) -> list[str]:
     """Floor and side walls (each with its per-atom contacts), their averaged forces."""
     L = cfg.width
-    floor, side = cfg.floor_params.pair_coeff(), cfg.side_params.pair_coeff()
+    floor, side = cfg.coefficients(cfg.floor_params), cfg.coefficients(cfg.side_params)
     return [
         f"fix mc_floor grains wall/gran/luding {floor} zplane 0.0 NULL contacts",
         f"fix mc_wx grains wall/gran/luding {side} xplane 0.0 {L!r} contacts",
@@ -277,7 +344,8 @@ class PackResult:
         d0 = 2 * c.radius
         out = dict(
             command="pack", n=c.n, bond=c.bond, mu=c.mu, seed=c.seed, beta=c.beta,
-            fa=c.fa, kca=c.kca, pair_coeff=c.params.pair_coeff(), dt=c.dt, box=c.box,
+            fa=c.fa, kca=c.kca, rolling=c.rolling, twisting=c.twisting,
+            pair_coeff=c.coefficients(c.params), dt=c.dt, box=c.box,
             packing_fraction=self.packing_fraction, coordination=self.coordination,
             coordination_all=self.coordination_all, rattler_fraction=self.rattler_fraction,
             contact_histogram=self.contact_histogram,
@@ -286,8 +354,8 @@ class PackResult:
             ke_ratio=self.ke_ratio, sim_time=self.sim_time, steps=self.steps,
             floor_displacement=self.floor_displacement, wall_time=self.wall_time)
         if self.walls is not None:
-            out.update(side_mu=c.side_mu, floor_coeff=c.floor_params.pair_coeff(),
-                       side_coeff=c.side_params.pair_coeff(),
+            out.update(side_mu=c.side_mu, floor_coeff=c.coefficients(c.floor_params),
+                       side_coeff=c.coefficients(c.side_params),
                        window_d=[w / d0 for w in self.window], walls=self.walls.summary())
         return out
 
