@@ -9,10 +9,15 @@ gran/hooke/history measured in the same session.
     python benchmarks/chute.py [--steps 1000] [--repeats 3] [--replicate 1 1 1] [--np 1]
 
 Parameters: gran/hooke/history as in bench/in.chute (kn = 2e5, gamma_n = 50
-mass-scaled, mu = 0.5, no tangential damping); gran/luding with k1 = kn,
-kp = 5 k1, kc = k1/4, phi_f = 0.05, and, where on, gamma_n = 50 * m_eff
-(13 for unit grains: the same damping force), fa = 1, kca = 1e4 (reach 1e-4),
-tangential kt = 2/7 kn, mu = 0.5.  Not part of the test suite.
+mass-scaled, mu = 0.5, no tangential damping); granular hooke the same
+(eta_n0 = 50 with damping mass_velocity, tangential linear_history kt = 2/7
+kn, x_gamma_t = 0, mu = 0.5), with rolling sds kR = kt, gammaR = 0, muR = 0.1
+and twisting marshall (its coefficients follow from the tangential ones);
+gran/luding with k1 = kn, kp = 5 k1, kc = k1/4, phi_f = 0.05, and, where on,
+gamma_n = 50 * m_eff (13 for unit grains: the same damping force), fa = 1,
+kca = 1e4 (reach 1e-4), tangential kt = 2/7 kn, mu = 0.5, gamma_t = 0, rolling
+kr = kt, mu_r = 0.1, gamma_r = 0 and twisting ko = kt, mu_o = 0.1, gamma_o = 0.
+Not part of the test suite.
 """
 
 from __future__ import annotations
@@ -36,8 +41,12 @@ STYLES = {
     "hooke/history": ("pair_style gran/hooke/history 200000.0 NULL 50.0 NULL 0.5 0",
                       "pair_coeff * *"),
     "granular hooke": ("pair_style granular",
-                       "pair_coeff * * hooke 200000.0 0.5 tangential linear_history 57142.857 0.0 0.5 "
+                       "pair_coeff * * hooke 200000.0 50.0 tangential linear_history 57142.857 0.0 0.5 "
                        "damping mass_velocity"),
+    "granular rolling+twisting": ("pair_style granular",
+                                  "pair_coeff * * hooke 200000.0 50.0 tangential linear_history "
+                                  "57142.857 0.0 0.5 rolling sds 57142.857 0.0 0.1 "
+                                  "twisting marshall damping mass_velocity"),
     "luding normal": ("pair_style gran/luding", "pair_coeff * * 200000 1000000 50000 0.05"),
     "luding damping": ("pair_style gran/luding",
                        "pair_coeff * * 200000 1000000 50000 0.05 damping 13.09"),
@@ -46,6 +55,10 @@ STYLES = {
     "luding friction": ("pair_style gran/luding",
                         "pair_coeff * * 200000 1000000 50000 0.05 damping 13.09 "
                         "tangential 57142.857 0.5 0"),
+    "luding rolling+twisting": ("pair_style gran/luding",
+                                "pair_coeff * * 200000 1000000 50000 0.05 damping 13.09 "
+                                "tangential 57142.857 0.5 0 rolling 57142.857 0.1 0 "
+                                "twisting 57142.857 0.1 0"),
 }
 
 
@@ -133,7 +146,7 @@ def main(argv=None):
             rows.append(dict(style=name, pair_s=med, runs=times[name], ratio=ratio,
                              loop_s=info[name][0], neighbors=info[name][1],
                              contacts_per_grain=info[name][2]))
-            print(f"  {name:18s} {med:8.4f} s  ratio {ratio:5.3f}  neighbours {info[name][1]:7d}"
+            print(f"  {name:25s} {med:8.4f} s  ratio {ratio:5.3f}  neighbours {info[name][1]:7d}"
                   f"  contacts/grain {info[name][2]:.3f}")
         report["modes"][mode] = rows
     if args.json:

@@ -9,6 +9,13 @@ build, alternating, reporting the LAMMPS Pair times.
 
     python benchmarks/zero_cost.py [--steps 1000] [--repeats 5]
 
+With ``--before REV`` the plugin of this tree and that of git revision REV
+(``git archive REV``) are both built here the same way, and the chute runs the styles of
+``--styles`` (benchmarks/chute.py's names; default "luding friction"): a term
+added since REV costs nothing in scenes that do not use it if the two agree.
+
+    python benchmarks/zero_cost.py --before 0703e1e^ --styles "luding friction"
+
 Runs LAMMPS's own binary from the wheel (lammps/lmp) with LAMMPS_PLUGIN_PATH
 set to one plugin directory at a time, so exactly one gran/luding is loaded.
 """
@@ -41,12 +48,29 @@ def mpich_libdir():
     raise SystemExit("the mpich wheel is not installed")
 
 
-def build_minimal(workdir):
-    build = os.path.join(workdir, "build-normal-only")
-    subprocess.run(["cmake", "-S", ROOT, "-B", build, f"-DPython_EXECUTABLE={sys.executable}",
-                    "-DLUDING_NORMAL_ONLY=ON"], check=True, stdout=subprocess.DEVNULL)
+def build_plugin(source, build, *options):
+    """Configure and build ludingplugin.so from ``source`` into ``build`` (Release, as
+    ``pip install .`` builds it); returns the build directory."""
+    subprocess.run(["cmake", "-S", source, "-B", build, f"-DPython_EXECUTABLE={sys.executable}",
+                    "-DCMAKE_BUILD_TYPE=Release", *options], check=True,
+                   stdout=subprocess.DEVNULL)
     subprocess.run(["cmake", "--build", build], check=True, stdout=subprocess.DEVNULL)
     return build
+
+
+def build_minimal(workdir):
+    return build_plugin(ROOT, os.path.join(workdir, "build-normal-only"),
+                        "-DLUDING_NORMAL_ONLY=ON")
+
+
+def build_revision(rev, workdir):
+    """The plugin of git revision ``rev`` of this repository."""
+    source = os.path.join(workdir, "source-" + re.sub(r"[^A-Za-z0-9]", "_", rev))
+    os.makedirs(source)
+    archive = subprocess.run(["git", "-C", ROOT, "archive", rev], check=True,
+                             capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", source], input=archive, check=True)
+    return build_plugin(source, os.path.join(workdir, "build-" + os.path.basename(source)))
 
 
 def pair_time(plugin_dir, input_path, workdir):
@@ -61,26 +85,41 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--before", metavar="REV", default=None,
+                    help="compare with the plugin of this git revision instead of the "
+                         "normal-only build")
+    ap.add_argument("--styles", nargs="+", default=None,
+                    help="chute styles (with --before; default: luding friction)")
     args = ap.parse_args(argv)
+    if args.styles and not args.before:
+        ap.error("--styles needs --before (the normal-only build has only 'luding normal')")
     installed = os.path.join(os.path.dirname(mesocontact.__file__), "plugins")
     with tempfile.TemporaryDirectory() as workdir:
-        minimal = build_minimal(workdir)
-        for static in (False, True):
-            path = os.path.join(workdir, "in.chute")
-            with open(path, "w") as fh:
-                fh.write(chute.chute_input(*chute.STYLES["luding normal"], args.steps, (1, 1, 1),
-                                           static))
-            times = {"installed (all kernels)": [], "LUDING_NORMAL_ONLY build": []}
-            for _ in range(args.repeats):
-                times["installed (all kernels)"].append(pair_time(installed, path, workdir))
-                times["LUDING_NORMAL_ONLY build"].append(pair_time(minimal, path, workdir))
-            med = {k: statistics.median(v) for k, v in times.items()}
-            a, b = med.values()
-            print(f"chute {'static' if static else 'dynamic'}, {args.steps} steps, "
-                  f"{args.repeats} alternating repeats, Pair time (median):")
-            for k, v in times.items():
-                print(f"  {k:26s} {med[k]:.4f} s   runs {', '.join(f'{t:.4f}' for t in v)}")
-            print(f"  difference {100.0 * (a - b) / b:+.2f}%")
+        if args.before:   # both built here the same way: only the source differs
+            plugins = {"this tree": build_plugin(ROOT, os.path.join(workdir, "build-this")),
+                       f"plugin of {args.before}": build_revision(args.before, workdir)}
+            styles = args.styles or ["luding friction"]
+        else:
+            plugins = {"installed (all kernels)": installed,
+                       "LUDING_NORMAL_ONLY build": build_minimal(workdir)}
+            styles = ["luding normal"]
+        for style in styles:
+            for static in (False, True):
+                path = os.path.join(workdir, "in.chute")
+                with open(path, "w") as fh:
+                    fh.write(chute.chute_input(*chute.STYLES[style], args.steps, (1, 1, 1),
+                                               static))
+                times = {k: [] for k in plugins}
+                for _ in range(args.repeats):   # alternate the plugins run by run
+                    for k, plugin in plugins.items():
+                        times[k].append(pair_time(plugin, path, workdir))
+                med = {k: statistics.median(v) for k, v in times.items()}
+                a, b = med.values()
+                print(f"{style}: chute {'static' if static else 'dynamic'}, {args.steps} steps, "
+                      f"{args.repeats} alternating repeats, Pair time (median):")
+                for k, v in times.items():
+                    print(f"  {k:26s} {med[k]:.4f} s   runs {', '.join(f'{t:.4f}' for t in v)}")
+                print(f"  difference {100.0 * (a - b) / b:+.2f}%", flush=True)
 
 
 if __name__ == "__main__":
