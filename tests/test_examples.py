@@ -30,9 +30,11 @@ def _env():
     return env
 
 
-def run_lammps(path, cwd):
-    out = subprocess.run([venv_command("lmp"), "-in", path, "-var", "quick", "1"], cwd=cwd,
-                         env=_env(), capture_output=True, text=True, timeout=120)
+def run_lammps(path, cwd, **variables):
+    """``lmp -in path -var quick 1`` (and ``-var NAME VALUE`` for each of ``variables``)."""
+    extra = [w for name, value in variables.items() for w in ("-var", name, str(value))]
+    out = subprocess.run([venv_command("lmp"), "-in", path, "-var", "quick", "1", *extra],
+                         cwd=cwd, env=_env(), capture_output=True, text=True, timeout=120)
     text = out.stdout + out.stderr
     assert out.returncode == 0, text[-3000:]
     assert "ERROR" not in text, text[-3000:]
@@ -258,6 +260,25 @@ def test_in_pour_packing_fraction_and_coordination_recounted_from_the_grains(tmp
     assert abs(phi - phi_printed) <= 6e-5
     assert abs(coordination - z_printed) <= 6e-4
     assert 0.55 <= phi <= 0.64 and coordination >= 4.0 and inslab.sum() >= 30
+
+
+def test_in_pour_rolling_resistance_loosens_the_sticky_bed(tmp_path):
+    """``lmp -in in.pour -var quick 1 -var bond 10 -var rolling 0.3`` against the same
+    pour without rolling resistance (same seed): the rolling limit (docs/model.md
+    sec. 12) keeps sticky grains from rolling into pockets, so the bed is looser.
+    Measured in quick mode (seeds 1-6): phi = 0.461-0.478 without (seed-to-seed
+    standard deviation 0.007), 0.354-0.409 with (0.020); the drop with the same seed
+    0.056-0.120. Required: a drop larger than the larger standard deviation, 0.02,
+    and fewer contacts per grain (measured 4.75-5.02 without, 3.33-3.75 with)."""
+    values = {}
+    for mu_r in (0, 0.3):
+        out = run_lammps(os.path.join(EXAMPLES, "in.pour"), tmp_path, bond=10, rolling=mu_r)
+        values[mu_r] = [float(g) for g in re.search(
+            rf"POUR Bo = 10 mu = 0.5: packing fraction (\S+) coordination (\S+) rolling "
+            rf"mu_r = {mu_r}\n", out).groups()]
+    (phi0, z0), (phi, z) = values[0], values[0.3]
+    assert phi < phi0 - 0.02, (phi0, phi)
+    assert z < z0, (z0, z)
 
 
 def test_in_compact_is_irreversible_and_its_last_state_recounts(tmp_path):

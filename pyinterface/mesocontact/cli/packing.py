@@ -125,8 +125,8 @@ def cmd_pack(args):
 
 def _print_resistance(c):
     if c.rolling > 0 or c.twisting > 0:
-        on = " and ".join(f"{name} mu = {v:g}" for name, v in
-                          (("rolling", c.rolling), ("twisting", c.twisting)) if v > 0)
+        on = " and ".join(f"{name} = {v:g}" for name, v in
+                          (("rolling mu_r", c.rolling), ("twisting mu_o", c.twisting)) if v > 0)
         print(f"{on}: kr = ko = kt = {c.resistance_stiffness:.4g} N/m, gamma_r = gamma_o = "
               f"{c.resistance_damping:.4g} kg/s (critical for two mean grains, "
               f"m_rot = I/(2 a'^2) = {c.resistance_mass:.4g} kg)")
@@ -235,8 +235,8 @@ def register(subparsers):
                     "--seed pour one bed for each combination, print a table (mean and "
                     "seed-to-seed spread) and with --plot draw phi and Z against Bo "
                     "(pack_sweep.png). The default (N = 400) takes about 10-20 s per bed, "
-                    "about twice that with rolling resistance (its damping shortens the "
-                    "time step).")
+                    "about twice that with rolling resistance (its damping time, shorter "
+                    "than t_c(kp), then sets t_c for --steps-per-tc).")
     p.set_defaults(n=pk.n, beta=pk.beta)
     p.add_argument("--bond", type=_nonneg, nargs="+", default=[0.0], metavar="BO",
                    help="Bond number fa/(m0 g); 0 = dry (several: one bed each)")

@@ -15,6 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
+from matplotlib.ticker import NullLocator
 
 __all__ = ["plot_pack", "plot_pack_sweep", "plot_compaction", "plot_die"]
 
@@ -98,12 +99,15 @@ def plot_pack_sweep(sweep, path):
     lin = max(float(np.min(bonds[bonds > 0])) if np.any(bonds > 0) else 1.0, 0.1)
     for axis in (ax, bx):
         axis.set_xscale("symlog", linthresh=lin, linscale=0.6)
+        axis.set_xticks(bonds, [f"{b:g}" for b in bonds])
+        axis.xaxis.set_minor_locator(NullLocator())
         axis.set_xlabel("Bond number Bo = fa / (m0 g)")
         axis.grid(alpha=0.3)
         axis.legend(fontsize=8)
     twist = f", twisting mu_o = {c.twisting:g}" if c.twisting > 0 else ""
+    where = "box" if c.box else f"rough floor {c.floor_cells}x{c.floor_cells}"
     ax.set_ylabel("packing fraction phi (bulk slab)")
-    ax.set_title(f"poured beds: N = {c.n}, mu = {c.mu:g}{twist}")
+    ax.set_title(f"poured beds: N = {c.n}, {where}, mu = {c.mu:g}{twist}", fontsize=10)
     bx.set_ylabel("contacts per grain Z (rattlers excluded)")
     bx.set_title("coordination in the bulk slab")
     fig.savefig(path, dpi=120)
