@@ -155,32 +155,27 @@ def test_settled_dry_bed_exceeds_frictional_isostatic_coordination(dry):
 
 
 # ------------------------------------------------------- rolling resistance
-def test_rolling_words_are_kt_and_the_critical_damping_of_two_mean_grains():
+def test_rolling_springs_are_kt_and_the_critical_damping_of_two_mean_grains():
     """pair_coeff ... rolling kr mu_r gamma_r (docs/model.md sec. 12) with kr = kt and
     gamma_r = 2 sqrt(kr m_rot): two equal grains turning against each other
     (w_j = -w_i: no slip at the contact point) feel a'^2 (kr theta + gamma_r theta')
     each, so I theta''/2 = -a'^2 (...), a spring-dashpot of mass I / (2 a'^2) with
-    I = 2/5 m0 a0^2, a' = a0/2: 0.8 m0. Twisting the same with ko = kt. The floor of
-    the box gets the same words; frictionless side walls none (they need
-    tangential); without rolling the words are today's."""
+    I = 2/5 m0 a0^2, a' = a0/2: 0.8 m0. Twisting the same with ko = kt. The floor and
+    the side walls of the box (with friction) get the same springs; frictionless side
+    walls none (they need tangential); without rolling the law is today's."""
     cfg = packing.PackConfig(bond=BOND, rolling=ROLLING, twisting=0.1, box=True, side_mu=0.2)
     kt = 2.0 / 7.0 * cfg.k1
     m0 = 4.0 / 3.0 * math.pi * cfg.radius ** 3 * cfg.density
     m_rot = (0.4 * m0 * cfg.radius ** 2) / (2.0 * (cfg.radius / 2.0) ** 2)
     gamma = 2.0 * math.sqrt(kt * m_rot)
     for p in (cfg.params, cfg.floor_params, cfg.side_params):
-        words = cfg.coefficients(p).split()
-        r, t = words.index("rolling"), words.index("twisting")
-        assert [float(w) for w in words[r + 1:r + 4]] == pytest.approx([kt, ROLLING, gamma],
-                                                                        rel=1e-14)
-        assert [float(w) for w in words[t + 1:t + 4]] == pytest.approx([kt, 0.1, gamma],
-                                                                        rel=1e-14)
-        assert cfg.coefficients(p).startswith(p.pair_coeff() + " rolling ")
+        assert p.rolling == pytest.approx((kt, ROLLING, gamma), rel=1e-14)
+        assert p.twisting == pytest.approx((kt, 0.1, gamma), rel=1e-14)
+        assert p.tangential[0] == pytest.approx(kt, rel=1e-15)
     frictionless = replace(cfg, side_mu=0.0)
-    assert frictionless.coefficients(frictionless.side_params) == \
-        frictionless.side_params.pair_coeff()
+    assert frictionless.side_params.rolling is None and frictionless.side_params.kt is None
     plain = packing.PackConfig(bond=BOND)
-    assert plain.coefficients(plain.params) == plain.params.pair_coeff()
+    assert plain.params.rolling is None and plain.params.twisting is None
     assert "rolling" not in packing.pour_input(plain)
     line = next(t for t in packing.pour_input(replace(plain, rolling=ROLLING)).splitlines()
                 if t.startswith("pair_coeff * * "))

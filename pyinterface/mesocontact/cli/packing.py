@@ -88,10 +88,10 @@ def cmd_pack(args):
              f"(periodic x, y; box {c.width * 1e3:.2f} mm wide)")
     print(f"pour: {c.n} grains, radius {c.radius:g} m (+-{100 * c.polydispersity:g} %), density "
           f"{c.density:g} kg/m^3, {where}")
-    print(f"pair_coeff * * {c.coefficients(c.params)}")
+    print(f"pair_coeff * * {c.params.pair_coeff()}")
     if c.box:
-        print(f"floor:      fix wall/gran/luding {c.coefficients(c.floor_params)} zplane 0 NULL")
-        print(f"side walls: fix wall/gran/luding {c.coefficients(c.side_params)} xplane|yplane "
+        print(f"floor:      fix wall/gran/luding {c.floor_params.pair_coeff()} zplane 0 NULL")
+        print(f"side walls: fix wall/gran/luding {c.side_params.pair_coeff()} xplane|yplane "
               f"0 {c.width:g}")
     _print_resistance(c)
     adh = f"fa = {c.fa:.4g} N, kca = {c.kca:.4g} N/m (range {c.adhesion_range:g} a)" \

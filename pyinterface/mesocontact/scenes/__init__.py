@@ -14,6 +14,8 @@ Two grains:
 Many grains, in LAMMPS (:mod:`~mesocontact.scenes.many_grains`: what they share):
 
 - :mod:`~mesocontact.scenes.packing`      a bed poured onto a rough floor, or into a box
+- :mod:`~mesocontact.scenes.packing_sweep` such beds against the Bond number, with and
+  without rolling resistance, over seeds
 - :mod:`~mesocontact.scenes.compaction`   a sticky packing compressed and unloaded
 - :mod:`~mesocontact.scenes.die`          sticky grains compacted by a piston in a die
 

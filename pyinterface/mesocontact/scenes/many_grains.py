@@ -270,8 +270,9 @@ class _Pour(_Grains):
 
         True, unless the scene has frictionless walls: a grain pressed by one
         grain against frictionless walls can spin for ever about that contact's
-        normal (the law has no twisting resistance, docs/model.md sec. 12), so
-        there only translations count."""
+        normal (nothing resists it without twisting resistance, docs/model.md
+        sec. 12, which the scenes leave off by default), so there only
+        translations count."""
         return True
 
     def _motion_lines(self) -> list[str]:

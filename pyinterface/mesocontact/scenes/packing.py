@@ -49,7 +49,21 @@ class PackConfig(_Pour):
     ``side_mu`` (friction of the side walls, box only; 0 by default, so they
     carry no weight and the floor carries all of it; the floor has the
     grains' friction mu), ``measure_time`` (box only: the wall forces are
-    averaged over this time after the bed has settled, s).
+    averaged over this time after the bed has settled, s), ``rolling`` and
+    ``twisting`` (the coefficients mu_r and mu_o of rolling and twisting
+    resistance, docs/model.md sec. 12; 0, off, by default; they need mu > 0
+    and act wherever the law has friction, the floor of the box included).
+
+    Rolling and twisting springs: kr = ko = kt = 2/7 k1 (the tangential
+    spring's stiffness) and gamma_r = gamma_o = 2 sqrt(kr m_rot), critical
+    damping of two mean grains turning against each other, m_rot = I / (2
+    a'^2) = 0.8 m0 (:attr:`resistance_mass`): 0.032 kg/s; damping ratio 0.71
+    against an equal frozen floor grain (m_rot = I / a'^2) and 1.4 against a
+    flat wall (I / a^2). Its damping time pi 0.4 mr / gamma_r (LAMMPS's bound,
+    the lightest pair) is 0.57 t_c(kp), so the time step shrinks by that
+    factor (:attr:`dt`). Measured (400 grains, seeds 1-4; README): rolling
+    resistance loosens every bed, dry and sticky: at Bo = 10 phi = 0.464 (no
+    rolling resistance), 0.440 (mu_r = 0.1), 0.400 (0.3).
 
     Why a drag: grains dropped from tens of diameters hit the bed at ~1 m/s
     (chi ~ 3), with kinetic energies a thousand times the adhesion energy
@@ -70,6 +84,13 @@ class PackConfig(_Pour):
     twisting: float = 0.0
 
     def __post_init__(self):
+        for name in ("rolling", "twisting"):   # before the law is built from them
+            value = getattr(self, name)
+            if not (value >= 0.0 and math.isfinite(value)):
+                raise ValueError(f"{name} ({value!r}) must be a finite number >= 0")
+            if value > 0 and not self.mu > 0:
+                raise ValueError(f"{name} ({value!r}) resistance acts at contacts held by "
+                                 f"the tangential spring: it needs mu > 0 (mu = {self.mu!r})")
         super().__post_init__()
         if not (isinstance(self.floor_cells, (int, np.integer)) and self.floor_cells >= 3):
             raise ValueError(f"floor_cells ({self.floor_cells!r}) must be an integer >= 3")
@@ -83,13 +104,6 @@ class PackConfig(_Pour):
                              "walls: it needs box=True")
         if not self.measure_time > 0:
             raise ValueError(f"measure_time ({self.measure_time!r}) must be > 0")
-        for name in ("rolling", "twisting"):
-            value = getattr(self, name)
-            if not (value >= 0.0 and math.isfinite(value)):
-                raise ValueError(f"{name} ({value!r}) must be a finite number >= 0")
-            if value > 0 and not self.mu > 0:
-                raise ValueError(f"{name} ({value!r}) resistance acts at contacts held by "
-                                 f"the tangential spring: it needs mu > 0 (mu = {self.mu!r})")
 
     @property
     def width(self) -> float:
@@ -155,7 +169,7 @@ class PackConfig(_Pour):
     @property
     def resistance_stiffness(self) -> float | None:
         """kr = ko = kt of the grains' friction (2/7 k1), N/m; None without friction."""
-        return self.params.kt
+        return super().wall_params(mu=self.mu, sticky=True).kt
 
     @property
     def resistance_damping(self) -> float | None:
@@ -164,37 +178,22 @@ class PackConfig(_Pour):
         k = self.resistance_stiffness
         return None if k is None else 2.0 * math.sqrt(k * self.resistance_mass)
 
-    def _resistance_words(self, p) -> str:
-        """``rolling kr mu_r gamma_r`` and ``twisting ko mu_o gamma_o`` for a law with
-        tangential friction (kr = ko = its kt, the walls' too), "" without."""
-        if p.kt is None:
-            return ""
-        g = repr(float(self.resistance_damping))
-        words = [f"rolling {p.kt!r} {float(self.rolling)!r} {g}"] if self.rolling > 0 else []
-        words += [f"twisting {p.kt!r} {float(self.twisting)!r} {g}"] if self.twisting > 0 else []
-        return "".join(" " + w for w in words)
-
-    def coefficients(self, p) -> str:
-        """The pair_coeff / fix words of the law ``p`` with this bed's rolling and twisting
-        resistance (where ``p`` has friction)."""
-        return p.pair_coeff() + self._resistance_words(p)
-
-    def _pair_lines(self) -> list[str]:
-        return ["pair_style gran/luding", f"pair_coeff * * {self.coefficients(self.params)}"]
-
-    @property
-    def dt(self) -> float:
-        """As :attr:`_Grains.dt`, with the rolling and twisting time scales of the LAMMPS
-        time-step check (docs/model.md sec. 14.1): ``pi sqrt(m / kr)`` and ``pi m /
-        gamma_r`` with m = 0.4 mr of the lightest pair (the smallest I_eff / a'^2 over
-        size ratios), over ``steps_per_tc``."""
-        dt = super().dt
-        if self.rolling > 0 or self.twisting > 0:
-            m = 0.4 * self.lightest_pair_mass
-            t = min(math.pi * math.sqrt(m / self.resistance_stiffness),
-                    math.pi * m / self.resistance_damping)
-            dt = min(dt, t / self.steps_per_tc)
-        return dt
+    def wall_params(self, *, mu: float, sticky: bool):
+        """The grains' law (:meth:`_Grains.wall_params`) with this bed's rolling and
+        twisting resistance where it has friction: ``kr = ko = kt``, ``mu_r =
+        rolling``, ``mu_o = twisting``, ``gamma_r = gamma_o`` critical
+        (:attr:`resistance_damping`). LAMMPS's time-step check, and with it
+        :meth:`Params.recommended_dt` and :attr:`dt`, then also resolve the
+        rolling damping time (shorter than t_c(kp) here)."""
+        p = super().wall_params(mu=mu, sticky=sticky)
+        if p.kt is None or not (self.rolling > 0 or self.twisting > 0):
+            return p
+        kw, gamma = {}, self.resistance_damping
+        if self.rolling > 0:
+            kw.update(kr=p.kt, mu_r=float(self.rolling), gamma_r=gamma)
+        if self.twisting > 0:
+            kw.update(ko=p.kt, mu_o=float(self.twisting), gamma_o=gamma)
+        return replace(p, **kw)
 
 
 def _floor_lines(cfg: PackConfig) -> list[str]:
@@ -214,7 +213,7 @@ def _floor_lines(cfg: PackConfig) -> list[str]:
 def _box_wall_lines(cfg: PackConfig) -> list[str]:
     """Floor and side walls (each with its per-atom contacts), their averaged forces."""
     L = cfg.width
-    floor, side = cfg.coefficients(cfg.floor_params), cfg.coefficients(cfg.side_params)
+    floor, side = cfg.floor_params.pair_coeff(), cfg.side_params.pair_coeff()
     return [
         f"fix mc_floor grains wall/gran/luding {floor} zplane 0.0 NULL contacts",
         f"fix mc_wx grains wall/gran/luding {side} xplane 0.0 {L!r} contacts",
@@ -345,7 +344,7 @@ class PackResult:
         out = dict(
             command="pack", n=c.n, bond=c.bond, mu=c.mu, seed=c.seed, beta=c.beta,
             fa=c.fa, kca=c.kca, rolling=c.rolling, twisting=c.twisting,
-            pair_coeff=c.coefficients(c.params), dt=c.dt, box=c.box,
+            pair_coeff=c.params.pair_coeff(), dt=c.dt, box=c.box,
             packing_fraction=self.packing_fraction, coordination=self.coordination,
             coordination_all=self.coordination_all, rattler_fraction=self.rattler_fraction,
             contact_histogram=self.contact_histogram,
@@ -354,8 +353,8 @@ class PackResult:
             ke_ratio=self.ke_ratio, sim_time=self.sim_time, steps=self.steps,
             floor_displacement=self.floor_displacement, wall_time=self.wall_time)
         if self.walls is not None:
-            out.update(side_mu=c.side_mu, floor_coeff=c.coefficients(c.floor_params),
-                       side_coeff=c.coefficients(c.side_params),
+            out.update(side_mu=c.side_mu, floor_coeff=c.floor_params.pair_coeff(),
+                       side_coeff=c.side_params.pair_coeff(),
                        window_d=[w / d0 for w in self.window], walls=self.walls.summary())
         return out
 
