@@ -49,7 +49,21 @@ class PackConfig(_Pour):
     ``side_mu`` (friction of the side walls, box only; 0 by default, so they
     carry no weight and the floor carries all of it; the floor has the
     grains' friction mu), ``measure_time`` (box only: the wall forces are
-    averaged over this time after the bed has settled, s).
+    averaged over this time after the bed has settled, s), ``rolling`` and
+    ``twisting`` (the coefficients mu_r and mu_o of rolling and twisting
+    resistance, docs/model.md sec. 12; 0, off, by default; they need mu > 0
+    and act wherever the law has friction, the floor of the box included).
+
+    Rolling and twisting springs: kr = ko = kt = 2/7 k1 (the tangential
+    spring's stiffness) and gamma_r = gamma_o = 2 sqrt(kr m_rot), critical
+    damping of two mean grains turning against each other, m_rot = I / (2
+    a'^2) = 0.8 m0 (:attr:`resistance_mass`): 0.032 kg/s; damping ratio 0.71
+    against an equal frozen floor grain (m_rot = I / a'^2) and 1.4 against a
+    flat wall (I / a^2). Its damping time pi 0.4 mr / gamma_r (LAMMPS's bound,
+    the lightest pair) is 0.57 t_c(kp), so the time step shrinks by that
+    factor (:attr:`dt`). Measured (400 grains, seeds 1-4; README): rolling
+    resistance loosens every bed, dry and sticky: at Bo = 10 phi = 0.464 (no
+    rolling resistance), 0.440 (mu_r = 0.1), 0.400 (0.3).
 
     Why a drag: grains dropped from tens of diameters hit the bed at ~1 m/s
     (chi ~ 3), with kinetic energies a thousand times the adhesion energy
@@ -66,8 +80,17 @@ class PackConfig(_Pour):
     box: bool = False
     side_mu: float = 0.0
     measure_time: float = 0.02
+    rolling: float = 0.0
+    twisting: float = 0.0
 
     def __post_init__(self):
+        for name in ("rolling", "twisting"):   # before the law is built from them
+            value = getattr(self, name)
+            if not (value >= 0.0 and math.isfinite(value)):
+                raise ValueError(f"{name} ({value!r}) must be a finite number >= 0")
+            if value > 0 and not self.mu > 0:
+                raise ValueError(f"{name} ({value!r}) resistance acts at contacts held by "
+                                 f"the tangential spring: it needs mu > 0 (mu = {self.mu!r})")
         super().__post_init__()
         if not (isinstance(self.floor_cells, (int, np.integer)) and self.floor_cells >= 3):
             raise ValueError(f"floor_cells ({self.floor_cells!r}) must be an integer >= 3")
@@ -128,6 +151,49 @@ class PackConfig(_Pour):
     def measure_steps(self) -> int:
         """Steps of the wall-force average (box), a whole number of settling chunks."""
         return self.chunk_steps * max(1, int(round(self.measure_time / self.check_every)))
+
+    # rolling and twisting resistance (docs/model.md sec. 12) ----------------
+    @property
+    def resistance_mass(self) -> float:
+        """m_rot = I / (2 a'^2) = 0.8 m0 (kg): the mass of the rolling (and twisting) mode
+        of two mean grains.
+
+        Two equal grains (I = 2/5 m0 a0^2, a' = a0/2) turning against each other,
+        w_j = -w_i, do not slip at the contact point, so only the rolling spring
+        acts: with xi_r = a' theta (theta the relative angle) each feels the
+        torque a'^2 (kr theta + gamma_r theta'), and I theta''/2 = -a'^2 (kr theta
+        + gamma_r theta'), a spring-dashpot of mass I / (2 a'^2). Twisting about
+        n is the same with n . w."""
+        return 0.4 * self.mass * self.radius ** 2 / (2.0 * (0.5 * self.radius) ** 2)
+
+    @property
+    def resistance_stiffness(self) -> float | None:
+        """kr = ko = kt of the grains' friction (2/7 k1), N/m; None without friction."""
+        return super().wall_params(mu=self.mu, sticky=True).kt
+
+    @property
+    def resistance_damping(self) -> float | None:
+        """gamma_r = gamma_o = 2 sqrt(kr m_rot), kg/s: the rolling and twisting springs
+        of two mean grains critically damped; None without friction."""
+        k = self.resistance_stiffness
+        return None if k is None else 2.0 * math.sqrt(k * self.resistance_mass)
+
+    def wall_params(self, *, mu: float, sticky: bool):
+        """The grains' law (:meth:`_Grains.wall_params`) with this bed's rolling and
+        twisting resistance where it has friction: ``kr = ko = kt``, ``mu_r =
+        rolling``, ``mu_o = twisting``, ``gamma_r = gamma_o`` critical
+        (:attr:`resistance_damping`). LAMMPS's time-step check, and with it
+        :meth:`Params.recommended_dt` and :attr:`dt`, then also resolve the
+        rolling damping time (shorter than t_c(kp) here)."""
+        p = super().wall_params(mu=mu, sticky=sticky)
+        if p.kt is None or not (self.rolling > 0 or self.twisting > 0):
+            return p
+        kw, gamma = {}, self.resistance_damping
+        if self.rolling > 0:
+            kw.update(kr=p.kt, mu_r=float(self.rolling), gamma_r=gamma)
+        if self.twisting > 0:
+            kw.update(ko=p.kt, mu_o=float(self.twisting), gamma_o=gamma)
+        return replace(p, **kw)
 
 
 def _floor_lines(cfg: PackConfig) -> list[str]:
@@ -277,7 +343,8 @@ class PackResult:
         d0 = 2 * c.radius
         out = dict(
             command="pack", n=c.n, bond=c.bond, mu=c.mu, seed=c.seed, beta=c.beta,
-            fa=c.fa, kca=c.kca, pair_coeff=c.params.pair_coeff(), dt=c.dt, box=c.box,
+            fa=c.fa, kca=c.kca, rolling=c.rolling, twisting=c.twisting,
+            pair_coeff=c.params.pair_coeff(), dt=c.dt, box=c.box,
             packing_fraction=self.packing_fraction, coordination=self.coordination,
             coordination_all=self.coordination_all, rattler_fraction=self.rattler_fraction,
             contact_histogram=self.contact_histogram,
