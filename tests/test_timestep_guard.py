@@ -123,16 +123,15 @@ def test_stiffest_oscillating_branch_sets_the_limit_not_the_tensile_ramps():
         assert p.stable_dt(MR) >= p.shortest_time(MR) / math.pi
 
 
-def test_rolling_and_twisting_springs_enter_the_rule_when_params_has_them():
-    """The hook for rolling/twisting resistance (docs/model.md sec. 12): with fields
-    kr, gamma_r, ko, gamma_o the terms pi sqrt(0.4 mr/k) and pi 0.4 mr/gamma (as the
-    C++ check) and the limits 4/(c + sqrt(c^2 + 4 w^2)) on m = 0.4 mr enter."""
-
-    class Rolling(Params):
-        kr, gamma_r, ko, gamma_o = 2000.0, 0.0, 100.0, 1.0
-
-    p = Rolling(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05)
+def test_rolling_and_twisting_springs_enter_the_rule():
+    """Rolling and twisting resistance (docs/model.md sec. 12): the terms
+    pi sqrt(0.4 mr/k) and pi 0.4 mr/gamma (as the C++ check) and the limits
+    4/(c + sqrt(c^2 + 4 w^2)) on m = 0.4 mr enter.  The tangential spring
+    (kt = 10 N/m, undamped) is soft enough to set neither."""
+    p = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05, kt=10.0, mu=0.5, gamma_t=0.0,
+               kr=2000.0, mu_r=0.1, gamma_r=0.0, ko=100.0, mu_o=0.1, gamma_o=1.0)
     m_r = 0.4 * MR
+    assert math.pi * math.sqrt(MR / 3.5 / 10.0) > TC_KP     # the tangential spring is slow
     assert p.shortest_time(MR) == pytest.approx(
         min(TC_KP, math.pi * math.sqrt(m_r / 2000.0), math.pi * m_r / 1.0), rel=1e-14)
     c = 1.0 / m_r
