@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .many_grains import (GRAVITY, _atoms, _pairs, _Pour, _settle, _sphere_volume,
+from .many_grains import (GRAVITY, _atoms, _pairs, _Pour, _settle,
                           _wall_touching)
 
 __all__ = [
