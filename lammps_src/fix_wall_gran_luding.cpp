@@ -337,10 +337,14 @@ void FixWallGranLuding::setup(int vflag)
 
 void FixWallGranLuding::check_timestep()
 {
+  // grains held by fix freeze never move against the wall
+  int frozen = 0;
+  for (auto *ifix : modify->get_fix_by_style("^freeze")) frozen |= ifix->groupbit;
   const double none = std::numeric_limits<double>::max();
   double local = none, lightest;
   for (int i = 0; i < atom->nlocal; i++)
-    if (atom->mask[i] & groupbit) local = MIN(local, atom->rmass[i]);
+    if ((atom->mask[i] & groupbit) && !(atom->mask[i] & frozen))
+      local = MIN(local, atom->rmass[i]);
   MPI_Allreduce(&local, &lightest, 1, MPI_DOUBLE, MPI_MIN, world);
   if (lightest == none) return;
   const double tmin = shortest_contact_time(coeffs, lightest);
