@@ -32,6 +32,7 @@ import sys
 import tempfile
 
 import lammps  # noqa: F401  (runs the mesocontact entry point: LAMMPS_PLUGIN_PATH, libmpi)
+from alternate import alternate, medians
 
 BENCH = os.path.join(os.path.dirname(lammps.__file__), "share", "lammps", "bench")
 LMP = os.path.join(os.path.dirname(sys.executable), "lmp")
@@ -127,22 +128,16 @@ def main(argv=None):
     modes = ("dynamic", "static") if args.mode == "both" else (args.mode,)
     report = dict(steps=args.steps, replicate=args.replicate, np=args.nprocs, modes={})
     for mode in modes:
-        times = {name: [] for name in args.styles}
-        info = {}
         with tempfile.TemporaryDirectory() as workdir:
-            for _ in range(args.repeats):
-                for name in args.styles:  # alternate, so drifts in machine load hit all styles
-                    pair, loop, neighs, contacts = run_once(
-                        name, args.steps, args.replicate, args.nprocs, workdir, mode == "static")
-                    times[name].append(pair)
-                    info[name] = (loop, neighs, contacts)
-        base = statistics.median(times["hooke/history"]) if "hooke/history" in times else None
+            def run(name):
+                pair, *rest = run_once(name, args.steps, args.replicate, args.nprocs, workdir,
+                                       mode == "static")
+                return pair, rest
+            times, info = alternate(args.styles, args.repeats, run)
         print(f"chute x{tuple(args.replicate)} {mode}, {args.steps} steps, np {args.nprocs}, "
               f"{args.repeats} alternating repeats; Pair time (median)")
         rows = []
-        for name in args.styles:
-            med = statistics.median(times[name])
-            ratio = med / base if base else float("nan")
+        for name, (med, ratio) in medians(times, "hooke/history").items():
             rows.append(dict(style=name, pair_s=med, runs=times[name], ratio=ratio,
                              loop_s=info[name][0], neighbors=info[name][1],
                              contacts_per_grain=info[name][2]))

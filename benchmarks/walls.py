@@ -30,12 +30,12 @@ import argparse
 import json
 import os
 import re
-import statistics
 import subprocess
 import sys
 import tempfile
 
 import lammps  # noqa: F401  (runs the mesocontact entry point: LAMMPS_PLUGIN_PATH, libmpi)
+from alternate import alternate, medians
 
 LMP = os.path.join(os.path.dirname(sys.executable), "lmp")
 
@@ -108,22 +108,16 @@ def main(argv=None):
     modes = ("dynamic", "static") if args.mode == "both" else (args.mode,)
     report = dict(steps=args.steps, side=args.side, height=args.height, modes={})
     for mode in modes:
-        times = {name: [] for name in args.styles}
-        info = {}
         with tempfile.TemporaryDirectory() as workdir:
-            for _ in range(args.repeats):
-                for name in args.styles:  # alternate, so drifts in machine load hit all styles
-                    modify, loop, atoms = run_once(name, args.steps, args.side, args.height,
-                                                   workdir, mode == "static")
-                    times[name].append(modify)
-                    info[name] = (loop, atoms)
-        base = statistics.median(times["hooke/history"]) if "hooke/history" in times else None
+            def run(name):
+                modify, *rest = run_once(name, args.steps, args.side, args.height, workdir,
+                                         mode == "static")
+                return modify, rest
+            times, info = alternate(args.styles, args.repeats, run)
         print(f"walls, box {args.side}x{args.side}x{args.height} ({info[args.styles[0]][1]} grains) "
               f"{mode}, {args.steps} steps, {args.repeats} alternating repeats; Modify time (median)")
         rows = []
-        for name in args.styles:
-            med = statistics.median(times[name])
-            ratio = med / base if base else float("nan")
+        for name, (med, ratio) in medians(times, "hooke/history").items():
             rows.append(dict(style=name, modify_s=med, runs=times[name], ratio=ratio,
                              loop_s=info[name][0]))
             print(f"  {name:18s} {med:8.4f} s  ratio {ratio:5.3f}  loop {info[name][0]:8.3f} s")

@@ -21,6 +21,7 @@
 
 #include "luding_coeffs.h"
 #include "luding_dispatch.h"
+#include "luding_warnings.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -347,31 +348,18 @@ void FixWallGranLuding::check_timestep()
       local = MIN(local, atom->rmass[i]);
   MPI_Allreduce(&local, &lightest, 1, MPI_DOUBLE, MPI_MIN, world);
   if (lightest == none) return;
-  const double tmin = shortest_contact_time(coeffs, lightest);
-  if (comm->me == 0 && update->dt > UNSAFE_DT_FRACTION * tmin)
-    error->warning(FLERR,
-                   "{}: timestep {:.6g} exceeds 1/20 of the shortest wall contact time {:.6g} "
-                   "(stiffest branch, lightest grain, mr = m_i, damping included); recommended "
-                   "timestep <= {:.6g}",
-                   COMMAND, update->dt, tmin, RECOMMENDED_DT_FRACTION * tmin);
+  warn_unsafe_timestep(error, comm->me, COMMAND,
+                       "wall contacts: stiffest branch, lightest grain, mr = m_i", update->dt,
+                       shortest_contact_time(coeffs, lightest));
 }
 
 // overlaps are flagged where they happen and reported once, from rank 0, at
 // the next reneighbouring or the end of the run (one reduction, not one a step)
 void FixWallGranLuding::warn_deep_overlap()
 {
-  int any = 0;
-  MPI_Allreduce(&deep_seen, &any, 1, MPI_INT, MPI_MAX, world);
-  deep_seen = 0;
-  if (any && !overlap_warned) {
-    overlap_warned = 1;
-    if (comm->me == 0)
-      error->warning(FLERR,
-                     "{}: a wall overlap exceeds half the grain radius by step {}; the contact "
-                     "model is not meant for such deformations (impact too fast or kp too soft "
-                     "for these grains)",
-                     COMMAND, update->ntimestep);
-  }
+  report_deep_overlap(error, world, comm->me,
+                      std::string(COMMAND) + ": a wall overlap exceeds half the grain radius",
+                      (long) update->ntimestep, deep_seen, overlap_warned);
 }
 
 void FixWallGranLuding::post_run()

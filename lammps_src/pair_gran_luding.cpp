@@ -20,6 +20,7 @@
 
 #include "luding_coeffs.h"
 #include "luding_dispatch.h"
+#include "luding_warnings.h"
 #include "fix_luding_companion.h"
 #include "luding_lammps_compat.h"
 
@@ -771,14 +772,9 @@ void PairGranLuding::check_timestep()
       if (frozen(i) && mobile(j)) tmin = MIN(tmin, shortest_contact_time(c, mj));
     }
   }
-  if (tmin == none || dt_warned || !(update->dt > UNSAFE_DT_FRACTION * tmin)) return;
-  dt_warned = 1;
-  if (comm->me == 0)
-    error->warning(FLERR,
-                   "pair gran/luding: timestep {:.6g} exceeds 1/20 of the shortest contact time "
-                   "{:.6g} (stiffest branch, lightest grains, damping included); recommended "
-                   "timestep <= {:.6g}",
-                   update->dt, tmin, RECOMMENDED_DT_FRACTION * tmin);
+  if (tmin == none || dt_warned) return;
+  dt_warned = warn_unsafe_timestep(error, comm->me, "pair gran/luding",
+                                   "stiffest branch, lightest grains", update->dt, tmin);
 }
 
 /* ----------------------------------------------------------------------
@@ -789,18 +785,9 @@ void PairGranLuding::check_timestep()
 
 void PairGranLuding::collective_checks()
 {
-  int any = 0;
-  MPI_Allreduce(&deep_seen, &any, 1, MPI_INT, MPI_MAX, world);
-  deep_seen = 0;
-  if (any && !overlap_warned) {
-    overlap_warned = 1;
-    if (comm->me == 0)
-      error->warning(FLERR,
-                     "pair gran/luding: an overlap exceeds half the smaller grain radius by step "
-                     "{}; the contact model is not meant for such deformations (impact too fast "
-                     "or kp too soft for these grains)",
-                     update->ntimestep);
-  }
+  report_deep_overlap(error, world, comm->me,
+                      "pair gran/luding: an overlap exceeds half the smaller grain radius",
+                      (long) update->ntimestep, deep_seen, overlap_warned);
   if (timestep_pending && !dt_warned) check_timestep();
 }
 

@@ -183,7 +183,8 @@ def test_wall_virial_adds_the_contact_virial_to_the_pressure():
 
 
 DT_WARNING = re.compile(r"WARNING: fix wall/gran/luding: timestep (\S+) exceeds 1/20 of the "
-                        r"shortest wall contact time (\S+) .*?recommended timestep <= (\S+)")
+                        r"shortest contact time (\S+) \(wall contacts.*?recommended "
+                        r"timestep <= (\S+)")
 
 
 def timestep_screen(tmp_path, law, dt, radius2=A):

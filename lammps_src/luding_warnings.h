@@ -1,0 +1,55 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   mesocontact: the two warnings of gran/luding and fix wall/gran/luding,
+   worded once (docs/model.md sec. 14): an unsafe time step and an overlap
+   deeper than the model is meant for.  Both are reported once, from rank 0.
+------------------------------------------------------------------------- */
+
+#ifndef LMP_LUDING_WARNINGS_H
+#define LMP_LUDING_WARNINGS_H
+
+#include "luding_coeffs.h"
+
+#include "error.h"
+
+#include <mpi.h>
+#include <string>
+
+namespace LAMMPS_NS {
+namespace Luding {
+
+  // warn on rank 0 if dt exceeds UNSAFE_DT_FRACTION of the shortest contact
+  // time tmin; `contact` says which contacts tmin is for.  True if it warned.
+  inline bool warn_unsafe_timestep(Error *error, int me, const std::string &command,
+                                   const std::string &contact, double dt, double tmin)
+  {
+    if (!(dt > UNSAFE_DT_FRACTION * tmin)) return false;
+    if (me == 0)
+      error->warning(FLERR,
+                     "{}: timestep {:.6g} exceeds 1/20 of the shortest contact time {:.6g} "
+                     "({}, damping included); recommended timestep <= {:.6g}",
+                     command, dt, tmin, contact, RECOMMENDED_DT_FRACTION * tmin);
+    return true;
+  }
+
+  // Collective: whether any rank flagged a deep overlap since the last call
+  // (the flag is cleared); if so and not yet reported, rank 0 warns once.
+  inline void report_deep_overlap(Error *error, MPI_Comm world, int me,
+                                  const std::string &what, long step, int &flagged,
+                                  int &reported)
+  {
+    int any = 0;
+    MPI_Allreduce(&flagged, &any, 1, MPI_INT, MPI_MAX, world);
+    flagged = 0;
+    if (!any || reported) return;
+    reported = 1;
+    if (me == 0)
+      error->warning(FLERR,
+                     "{} by step {}; the contact model is not meant for such deformations "
+                     "(impact too fast or kp too soft for these grains)",
+                     what, step);
+  }
+
+}    // namespace Luding
+}    // namespace LAMMPS_NS
+
+#endif
