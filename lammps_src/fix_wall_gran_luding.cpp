@@ -491,24 +491,40 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
   const int nlocal = atom->nlocal;
   const double range = (ADH != NONE) ? coeffs.range : 0.0;
 
+  // most grains are away from the wall: the loop only sorts them out, with
+  // what it reads held in locals (touch() writes through pointers the
+  // compiler cannot tell from these members)
+  const bool update = st.update_history;
+  const int touched = touched_slot;
+  auto forget = [&](double *hist) {
+    // test before writing: most slots are already clear
+    if (update && (hist[0] != 0.0 || (touched > 0 && hist[touched] != 0.0))) clear_slot(hist);
+  };
+
+  const int group = groupbit;
   if (wallstyle <= ZPLANE) {
-    const int dim = wallstyle;
+    const int dim = wallstyle, ss = slot_size;
+    const bool lo = bound[0].kind != ABSENT, hi = bound[1].kind != ABSENT;
+    // a side that is absent is never within reach
+    const double pos_lo = lo ? wall_pos[0] : -INFINITY, pos_hi = hi ? wall_pos[1] : INFINITY;
+    const Vec3 n_lo = {dim == 0 ? 1.0 : 0.0, dim == 1 ? 1.0 : 0.0, dim == 2 ? 1.0 : 0.0};
+    const Vec3 n_hi = -1.0 * n_lo;    // the normals point into the box
+    const Vec3 v_lo = row(side_vel[0]), v_hi = row(side_vel[1]);
+    const double *xs = flat(x) + dim;
     for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & groupbit)) continue;
+      if (!(mask[i] & group)) continue;
+      const double xi = xs[3 * i];
       const double reach = radius[i] + range;
-      for (int side = 0; side < 2; side++) {
-        if (bound[side].kind == ABSENT) continue;
-        double *hist = &history[i][side * slot_size];
-        const double dist = side ? wall_pos[1] - x[i][dim] : x[i][dim] - wall_pos[0];
-        if (dist >= reach) {
-          if (st.update_history) clear_slot(hist);
-          continue;
-        }
-        const double out = side ? -1.0 : 1.0;    // the normal points into the box
-        const Vec3 n = {dim == 0 ? out : 0.0, dim == 1 ? out : 0.0, dim == 2 ? out : 0.0};
-        const Vec3 vwall = row(side_vel[side]);
-        touch<UNLOAD, ADH, DAMP, TANG>(i, side, hist, dist, n, INFINITY, vwall, ZERO);
-      }
+      double *slots = history[i];
+      const double dist_lo = xi - pos_lo, dist_hi = pos_hi - xi;
+      if (dist_lo < reach)
+        touch<UNLOAD, ADH, DAMP, TANG>(i, 0, slots, dist_lo, n_lo, INFINITY, v_lo, ZERO);
+      else if (lo)
+        forget(slots);
+      if (dist_hi < reach)
+        touch<UNLOAD, ADH, DAMP, TANG>(i, 1, slots + ss, dist_hi, n_hi, INFINITY, v_hi, ZERO);
+      else if (hi)
+        forget(slots + ss);
     }
   } else if (wallstyle == ZCYLINDER) {
     const bool rotating = shear && axis != 2;
@@ -516,12 +532,12 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
     // seen from +z for vshear > 0)
     const Vec3 wcyl = {0.0, 0.0, rotating ? -vshear / cylradius : 0.0};
     for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & groupbit)) continue;
+      if (!(mask[i] & group)) continue;
       double *hist = history[i];
       const double rxy = sqrt(x[i][0] * x[i][0] + x[i][1] * x[i][1]);
       const double dist = cylradius - rxy;
       if (dist >= radius[i] + range || rxy == 0.0) {
-        if (st.update_history) clear_slot(hist);
+        forget(hist);
         continue;
       }
       const Vec3 n = {-x[i][0] / rxy, -x[i][1] / rxy, 0.0};
@@ -606,9 +622,7 @@ void FixWallGranLuding::region_contacts(int i, double reach)
 
 void FixWallGranLuding::clear_slot(double *hist)
 {
-  // most grains are away from the wall: test before writing
-  if (hist[0] != 0.0 || (touched_slot > 0 && hist[touched_slot] != 0.0))
-    for (int k = 0; k < hsize; k++) hist[k] = 0.0;
+  for (int k = 0; k < hsize; k++) hist[k] = 0.0;
 }
 
 /* ----------------------------------------------------------------------
