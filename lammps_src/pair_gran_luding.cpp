@@ -71,7 +71,7 @@ inline void subtract(double *a, const Vec3 &b)
 }
 
 // the coefficients a user types, their mixing rule for unset I J pairs
-// (interfaces.md) and their place in Coeffs; restart files and extract()
+// (docs/model.md sec. 2.2) and their place in Coeffs; restart files and extract()
 // go through this list, in this order
 enum Mixing { HARMONIC, ARITHMETIC, GEOMETRIC };
 struct Field {
@@ -515,7 +515,7 @@ void PairGranLuding::coeff(int narg, char **arg)
 }
 
 /* ----------------------------------------------------------------------
-   mix unset I != J pairs (interfaces.md) and derive the kernel table
+   mix unset I != J pairs (docs/model.md sec. 2.2) and derive the kernel table
 ------------------------------------------------------------------------- */
 
 void PairGranLuding::mix_and_derive()

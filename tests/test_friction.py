@@ -70,7 +70,7 @@ def test_params_friction_fields_validate_and_default_off():
 
 
 def test_params_pair_coeff_emits_tangential_and_round_trips():
-    """interfaces.md: ``pair_coeff I J ... tangential kt mu gamma_t``, numbers exact."""
+    """docs/pair_gran_luding.md: ``pair_coeff I J ... tangential kt mu gamma_t``, numbers exact."""
     p = Params.reference(damping=5e-3, adhesion="reversible", fa=5e-7,
                          kt=100.0 / 3.5, mu=0.5, gamma_t=1e-3)
     s = p.pair_coeff()

@@ -1,5 +1,5 @@
 """Tests for mesocontact.params: validation, derived values (docs/model.md secs. 2, 9), the
-pair_coeff string, the I-J mixing rule (interfaces.md) and appendix-B tuning."""
+pair_coeff string, the I-J mixing rule (docs/model.md sec. 2.2) and appendix-B tuning."""
 
 import dataclasses
 import math
@@ -209,7 +209,7 @@ def _parse_pair_coeff(s):
 
 @pytest.mark.parametrize("p", ROUND_TRIP)
 def test_pair_coeff_round_trips_exactly(p):
-    """interfaces.md: pair_coeff I J k1 kp kc phi_f [damping g] [unloading sqrt] [adhesion mode fa kca]."""
+    """docs/pair_gran_luding.md: pair_coeff I J k1 kp kc phi_f [damping g] [unloading sqrt] [adhesion mode fa kca]."""
     s = p.pair_coeff()
     assert Params(**_parse_pair_coeff(s)) == p
 
@@ -222,7 +222,7 @@ def test_pair_coeff_strings():
 
 # --------------------------------------------------------------------- mixing
 def test_mixing_rule_interfaces_md():
-    """interfaces.md: stiffnesses and damping harmonic, phi_f arithmetic, fa geometric."""
+    """docs/model.md sec. 2.2: stiffnesses and damping harmonic, phi_f arithmetic, fa geometric."""
     a = Params(k1=100, kp=500, kc=100, phi_f=0.05, damping=1e-3, adhesion="reversible", fa=4e-7, kca=50)
     b = Params(k1=300, kp=600, kc=20, phi_f=0.15, damping=3e-3, adhesion="reversible", fa=9e-7, kca=150)
     m = a.mixed(b)

@@ -245,7 +245,7 @@ def test_free_fall_is_exact_for_velocity_verlet():
 
 # --------------------------------------------------------------- mixing
 def test_unset_type_pairs_are_mixed_by_the_interfaces_rule():
-    """interfaces.md: unset I != J pairs take harmonic means of the stiffnesses
+    """docs/model.md sec. 2.2: unset I != J pairs take harmonic means of the stiffnesses
     and the arithmetic mean of phi_f. Checked on the limit branch beyond
     delta_p, f = kp (delta - phi_f a12) (eq. 23), and on an elastic pair."""
     p1 = Params(k1=100.0, kp=500.0, kc=100.0, phi_f=0.05)

@@ -68,7 +68,7 @@ __all__ = [
     "tensile_dmax",
 ]
 
-#: Branch codes (interfaces.md, ``compute pair/local ... branch``).
+#: Branch codes (docs/model.md sec. 4.2, ``compute pair/local ... branch``).
 NONE, LOADING, UNLOADING, TENSILE, ADHESION = 0, 1, 2, 3, 4
 
 

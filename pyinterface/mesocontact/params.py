@@ -93,7 +93,7 @@ def _verlet_limit(k, gamma, m):
 
 
 def _harmonic(a, b):
-    """Harmonic mean ``2ab/(a+b)``; 0 if either is 0 (interfaces.md mixing rule)."""
+    """Harmonic mean ``2ab/(a+b)``; 0 if either is 0 (docs/model.md sec. 2.2)."""
     if a == 0.0 or b == 0.0:
         return 0.0
     return 2.0 * a * b / (a + b)
@@ -581,7 +581,7 @@ class Params:
         return replace(self, kp=kp_new, phi_f=phi_f_new)
 
     def mixed(self, other):
-        """I-J parameters mixed from I-I (self) and J-J (other) (interfaces.md).
+        """I-J parameters mixed from I-I (self) and J-J (other) (docs/model.md sec. 2.2).
 
         k1, kp, kc, kca and damping by the harmonic mean 2ab/(a+b) (0 if either
         is 0), phi_f by the arithmetic mean, fa by the geometric mean. The

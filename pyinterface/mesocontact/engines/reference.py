@@ -108,7 +108,7 @@ class ReferenceEngine:
     params : Params or dict
         One parameter set for all pairs, or ``{(ti, tj): Params}`` per type
         pair; unset ``ti != tj`` pairs are mixed from ``(ti, ti)`` and
-        ``(tj, tj)`` by :meth:`Params.mixed` (interfaces.md rule).
+        ``(tj, tj)`` by :meth:`Params.mixed` (docs/model.md sec. 2.2).
     dt : float
         Time step, time.
     ids : array_like of int (N,), optional

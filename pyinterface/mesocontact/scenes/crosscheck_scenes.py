@@ -81,7 +81,7 @@ class Scene:
         return any(p.kr is not None or p.ko is not None for p in self.params.values())
 
     def pair_params(self, ti, tj):
-        """Parameters of type pair (ti, tj), mixed if not set (interfaces.md rule)."""
+        """Parameters of type pair (ti, tj), mixed if not set (docs/model.md sec. 2.2)."""
         key = (min(ti, tj), max(ti, tj))
         if key in self.params:
             return self.params[key]
