@@ -65,7 +65,7 @@ bool is_wall_style(const char *word)
 bool is_coeff_word(const char *word)
 {
   for (const char *w : {"damping", "unloading", "linear", "sqrt", "adhesion", "none",
-                        "reversible", "jumpin", "tangential"})
+                        "reversible", "jumpin", "tangential", "rolling", "twisting"})
     if (strcmp(word, w) == 0) return true;
   return false;
 }
@@ -253,6 +253,8 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
     peratom_freq = 1;
   }
   for (double &t : tally) t = 0.0;
+  st = Step();    // nothing measured until the first force evaluation
+  dt_warned = inserting = timestep_pending = 0;
 
   FixWallGranLuding::grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
@@ -303,13 +305,16 @@ void FixWallGranLuding::init()
       region_motion_reset = 0;
     }
   }
-  if (restart_layout_mismatch) {
-    if (comm->me == 0)
-      error->warning(FLERR, "{}: the restart file keeps another wall history layout than these "
-                     "coefficients need (jump-in or friction switched); wall contact history "
-                     "was reset", COMMAND);
-    restart_layout_mismatch = 0;
-  }
+  // the grains that unpacked a mismatched history may sit on any rank
+  int mismatch = 0;
+  MPI_Allreduce(&restart_layout_mismatch, &mismatch, 1, MPI_INT, MPI_MAX, world);
+  restart_layout_mismatch = 0;
+  if (mismatch && comm->me == 0)
+    error->warning(FLERR, "{}: the restart file keeps another wall history than this fix "
+                   "needs (another wall style or region, or jump-in, friction, rolling or "
+                   "twisting switched); wall contact history was reset", COMMAND);
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "{} does not support run_style respa (use run_style verlet)", COMMAND);
 
   if (wallstyle == ZCYLINDER) {
     double big = 0.0, any;
@@ -322,8 +327,12 @@ void FixWallGranLuding::init()
   }
 
   choose_kernel();
-  check_timestep();
-  overlap_warned = 0;
+  overlap_warned = dt_warned = 0;
+  inserting = !modify->get_fix_by_style("^pour").empty() ||
+      !modify->get_fix_by_style("^deposit").empty();
+  // at the start of a run, not in the system init of write_restart or write_data
+  timestep_pending = 0;
+  if (update->whichflag != 0) check_timestep();
 }
 
 void FixWallGranLuding::setup(int vflag)
@@ -347,10 +356,12 @@ void FixWallGranLuding::check_timestep()
     if ((atom->mask[i] & groupbit) && !(atom->mask[i] & frozen))
       local = MIN(local, atom->rmass[i]);
   MPI_Allreduce(&local, &lightest, 1, MPI_DOUBLE, MPI_MIN, world);
-  if (lightest == none) return;
-  warn_unsafe_timestep(error, comm->me, COMMAND,
-                       "wall contacts: stiffest branch, lightest grain, mr = m_i", update->dt,
-                       shortest_contact_time(coeffs, lightest));
+  // no grains yet (fix pour, fix deposit): check when they arrive
+  timestep_pending = (lightest == none) && inserting;
+  if (lightest == none || dt_warned) return;
+  dt_warned = warn_unsafe_timestep(error, comm->me, COMMAND,
+                                   "wall contacts: stiffest branch, lightest grain, mr = m_i",
+                                   update->dt, shortest_contact_time(coeffs, lightest));
 }
 
 // overlaps are flagged where they happen and reported once, from rank 0, at
@@ -360,6 +371,7 @@ void FixWallGranLuding::warn_deep_overlap()
   report_deep_overlap(error, world, comm->me,
                       std::string(COMMAND) + ": a wall overlap exceeds half the grain radius",
                       (long) update->ntimestep, deep_seen, overlap_warned);
+  if (timestep_pending) check_timestep();    // collective, like the reduction above
 }
 
 void FixWallGranLuding::post_run()
@@ -571,22 +583,36 @@ void FixWallGranLuding::region_contacts(int i, double reach)
     error->one(FLERR, "{}: region '{}' reported {} contacts for one grain, more than its {} "
                "surfaces", COMMAND, region_id, nc, nslots);
 
-  // match the reported surfaces to the grain's slots; a slot whose surface
-  // is out of reach is freed (real steps only)
+  // the grain's used slots come first (tag = surface ID + 1), packed, so
+  // that a grain with no surface near and none kept costs one test
+  int nused = 0;
+  while (nused < nslots && slots[nused * slot_size] != 0.0) nused++;
+  if (nc == 0 && nused == 0) return;
+
+  // match the reported surfaces to the grain's slots
   for (int ic = 0; ic < nc; ic++) {
     slot_of_contact[ic] = -1;
     const double tag = region->contact[ic].iwall + 1.0;
-    for (int s = 0; s < nslots; s++)
+    for (int s = 0; s < nused; s++)
       if (slots[s * slot_size] == tag) slot_of_contact[ic] = s;
   }
+  // a slot whose surface is out of reach is freed (real steps only): the
+  // last used slot moves into its place
   if (st.update_history) {
-    for (int s = 0; s < nslots; s++) {
-      double *slot = &slots[s * slot_size];
-      if (slot[0] == 0.0) continue;
+    for (int s = 0; s < nused;) {
       bool reported = false;
       for (int ic = 0; ic < nc; ic++) reported |= (slot_of_contact[ic] == s);
-      if (!reported)
-        for (int k = 0; k < slot_size; k++) slot[k] = 0.0;
+      if (reported) {
+        s++;
+        continue;
+      }
+      const int last = --nused;
+      for (int k = 0; k < slot_size; k++) {
+        slots[s * slot_size + k] = slots[last * slot_size + k];
+        slots[last * slot_size + k] = 0.0;
+      }
+      for (int ic = 0; ic < nc; ic++)
+        if (slot_of_contact[ic] == last) slot_of_contact[ic] = s;
     }
   }
 
@@ -594,17 +620,20 @@ void FixWallGranLuding::region_contacts(int i, double reach)
   const Vec3 wregion = (region->dynamic_check() && region->rotateflag) ? row(region->omega) : ZERO;
   for (int ic = 0; ic < nc; ic++) {
     const Region::Contact &c = region->contact[ic];
+    // a centre on the surface itself has no direction to the wall: the
+    // overlap is the whole radius, far beyond what the model is for
+    if (!(c.r > 0.0)) {
+      st.deep_overlap = 1;
+      continue;
+    }
     double *hist = nullptr;
     if (slot_of_contact[ic] >= 0) {
       hist = &slots[slot_of_contact[ic] * slot_size + 1];
-    } else if (st.update_history) {
-      for (int s = 0; s < nslots && !hist; s++) {
-        double *slot = &slots[s * slot_size];
-        if (slot[0] != 0.0) continue;
-        for (int k = 0; k < slot_size; k++) slot[k] = 0.0;
-        slot[0] = c.iwall + 1.0;
-        hist = slot + 1;
-      }
+    } else if (st.update_history && nused < nslots) {
+      double *slot = &slots[nused++ * slot_size];
+      for (int k = 0; k < slot_size; k++) slot[k] = 0.0;
+      slot[0] = c.iwall + 1.0;
+      hist = slot + 1;
     }
     if (!hist) {
       // setup of a new contact: evaluated with a fresh history, not stored
@@ -729,8 +758,9 @@ void FixWallGranLuding::touch(int i, int surface, double *hist, double dist, con
   if (st.evflag) {
     // the pair virial with the wall's contact point as partner: f (x) dist n
     const Vec3 d = dist * n;
-    double v[6] = {force.x * d.x, force.y * d.y, force.z * d.z,
-                   force.x * d.y, force.x * d.z, force.y * d.z};
+    // (the order of LAMMPS's pair tally: xx yy zz xy xz yz = dx fy, dx fz, dy fz)
+    double v[6] = {d.x * force.x, d.y * force.y, d.z * force.z,
+                   d.x * force.y, d.x * force.z, d.y * force.z};
     v_tally(i, v);
   }
   if (contacts_flag) {
@@ -886,22 +916,24 @@ int FixWallGranLuding::layout_code() const
 void FixWallGranLuding::write_restart(FILE *fp)
 {
   if (comm->me != 0) return;
-  int len = sizeof(double);
+  // the wiggle origin and the wall style, then (a region) the region's motion
+  int len = 2 * sizeof(double);
   if (region) region->length_restart_string(len);
   fwrite(&len, sizeof(int), 1, fp);
-  const double origin = (double) time_origin;
-  fwrite(&origin, sizeof(double), 1, fp);
+  const double head[2] = {(double) time_origin, (double) wallstyle};
+  fwrite(head, sizeof(double), 2, fp);
   if (region) region->write_restart(fp);
 }
 
 void FixWallGranLuding::restart(char *buf)
 {
-  double origin;
-  memcpy(&origin, buf, sizeof(double));
-  time_origin = (bigint) origin;
+  double head[2];
+  memcpy(head, buf, 2 * sizeof(double));
+  time_origin = (bigint) head[0];
+  // a region reads its motion only from an entry a region wall wrote
   if (region) {
-    int n = sizeof(double);
-    if (!region->restart(buf, n)) region_motion_reset = 1;
+    int n = 2 * sizeof(double);
+    if ((int) head[1] != REGION || !region->restart(buf, n)) region_motion_reset = 1;
   }
 }
 

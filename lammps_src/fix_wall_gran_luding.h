@@ -126,6 +126,7 @@ class FixWallGranLuding : public Fix {
   void check_timestep();
   void warn_deep_overlap();
   int overlap_warned, restart_layout_mismatch, region_motion_reset;
+  int dt_warned, inserting, timestep_pending;    // the time-step check (check_timestep)
 };
 
 }    // namespace LAMMPS_NS

@@ -130,6 +130,9 @@ PairGranLuding::PairGranLuding(LAMMPS *lmp) :
     overlap_warned(0), deep_seen(0), dt_warned(0), freeze_group_bit(0), inserting(0),
     timestep_pending(0)
 {
+  first_used = -1;
+  radii_may_grow = grown_warned = 0;
+
   // our declarations of LAMMPS internals are only valid for one version
   if (strcmp(lmp->version, LUDING_BUILT_FOR) != 0)
     error->all(FLERR,
@@ -238,7 +241,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
   double **firsthistory = fix_history->firstvalue;
 
   // one set of coefficients for every pair spares a per-neighbour type load
-  const Coeffs *all_pairs = uniform ? &table[stride + 1] : nullptr;
+  const Coeffs *all_pairs = uniform ? &table[first_used] : nullptr;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -433,11 +436,12 @@ void PairGranLuding::choose_kernel()
   const int n = atom->ntypes;
   for (int i = 1; i <= n; i++)
     for (int j = i; j <= n; j++) {
+      if (!pair_used(i, j)) continue;
       unload_modes.push_back(coeffs(i, j).unloading);
       adh_modes.push_back(coeffs(i, j).adhesion);
     }
-  const int u = common_mode(unload_modes);
-  const int a = common_mode(adh_modes);
+  const int u = unload_modes.empty() ? LINEAR : common_mode(unload_modes);
+  const int a = adh_modes.empty() ? NONE : common_mode(adh_modes);
 
 #ifdef LUDING_NORMAL_ONLY
   // benchmark build: the one kernel of a plain scene, nothing else compiled
@@ -522,9 +526,19 @@ void PairGranLuding::mix_and_derive()
 {
   const int n = atom->ntypes;
   any_adhesion = any_jumpin = any_damping = any_tangential = any_rolling = any_twisting = 0;
+  used.assign((size_t) stride * stride, 0);
 
   for (int i = 1; i <= n; i++) {
     for (int j = i; j <= n; j++) {
+      // under pair_style hybrid a type pair may belong to another style:
+      // neither set here nor mixable from I I and J J set here
+      if (!setflag[i][j] && !(setflag[i][i] && setflag[j][j])) {
+        Coeffs none = Coeffs();
+        derive(none);
+        table[i * stride + j] = table[j * stride + i] = none;
+        continue;
+      }
+      used[i * stride + j] = used[j * stride + i] = 1;
       Coeffs c;
       if (setflag[i][j]) {
         c = given[i * stride + j];
@@ -568,10 +582,15 @@ void PairGranLuding::mix_and_derive()
     }
   }
 
-  uniform = 1;
-  const Coeffs &first = table[stride + 1];
+  // one set of coefficients for every pair this style computes?
+  first_used = -1;
+  for (int k = 0; k < stride * stride && first_used < 0; k++)
+    if (used[k]) first_used = k;
+  uniform = (first_used >= 0);
+  const Coeffs &first = table[first_used >= 0 ? first_used : 0];
   for (int i = 1; i <= n; i++)
     for (int j = i; j <= n; j++) {
+      if (!pair_used(i, j)) continue;
       const Coeffs &c = table[i * stride + j];
       for (const Field &fld : FIELDS)
         if (c.*fld.member != first.*fld.member) uniform = 0;
@@ -595,6 +614,14 @@ void PairGranLuding::init_style()
     error->all(FLERR, "pair gran/luding requires ghost atoms to store velocities: add "
                "'comm_modify vel yes' to the input");
 
+  // a grain of zero radius has no contact geometry (a12 = 0)
+  double smallest = INFINITY, all_smallest;
+  for (int i = 0; i < atom->nlocal; i++) smallest = MIN(smallest, atom->radius[i]);
+  MPI_Allreduce(&smallest, &all_smallest, 1, MPI_DOUBLE, MPI_MIN, world);
+  if (!(all_smallest > 0.0))
+    error->all(FLERR, "pair gran/luding: every grain needs a radius > 0, found {} (point "
+               "particles have no contact geometry)", all_smallest);
+
   mix_and_derive();
   if (any_tangential && (!atom->omega_flag || !atom->torque_flag))
     error->all(FLERR, "pair gran/luding: tangential friction requires per-atom omega and torque "
@@ -613,9 +640,12 @@ void PairGranLuding::init_style()
   find_max_radii();
   inserting = !modify->get_fix_by_style("^pour").empty() ||
       !modify->get_fix_by_style("^deposit").empty();
+  radii_may_grow = !modify->get_fix_by_style("^adapt").empty();
+  grown_warned = 0;
   dt_warned = overlap_warned = 0;
   deep_seen = 0;
-  check_timestep();
+  // at the start of a run, not in the system init of write_restart or write_data
+  if (update->whichflag != 0) check_timestep();
 }
 
 /* ----------------------------------------------------------------------
@@ -765,6 +795,7 @@ void PairGranLuding::check_timestep()
   for (int i = 1; i <= n; i++) {
     if (!mobile(i) && !frozen(i)) timestep_pending = inserting;
     for (int j = i; j <= n; j++) {
+      if (!pair_used(i, j)) continue;
       const Coeffs &c = coeffs(i, j);
       const double mi = lightest[i], mj = lightest[j];
       if (pair_of_mobiles(i, j)) tmin = MIN(tmin, shortest_contact_time(c, mi * mj / (mi + mj)));
@@ -789,6 +820,41 @@ void PairGranLuding::collective_checks()
                       "pair gran/luding: an overlap exceeds half the smaller grain radius",
                       (long) update->ntimestep, deep_seen, overlap_warned);
   if (timestep_pending && !dt_warned) check_timestep();
+  if (radii_may_grow && !grown_warned) check_radii();
+}
+
+/* ----------------------------------------------------------------------
+   the neighbour cutoff of each type pair was built from the largest radii
+   at the start of the run: a grain grown past them (fix adapt diameter)
+   can miss contacts, with adhesion (a type-based list) as soon as it grows,
+   without (a size list) once it has eaten half the skin
+------------------------------------------------------------------------- */
+
+void PairGranLuding::check_radii()
+{
+  const int n = atom->ntypes;
+  std::vector<double> local(2 * (n + 1), 0.0), all(2 * (n + 1));
+  for (int i = 0; i < atom->nlocal; i++) {
+    const int t = atom->type[i];
+    double &slot = (atom->mask[i] & freeze_group_bit) ? local[n + 1 + t] : local[t];
+    slot = MAX(slot, atom->radius[i]);
+  }
+  MPI_Allreduce(local.data(), all.data(), 2 * (n + 1), MPI_DOUBLE, MPI_MAX, world);
+  const double slack = beyond_contact ? 0.0 : 0.5 * neighbor->skin;
+  for (int t = 1; t <= n; t++) {
+    const double built = MAX(maxrad_dynamic[t], maxrad_frozen[t]);
+    const double now = MAX(all[t], all[n + 1 + t]);
+    if (now > built + slack) {
+      grown_warned = 1;
+      if (comm->me == 0)
+        error->warning(FLERR,
+                       "pair gran/luding: grains of type {} grew to radius {:.6g}, past the {:.6g} "
+                       "the neighbour cutoff was built for at the start of the run: contacts "
+                       "may be missed; grow them in shorter runs (each run rebuilds the cutoff)",
+                       t, now, built);
+      return;
+    }
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -830,6 +896,7 @@ void PairGranLuding::reinit()
   const int n = atom->ntypes;
   for (int i = 1; i <= n; i++) {
     for (int j = i; j <= n; j++) {
+      if (!pair_used(i, j)) continue;
       const Coeffs &now = table[i * stride + j];
       Coeffs c = setflag[i][j] ? given[i * stride + j] : now;
       bool changed = false;

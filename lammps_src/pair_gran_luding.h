@@ -52,6 +52,7 @@ class PairGranLuding : public Pair {
   // fix writes its restart data, and at the end of a run
   void prepare_history_for_restart();
   void collective_checks();
+  void check_radii();
 
  protected:
   // per type pair, row-major (ntypes+1)^2: the numbers as given in pair_coeff
@@ -59,6 +60,10 @@ class PairGranLuding : public Pair {
   std::vector<Luding::Coeffs> given, table;
   int stride;
   const Luding::Coeffs &coeffs(int itype, int jtype) const { return table[itype * stride + jtype]; }
+  // type pairs this style computes (under pair_style hybrid, not all of them)
+  std::vector<char> used;
+  int first_used;    // index of the first used type pair in table
+  bool pair_used(int i, int j) const { return used[i * stride + j] != 0; }
 
   // what the current run needs, decided at init
   int any_adhesion, any_jumpin, any_damping, any_tangential, any_rolling, any_twisting;
@@ -109,6 +114,8 @@ class PairGranLuding : public Pair {
   int freeze_group_bit;    // grains held by fix freeze
   int inserting;           // a fix pour or fix deposit may bring grains of new types
   int timestep_pending;    // some type had no grains at the last time-step check
+  int radii_may_grow;      // a fix adapt may change radii during the run
+  int grown_warned;
   void allocate();
   void mix_and_derive();
   void find_max_radii();

@@ -102,6 +102,14 @@ pair_coeff * * 100 500 100 0.05
     assert "radius and rmass" in message and "atom_style sphere" in message
 
 
+def test_a_grain_of_zero_radius_is_an_error():
+    """a12 = 0 has no contact geometry: refused at init, with the value found."""
+    preamble = BOX.replace("set atom * diameter 0.002", "set atom * diameter 0.002\n"
+                           "set atom 2 diameter 0")
+    message = lammps_error("pair_coeff * * 100 500 100 0.05\nrun 0", preamble)
+    assert "every grain needs a radius > 0" in message and "found 0" in message, message
+
+
 def test_atoms_without_ids_are_an_error():
     preamble = BOX.replace("atom_modify map array\n", "atom_modify id no\n").replace(
         "set atom * ", "set type * ")

@@ -256,3 +256,50 @@ def test_two_types_of_frozen_grains_never_interact(tmp_path):
     assert force == pytest.approx(k1 * d - fa, rel=1e-12)
     k2 = k1 + (500.0 - k1) * d / (500.0 / 400.0 * 0.05 * 1e-3)
     assert pe == pytest.approx(0.5 * (k1 * d) ** 2 / k2 - 0.5 * fa**2 / kca - fa * d, rel=1e-12)
+
+
+HYBRID = """units si
+atom_style sphere
+atom_modify map array
+comm_modify vel yes
+region box block -0.02 0.02 -0.02 0.02 -0.01 0.01
+create_box 3 box
+{grains}
+set type * diameter 0.002
+set type * density 2000
+pair_style hybrid gran/luding gran/hooke {kn!r} NULL 0 NULL 0 0
+pair_coeff 1 * gran/hooke
+pair_coeff 2 2 gran/luding 100 500 100 0.05 adhesion reversible 1e-5 1
+pair_coeff 3 3 gran/luding 150 600 80 0.04 adhesion reversible 4e-5 2
+fix 1 all nve/sphere
+timestep 1e-6
+run 0
+"""
+
+
+def test_under_pair_style_hybrid_gran_luding_computes_only_its_type_pairs():
+    """pair_style hybrid with LAMMPS's gran/hooke for every pair with type 1 and
+    gran/luding with reversible adhesion for types 2 and 3 (2 3 mixed, docs/model.md
+    sec. 2.2): four contacts at rest, each at overlap delta = 2e-5 m on first
+    loading (delta < delta_p).  Each force is its own style's closed form: k1
+    delta - fa for 2 2 and for the mixed 2 3 (harmonic mean of k1, geometric
+    mean of fa), kn delta (gran/hooke, no damping at rest) for 1 2 and 1 1.
+    gran/luding must not mix the type pairs it does not own (type 1 has no
+    adhesion mode here: mixing it with type 2 would be refused).  To 1e-12
+    relative."""
+    delta, kn = 2e-5, 2000.0
+    pairs = [(2, 2), (2, 3), (1, 2), (1, 1)]
+    lines = []
+    for k, (ti, tj) in enumerate(pairs):
+        y = -0.015 + 0.01 * k
+        lines += [f"create_atoms {ti} single 0 {y!r} 0 units box",
+                  f"create_atoms {tj} single {0.002 - delta!r} {y!r} 0 units box"]
+    with lammps_session() as lmp:
+        lmp.commands_string(HYBRID.format(grains="\n".join(lines), kn=kn))
+        a = atoms(lmp)
+    expected = [100.0 * delta - 1e-5, 2 * 100.0 * 150.0 / 250.0 * delta - math.sqrt(4e-10),
+                kn * delta, kn * delta]
+    got = a["f"][1::2, 0]                          # the second grain of each pair, pushed +x
+    print(f"\nforces {got}, expected {expected}")
+    assert got == pytest.approx(expected, rel=1e-12)
+    assert np.array_equal(a["f"][0::2], -a["f"][1::2])

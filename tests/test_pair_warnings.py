@@ -97,6 +97,21 @@ def test_unsafe_timestep_warns_once_per_run_with_the_recommended_value(tmp_path)
             assert rec == pytest.approx(REF.recommended_dt(REFERENCE_MR), rel=1e-5)
 
 
+def test_write_restart_and_write_data_do_not_repeat_the_warning(tmp_path):
+    """write_restart and write_data initialise the system without running it:
+    the time-step check belongs to runs only, so the same unsafe input with
+    both written before and between the runs still warns once per run."""
+    dt = TC_KP / 10
+    extra = "write_data data.x\nwrite_restart r0.x"
+    log, screen = run_lmp(tmp_path, dt, extra=extra + "\nfix 1 all nve/sphere\ntimestep "
+                          f"{dt!r}\nrun 20\nwrite_restart r1.x\nwrite_data data.y\nrun 0\n"
+                          "write_restart r2.x\nunfix 1")
+    runs = 2 + RUNS_WITH_INIT          # the two runs of extra, then INPUT's own
+    for text in (log, screen):
+        assert len(warnings(text)) == runs, text[-3000:]
+    assert all((tmp_path / f).exists() for f in ("r0.x", "r1.x", "r2.x", "data.y"))
+
+
 @pytest.mark.parametrize("fraction", [1 / 50, 0.99 / 20])
 def test_safe_timestep_is_silent(tmp_path, fraction):
     log, screen = run_lmp(tmp_path, fraction * TC_KP)

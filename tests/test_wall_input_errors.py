@@ -129,3 +129,11 @@ def test_bad_coefficients_give_the_pair_coeff_message_under_the_fix_name(words, 
         text = msg.split(name + ": ", 1)[1]
         return re.sub(r"\s*\(src/[^)]*\)\s*$", "", text.split("\n")[0])
     assert core(fix_msg, FIX) == core(pair_msg, "pair_coeff gran/luding")
+
+
+def test_run_style_respa_is_an_error():
+    """The wall force is applied once per step (post_force): under rRESPA it
+    would be applied at the outer level only, so the fix refuses it."""
+    message = lammps_error(f"{WALL} zplane -0.005 NULL\nfix 1 all nve/sphere\n"
+                           "run_style respa 2 2\nrun 0")
+    assert FIX in message and "respa" in message and "verlet" in message, message

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from lammps_helpers import (
-    A, K1, KC, KP, LAW, M, PHI_F, TC_KP, grain, header, load, record, run_in_process, run_lammps,
+    A, G, K1, KC, KP, LAW, M, PHI_F, TC_KP, grain, header, load, record, run_in_process, run_lammps,
     v_p)
 from mesocontact.engines.lammps import open_lammps
 
@@ -240,3 +240,44 @@ def test_too_fast_impact_warns_about_a_deep_wall_overlap(tmp_path):
                         r"radius", screen(6.0))
     assert len(warned) == 1
     assert "overlap exceeds" not in screen(0.3)
+
+
+def test_wall_virial_off_diagonal_follows_the_pair_convention():
+    """The off-diagonal virial of a wall contact follows LAMMPS's pair tally with
+    the contact point as partner j: W_xy = d_x f_y, W_xz = d_x f_z, W_yz = d_y f_z
+    (d = x_i - contact point, f the force on the grain), as ``compute
+    stress/atom`` sums it (the negative virial per atom).  A grain slides and
+    spins across a tilted plane region (normal n = (0.6, 0, 0.8) through the
+    origin) under gravity with friction, so f is not along d and the transposed
+    products (d_z f_x, ...) differ from the right ones.  d = (x . n) n from the
+    grain's position, f = minus the fix's global force.  Tolerance 1e-12 of
+    |d| |f|: one product each, round-off only."""
+    n = np.array([0.6, 0.0, 0.8])
+    x0 = (A - M * G * n[2] / K1) * n + np.array([0.0, 0.002, 0.0])   # at rest along n
+    text = header((-0.01, 0.01, -0.01, 0.01, -0.01, 0.01))
+    text += grain(1, tuple(x0), (0.04, 0.03, -0.03), (0.0, 20.0, -10.0))
+    text += ("region slope plane 0 0 0 0.6 0 0.8\n"
+             f"fix 1 all nve/sphere\nfix g all gravity {G!r} vector 0 0 -1\n"
+             f"fix w all wall/gran/luding {LAW} tangential 80 0.4 0 region slope\n"
+             "fix_modify w virial yes\n"
+             f"timestep {TC_KP / 100!r}\n"
+             "compute sa all stress/atom NULL virial\n"
+             "compute ss all reduce sum c_sa[*]\n"
+             "thermo_style custom step c_ss[1]\nrun 200\n")
+    lmp = open_lammps()
+    try:
+        lmp.commands_string(text)
+        x = lmp.numpy.extract_atom("x")[0].copy()
+        stress = np.array(lmp.numpy.extract_compute("ss", 0, 1))   # one grain: its own
+        f = -np.array([lmp.numpy.extract_fix("w", 0, 1, k) for k in range(3)])
+    finally:
+        lmp.close()
+    d = x.dot(n) * n
+    assert 0.0 < A - np.linalg.norm(d) < 1e-2 * A      # still in contact
+    scale = np.linalg.norm(d) * np.linalg.norm(f)
+    right = np.array([d[0] * f[1], d[0] * f[2], d[1] * f[2]])
+    transposed = np.array([d[1] * f[0], d[2] * f[0], d[2] * f[1]])
+    print(f"\nstress/atom xy xz yz {stress[3:]}, -(d_a f_b) {-right}, transposed {-transposed}")
+    assert np.abs(stress[3:] + right).max() <= 1e-12 * scale
+    assert np.abs(stress[:3] + d * f).max() <= 1e-12 * scale
+    assert np.abs(right - transposed).min() > 1e-3 * scale     # the test tells them apart

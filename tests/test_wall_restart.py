@@ -221,8 +221,8 @@ def test_restart_with_another_history_layout_warns_and_starts_fresh(tmp_path):
         outs[tag] = run_lammps(["-in", f"in.{tag}"], tmp_path)
     c_kept = read_state(tmp_path / "c.kept")
     assert c_kept[0, 4] == 2 and c_kept[0, 2] > c_kept[0, 1] > 0   # unloading, dmax > delta
-    assert "another wall history layout" in outs["mismatch"]
-    assert "another wall history layout" not in outs["fresh"] + outs["kept"]
+    assert "another wall history than this fix" in outs["mismatch"]
+    assert "another wall history than this fix" not in outs["fresh"] + outs["kept"]
     mism, fresh, kept = (read_state(tmp_path / f"final.{t}") for t in ("mismatch", "fresh",
                                                                         "kept"))
     assert np.array_equal(mism, fresh)
@@ -257,6 +257,6 @@ def test_restart_into_another_wall_style_does_not_reuse_the_history(tmp_path):
     print(f"\nafter read_restart: same ID delta dmax k2 branch fn = {same[0, 1:]}, "
           f"fresh fix {fresh[0, 1:]}")
     assert fresh[0, 4] == 1 and fresh[0, 5] > 0          # loading, repulsive
-    assert "another wall history layout" in outs["same"]
+    assert "another wall history than this fix" in outs["same"]
     assert np.array_equal(same, fresh)
     assert np.array_equal(read_state(tmp_path / "final.same"), read_state(tmp_path / "final.fresh"))
