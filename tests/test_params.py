@@ -13,6 +13,7 @@ from mesocontact.params import (
     Params,
     reduced_mass,
     reduced_radius,
+    sphere_mass,
 )
 from mesocontact import theory
 
@@ -174,6 +175,38 @@ def test_reduced_radius_and_mass_with_wall_and_frozen_partner():
     assert reduced_mass(2.0, math.inf) == 2.0
     np.testing.assert_allclose(reduced_radius(np.array([1.0, 1.0]), np.array([1.0, np.inf])), [1.0, 2.0])
     np.testing.assert_allclose(reduced_mass(np.array([1.0, 1.0]), np.array([1.0, np.inf])), [0.5, 1.0])
+
+
+_JUMPIN = Params.reference(adhesion="jumpin", fa=1e-7)
+PER_CONTACT = [
+    ("mr", lambda p, x: p.v_p(x, 1e-3)), ("a12", lambda p, x: p.v_p(1e-5, x)),
+    ("a12", lambda p, x: p.delta_p(x)), ("a12", lambda p, x: p.delta_p0(x)),
+    ("mr", lambda p, x: _JUMPIN.v_f_a(x)), ("mr", lambda p, x: p.contact_time(x)),
+    ("mr", lambda p, x: p.time_scales(x)), ("mr", lambda p, x: p.recommended_dt(x)),
+    ("mr", lambda p, x: p.stable_dt(x)), ("mr", lambda p, x: p.stable_dt(np.array([1.0, x]))),
+    ("a1", lambda p, x: reduced_radius(x, 1.0)), ("m2", lambda p, x: reduced_mass(1.0, x)),
+    ("radius", lambda p, x: sphere_mass(x, 1.0)), ("density", lambda p, x: sphere_mass(1.0, x)),
+]
+
+
+@pytest.mark.parametrize("name, call", PER_CONTACT)
+@pytest.mark.parametrize("bad", [-1.0, 0.0, math.nan])
+def test_per_contact_quantities_must_be_positive(name, call, bad):
+    """A reduced mass, reduced radius, radius, mass or density <= 0 or NaN is a
+    ValueError naming it (not a negative delta_p, an inf contact time or a bare
+    "math domain error")."""
+    with pytest.raises(ValueError, match=rf"^{name}\b"):
+        call(Params.reference(), bad)
+
+
+def test_only_a_partner_may_be_infinite():
+    """inf is a wall (a2) or a frozen partner (m2); an infinite mr or a12 is an error."""
+    p = Params.reference()
+    assert reduced_radius(1.0, math.inf) == 2.0 and reduced_mass(1.0, math.inf) == 1.0
+    for call in (lambda: p.contact_time(math.inf), lambda: p.delta_p(math.inf),
+                 lambda: sphere_mass(math.inf, 1.0)):
+        with pytest.raises(ValueError, match="finite"):
+            call()
 
 
 # ----------------------------------------------------------------- pair_coeff

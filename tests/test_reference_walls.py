@@ -224,8 +224,16 @@ def test_engine_rejects_walls_it_cannot_hold():
                         walls=[PlaneWall(REF, 2, 0.0)])
     with pytest.raises(ValueError, match="PlaneWall"):
         ReferenceEngine(x, v, [A], [M], REF, 1e-6, walls=["floor"])
-    with pytest.raises(ValueError, match="two in-plane"):
-        PlaneWall(REF, 2, 0.0, shear=(1.0, 1.0, 0.0)).lammps_commands("w")
+    with pytest.raises(ValueError, match="two in-plane"):      # LAMMPS could not run it
+        PlaneWall(REF, 2, 0.0, shear=(1.0, 1.0, 0.0))
+    piston = PlaneWall(REF, 2, 0.0, velocity=1.0)
+    for dt in (0.0, -1e-6, math.nan, None, "1e-6"):
+        with pytest.raises(ValueError, match="dt"):
+            piston.position_at(3, dt)
+        with pytest.raises(ValueError, match="dt"):
+            piston.normal_velocity_at(3, dt)
+    with pytest.raises(ValueError, match="group"):
+        piston.lammps_commands("w", 1e-6, group="a b")
     eng = ReferenceEngine(x, v, [A], [M], REF, 1e-6, walls=[PlaneWall(REF, 2, 0.0)])
     with pytest.raises(ValueError, match="shape"):
         eng.wall_history = WallHistory(np.zeros((2, 1)), np.zeros((2, 1)))

@@ -80,6 +80,26 @@ def _is_array(*xs):
     return any(isinstance(x, np.ndarray) for x in xs)
 
 
+def _positive(name, value, allow_inf=False):
+    """Check a per-contact quantity (mr, a12, a radius, a mass, a density;
+    a scalar or an array): every value > 0 and finite (or +inf where a
+    partner may be a wall or a frozen grain), else ValueError naming it."""
+    if _is_array(value):
+        x = np.asarray(value, dtype=float)
+        bad = ~(x > 0.0) | (np.isinf(x) & (not allow_inf))
+        if bad.any():
+            raise ValueError(f"{name} must be > 0 and {'not NaN' if allow_inf else 'finite'} "
+                             f"everywhere; found {float(x[bad].flat[0])!r}")
+        return value
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} ({value!r}) must be a real number, not {type(value).__name__}")
+    x = float(value)
+    if not (x > 0.0) or (math.isinf(x) and not allow_inf):
+        rule = "> 0 (inf for a wall or a frozen partner)" if allow_inf else "finite and > 0"
+        raise ValueError(f"{name} ({value!r}) must be {rule}")
+    return value
+
+
 def _verlet_limit(k, gamma, m):
     """Stability limit of velocity Verlet for a spring k with dashpot gamma on mass m.
 
@@ -335,7 +355,7 @@ class Params:
         a12 : float or ndarray
             Reduced radius 2 a1 a2 / (a1 + a2), distance.
         """
-        return self.phi_f * a12
+        return self.phi_f * _positive("a12", a12)
 
     def delta_p(self, a12):
         """Plastic flow limit overlap delta_p = kp/(kp-k1) * phi_f * a12 (eq. 11).
@@ -343,6 +363,7 @@ class Params:
         Infinite (``math.inf``, or ``np.inf`` elementwise for arrays) when
         kp == k1. Units: distance.
         """
+        _positive("a12", a12)
         if self.elastic:
             if _is_array(a12):
                 return np.full(np.shape(a12), np.inf)
@@ -359,6 +380,7 @@ class Params:
         a12 : float or ndarray
             Reduced radius, distance.
         """
+        _positive("mr", mr)
         return np.sqrt(self.k1 / mr) * self.delta_p(a12) if _is_array(mr, a12) \
             else math.sqrt(self.k1 / mr) * self.delta_p(a12)
 
@@ -368,6 +390,7 @@ class Params:
         A pair leaving contact slower than this stays bound by non-contact
         adhesion. 0 when adhesion is none.
         """
+        _positive("mr", mr)
         if self.adhesion == "none":
             return np.zeros(np.shape(mr)) if _is_array(mr) else 0.0
         if _is_array(mr):
@@ -400,6 +423,7 @@ class Params:
             Which stiffness.
         """
         k = self._stiffness(branch)
+        _positive("mr", mr)
         w2 = k / np.asarray(mr, dtype=float) - (self.damping / (2.0 * np.asarray(mr, dtype=float))) ** 2
         with np.errstate(divide="ignore", invalid="ignore"):
             tc = np.where(w2 > 0.0, np.pi / np.sqrt(np.where(w2 > 0.0, w2, 1.0)), np.inf)
@@ -437,6 +461,7 @@ class Params:
         mr : float or ndarray
             Reduced mass, mass (``m_i`` against a frozen grain or a wall).
         """
+        _positive("mr", mr)
         mr = np.asarray(mr, dtype=float) if _is_array(mr) else float(mr)
         sqrt = np.sqrt if _is_array(mr) else math.sqrt
         stiff = {"kp": self.kp, "kc": self.kc}
@@ -507,6 +532,7 @@ class Params:
         mr : float or ndarray
             Reduced mass, mass.
         """
+        _positive("mr", mr)
         mr = np.asarray(mr, dtype=float) if _is_array(mr) else float(mr)
         out = {f"normal contact kp = {self.kp:g}"
                + (f" with damping gamma_n = {self.damping:g}" if self.damping > 0.0 else ""):
@@ -643,6 +669,8 @@ def reduced_radius(a1, a2):
 
     ``a2 = inf`` (a flat wall) gives 2 a1. Broadcasts over numpy arrays.
     """
+    _positive("a1", a1, allow_inf=True)
+    _positive("a2", a2, allow_inf=True)
     if _is_array(a1, a2):
         a1 = np.asarray(a1, dtype=float)
         a2 = np.asarray(a2, dtype=float)
@@ -658,6 +686,8 @@ def reduced_radius(a1, a2):
 def sphere_mass(radius, density):
     """Mass of a sphere (scalars or arrays), as LAMMPS ``set ... density``
     computes it for atom_style sphere."""
+    _positive("radius", radius)
+    _positive("density", density)
     return 4.0 / 3.0 * math.pi * radius**3 * density
 
 
@@ -666,6 +696,8 @@ def reduced_mass(m1, m2):
 
     ``m2 = inf`` (a frozen partner) gives m1. Broadcasts over numpy arrays.
     """
+    _positive("m1", m1, allow_inf=True)
+    _positive("m2", m2, allow_inf=True)
     if _is_array(m1, m2):
         m1 = np.asarray(m1, dtype=float)
         m2 = np.asarray(m2, dtype=float)

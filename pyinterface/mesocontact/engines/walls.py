@@ -56,6 +56,14 @@ def _finite(name, value):
     return value
 
 
+def _time_step(dt):
+    """The time step a moving wall is advanced with: finite and > 0."""
+    if isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating)) \
+            or not (math.isfinite(dt) and dt > 0.0):
+        raise ValueError(f"PlaneWall: dt ({dt!r}) must be a finite number > 0")
+    return float(dt)
+
+
 @dataclass(frozen=True)
 class PlaneWall:
     """A plane wall that touches grains with the gran/luding law (``fix wall/gran/luding``).
@@ -78,7 +86,9 @@ class PlaneWall:
     shear : sequence of 3 floats
         In-plane velocity of the wall surface (LAMMPS ``shear dim v``),
         distance/time.  Its component along ``axis`` must be 0 (a wall moves
-        along its normal with ``velocity``).
+        along its normal with ``velocity``), and at most one component may be
+        nonzero (``shear dim v`` moves a wall along one axis: the same wall
+        must run in both engines).
 
     Notes
     -----
@@ -130,6 +140,9 @@ class PlaneWall:
             raise ValueError(
                 f"PlaneWall: shear[{self.axis}] ({shear[self.axis]!r}) must be 0: shear moves the "
                 f"wall within its plane and {_AXES[self.axis]} is its normal (use velocity)")
+        if sum(c != 0.0 for c in shear) > 1:
+            raise ValueError(f"PlaneWall: shear {shear} has two in-plane components; LAMMPS's "
+                             "'shear dim v' moves a wall along one axis")
         s(self, "shear", shear)
 
     # ----------------------------------------------------------------- motion
@@ -152,14 +165,14 @@ class PlaneWall:
         """Position of the plane at time step ``step`` (``P + (V*dt)*step``), distance."""
         if not self.moving:
             return self.position
-        return self.position + (self.velocity * float(dt)) * float(step)
+        return self.position + (self.velocity * _time_step(dt)) * float(step)
 
     def normal_velocity_at(self, step, dt) -> float:
         """Speed along +axis that LAMMPS gives the plane at ``step``:
         ``(x(step) - x(step - 1)) / dt``, distance/time (0 if fixed)."""
         if not self.moving:
             return 0.0
-        return (self.position_at(step, dt) - self.position_at(step - 1, dt)) / float(dt)
+        return (self.position_at(step, dt) - self.position_at(step - 1, dt)) / _time_step(dt)
 
     def velocity_at(self, step, dt, dim=3) -> np.ndarray:
         """Velocity of the wall surface at ``step`` (shear plus normal motion), shape (dim,)."""
@@ -194,17 +207,16 @@ class PlaneWall:
         -------
         list of str
         """
-        if not isinstance(fix_id, str) or not _LAMMPS_ID.match(fix_id):
-            raise ValueError(f"PlaneWall.lammps_commands: fix_id ({fix_id!r}) must be letters, "
-                             "digits and underscores")
+        for what, name in (("fix_id", fix_id), ("group", group)):
+            if not isinstance(name, str) or not _LAMMPS_ID.match(name):
+                raise ValueError(f"PlaneWall.lammps_commands: {what} ({name!r}) must be letters, "
+                                 "digits and underscores")
         cmds = []
         if self.moving:
             if dt is None:
                 raise ValueError("PlaneWall.lammps_commands: a moving wall needs dt (its position "
                                  "variable is P+(V*dt)*step)")
-            dt = float(dt)
-            if not (math.isfinite(dt) and dt > 0.0):
-                raise ValueError(f"PlaneWall.lammps_commands: dt ({dt!r}) must be > 0")
+            dt = _time_step(dt)
             name = f"{fix_id}_pos"
             cmds.append(f"variable {name} equal "
                         f"{self.position!r}+({self.velocity!r}*{dt!r})*step")
@@ -214,10 +226,7 @@ class PlaneWall:
         lo, hi = (where, "NULL") if self.side == "lo" else ("NULL", where)
         words = [f"fix {fix_id} {group} wall/gran/luding {self.params.pair_coeff()}",
                  f"{_AXES[self.axis]}plane {lo} {hi}"]
-        sheared = [k for k in range(3) if self.shear[k] != 0.0]
-        if len(sheared) > 1:
-            raise ValueError(f"PlaneWall.lammps_commands: shear {self.shear} has two in-plane "
-                             "components; LAMMPS's 'shear dim v' moves a wall along one axis")
+        sheared = [k for k in range(3) if self.shear[k] != 0.0]     # at most one
         if sheared:
             k = sheared[0]
             words.append(f"shear {_AXES[k]} {self.shear[k]!r}")
