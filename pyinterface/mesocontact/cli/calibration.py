@@ -15,7 +15,8 @@ import warnings
 
 import numpy as np
 
-from .common import DefaultsHelp, emit_json, guarded, positive_number
+from .common import (DefaultsHelp, adhesion_values, emit_json, figure_path, guarded,
+                     nonnegative_int, positive_number)
 
 DESCRIPTION = (
     "Fit the plasticity eta = (kp - k1)/k1, the adhesivity beta = kc/k1 and the plastic "
@@ -52,8 +53,9 @@ def register(subparsers) -> None:
     g.add_argument("--unloading", choices=("linear", "sqrt"), default="linear",
                    help="k2 rule: eq. 10 (linear) or eq. 42 (sqrt)")
     g.add_argument("--adhesion", nargs=3, metavar=("MODE", "FA", "KCA"), default=None,
-                   help="known non-contact adhesion: MODE reversible|jumpin, FA (N), KCA (N/m); "
-                        "fitted through the exact solver")
+                   help="known non-contact adhesion: MODE reversible|jumpin, FA (N), KCA (N/m; "
+                        "a number: 'kc' is refused, the fit sets kc); fitted through the "
+                        "exact solver")
     g.add_argument("--damping", type=float, default=0.0, metavar="GAMMA_N",
                    help="known normal viscous damping, kg/s (> 0: the exact solver)")
     g = p.add_argument_group("uncertainties")
@@ -62,10 +64,10 @@ def register(subparsers) -> None:
                    help="the uncertainty of every e (overrides a sigma column)")
     s.add_argument("--rel-sigma", type=positive_number, default=None, metavar="R",
                    help="uncertainty R*e for each e, at least 1e-3 (stuck points: 1e-3)")
-    g.add_argument("--bootstrap", type=int, default=0, metavar="N",
+    g.add_argument("--bootstrap", type=nonnegative_int, default=0, metavar="N",
                    help="also a wild bootstrap: N refits with the residual signs flipped at "
                         "random (the velocities kept)")
-    g.add_argument("--seed", type=int, default=0, help="seed of the bootstrap")
+    g.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the bootstrap")
     g = p.add_argument_group("output")
     g.add_argument("--plot", action="store_true", help="write the figure (data, fit, LAMMPS)")
     g.add_argument("--verify", action=argparse.BooleanOptionalAction, default=None,
@@ -99,10 +101,13 @@ def _adhesion(args):
     mode, fa, kca = args.adhesion
     if mode not in ("reversible", "jumpin"):
         raise ValueError(f"--adhesion MODE ({mode!r}) must be reversible or jumpin")
-    try:
-        return dict(adhesion=mode, fa=float(fa), kca=float(kca))
-    except ValueError:
-        raise ValueError(f"--adhesion FA KCA ({fa!r}, {kca!r}) must be numbers") from None
+    fa, kca = adhesion_values(fa, kca)
+    if kca is None:
+        # impact and sweep know kc; here kc is what the fit determines
+        raise ValueError("--adhesion KCA 'kc' (kca = kc) does not apply to calibrate: the fit "
+                         "determines kc, and the pull-in/pull-off (eqs. 16b, 17) it fits "
+                         "through need a known kca: give KCA in N/m")
+    return dict(adhesion=mode, fa=fa, kca=kca)
 
 
 def cmd_calibrate(args) -> int:
@@ -111,6 +116,8 @@ def cmd_calibrate(args) -> int:
     from ..scenes.restitution_data import read_csv  # noqa: PLC0415
 
     data = read_csv(args.csv)
+    if args.plot:
+        figure_path(args)
     with warnings.catch_warnings():   # the notes are printed below, not as Python warnings
         warnings.simplefilter("ignore", calibration.CalibrationWarning)
         cal = calibration.calibrate(
@@ -137,10 +144,9 @@ def cmd_calibrate(args) -> int:
     if args.plot:
         from ..plots.calibration import plot_calibration  # noqa: PLC0415
 
-        os.makedirs(args.outdir, exist_ok=True)
         d = calibration.figure_data(cal, check, title=f"calibration from "
                                     f"{os.path.basename(args.csv)} ({len(data)} collisions)")
-        figure = plot_calibration(d, os.path.join(args.outdir, args.output))
+        figure = plot_calibration(d, figure_path(args))
         print(f"wrote {figure}")
     if args.json:
         out = cal.to_dict()

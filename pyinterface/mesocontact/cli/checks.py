@@ -13,7 +13,8 @@ import sys
 import time
 
 from ..scenes import convergence, crosscheck
-from .common import emit_json, guarded
+from .common import (count, emit_json, guarded, nonnegative_int, nonnegative_number,
+                     positive_number, writable_dir, writable_file)
 
 
 def register(subparsers) -> None:
@@ -37,6 +38,8 @@ def _crosscheck_main(args) -> int:
         if args.radius2 is not None:
             kw["radius2"] = args.radius2
     kw["dt_factor"] = args.dt_factor
+    if args.keep:
+        writable_dir("--keep", args.keep)
     rep = crosscheck.crosscheck(args.scene, n=args.n, steps=args.steps, seed=args.seed,
                                 tol=args.tol, tol_free=args.tol_free, keep=args.keep, **kw)
     print(crosscheck.format_report(rep))
@@ -55,21 +58,23 @@ def _register_crosscheck(subparsers) -> None:
                    help="packing (periodic, two species), impact (two grains head-on) or box "
                         "(grains between plane walls, fix wall/gran/luding, under a moving "
                         "lid); default packing")
-    p.add_argument("--n", type=int, default=None, help="grains in the packing or box (default 300)")
-    p.add_argument("--steps", type=int, default=None,
+    p.add_argument("--n", type=count, default=None,
+                   help="grains in the packing or box (default 300)")
+    p.add_argument("--steps", type=count, default=None,
                    help="steps (default 500 packing and box, 300 impact)")
-    p.add_argument("--seed", type=int, default=1, help="packing or box seed (default 1)")
+    p.add_argument("--seed", type=nonnegative_int, default=1,
+                   help="packing or box seed (default 1)")
     tol, free_steps = crosscheck.DEFAULT_TOL, crosscheck.FREE_STEPS
-    p.add_argument("--tol", type=float, default=tol,
+    p.add_argument("--tol", type=positive_number, default=tol,
                    help=f"mode (a) bound on the max relative force difference (default {tol:g})")
-    p.add_argument("--tol-free", type=float, default=None,
+    p.add_argument("--tol-free", type=positive_number, default=None,
                    help=f"mode (b) bound on max |dx|/a_min over the first {free_steps} steps "
                         "(default: the bound implied by --tol)")
-    p.add_argument("--dt-factor", type=float, default=1.0,
+    p.add_argument("--dt-factor", type=positive_number, default=1.0,
                    help="dt in units of Params.recommended_dt of the lightest pair (default 1)")
     p.add_argument("--unloading", choices=("linear", "sqrt"), default="linear",
                    help="k2 rule (default linear)")
-    p.add_argument("--agitation", type=float, default=2.0,
+    p.add_argument("--agitation", type=nonnegative_number, default=2.0,
                    help="packing, box: rms grain speed in units of v_p (default 2)")
     p.add_argument("--friction", action="store_true",
                    help="packing: tangential friction, spinning grains; torques are compared "
@@ -78,25 +83,42 @@ def _register_crosscheck(subparsers) -> None:
                    help="packing, box: rolling and twisting resistance too (implies --friction; "
                         "for the box, grains and walls); pair/local's rolling and twisting "
                         "torques p11-p14 are compared and each limit must be reached")
-    p.add_argument("--chi", type=float, default=2.0, help="impact: approach speed / v_p (default 2)")
+    p.add_argument("--chi", type=positive_number, default=2.0,
+                   help="impact: approach speed / v_p (default 2)")
     p.add_argument("--adhesion", choices=("reversible", "jumpin", "none"), default="reversible",
                    help="impact: adhesion mode; box: the walls' mode, reversible or jumpin "
                         "(default reversible)")
     p.add_argument("--frozen", action="store_true", help="impact: grain 2 held fixed")
-    p.add_argument("--radius2", type=float, default=None, help="impact: radius of grain 2 in m (default 0.8e-3)")
+    p.add_argument("--radius2", type=positive_number, default=None,
+                   help="impact: radius of grain 2 in m (default 0.8e-3)")
     p.add_argument("--keep", metavar="DIR", default=None, help="keep data file and dumps here")
     p.add_argument("--json", action="store_true", help="print the numbers as one JSON line last")
     p.set_defaults(func=guarded(_crosscheck_main))
 
 
 # ----------------------------------------------------------- convergence
+def _convergence_engines(text):
+    """--engines: a comma-separated subset of convergence.ENGINES (ValueError)."""
+    engines = tuple(e.strip() for e in text.split(",") if e.strip())
+    bad = [e for e in engines if e not in convergence.ENGINES]
+    if bad or not engines:
+        raise ValueError(f"--engines {text!r} must be a comma-separated list of "
+                         f"{', '.join(convergence.ENGINES)}")
+    return engines
+
+
 def _convergence_main(args) -> int:
     names = list(convergence.CASES) if args.case == "all" else [args.case]
+    # the sweep starts at dt = t_c/10, so a finer end below it is no sweep
+    if not args.max_n >= 10:
+        raise ValueError(f"--max-n {args.max_n:g} must be >= 10 (N runs from 10 to --max-n)")
+    engines = _convergence_engines(args.engines)
+    if args.plot and args.out:
+        writable_file("--out", args.out)
     if args.quick:
         ns = convergence.sweep_ns(10, min(args.max_n, 1e3), 4)
     else:
         ns = convergence.sweep_ns(10, args.max_n, args.per_decade)
-    engines = tuple(args.engines.split(","))
     results = []
     t0 = time.perf_counter()
     for name in names:
@@ -137,8 +159,9 @@ def _register_convergence(subparsers) -> None:
                         f"{c.name}: order {c.order}, {c.why}" for c in cases.values()),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--case", choices=list(cases) + ["all"], default="default")
-    p.add_argument("--max-n", type=float, default=1e4, help="finest step dt = t_c(kp)/max_n")
-    p.add_argument("--per-decade", type=int, default=8, help="time steps per decade of N")
+    p.add_argument("--max-n", type=positive_number, default=1e4,
+                   help="finest step dt = t_c(kp)/max_n (>= 10)")
+    p.add_argument("--per-decade", type=count, default=8, help="time steps per decade of N")
     p.add_argument("--quick", action="store_true",
                    help="N from 10 to min(max_n, 1000), 4 per decade (seconds, not minutes)")
     p.add_argument("--engines", default=",".join(convergence.ENGINES),
@@ -149,4 +172,4 @@ def _register_convergence(subparsers) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true",
                    help='print {"rows": [...], "order": {...}} as the last line')
-    p.set_defaults(func=_convergence_main)
+    p.set_defaults(func=guarded(_convergence_main))

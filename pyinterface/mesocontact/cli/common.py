@@ -7,6 +7,7 @@ import argparse
 import contextlib
 import json
 import math
+import os
 import sys
 import warnings
 
@@ -32,6 +33,88 @@ def positive_number(text):
     return x
 
 
+def nonnegative_number(text):
+    """argparse type: a finite number >= 0."""
+    x = float(text)
+    if not (x >= 0 and math.isfinite(x)):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    return x
+
+
+def count(text):
+    """argparse type: an integer >= 1 (grains, impacts, steps)."""
+    n = int(text)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 1")
+    return n
+
+
+def nonnegative_int(text):
+    """argparse type: an integer >= 0 (seeds, counts that may be zero)."""
+    n = int(text)
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 0")
+    return n
+
+
+def increasing_range(lo, hi, what="range"):
+    """Refuse a range that is empty or reversed: 0 < lo < hi (ValueError)."""
+    if not (0 < lo < hi):
+        raise ValueError(f"{what} ({lo!r}, {hi!r}) must satisfy 0 < lo < hi")
+
+
+def adhesion_values(fa, kca):
+    """FA and KCA of --adhesion MODE FA KCA as numbers; KCA 'kc' means kca = kc
+    (None). A word that is not a number names the option (ValueError)."""
+    try:
+        return float(fa), None if kca == "kc" else float(kca)
+    except ValueError:
+        raise ValueError(f"--adhesion FA KCA ({fa!r}, {kca!r}) must be numbers") from None
+
+
+# ------------------------------------------------------------- output locations
+def writable_file(option, path, *, make_dirs=False):
+    """Refuse, before any simulation runs, a file that cannot be written: ``path``
+    must not be a directory and its directory must be writable; it must exist
+    unless ``make_dirs`` (the caller creates it). ``option`` names the option
+    in the message (ValueError)."""
+    if os.path.isdir(path):
+        raise ValueError(f"{option}: cannot write {path!r}: it is a directory")
+    parent = os.path.dirname(os.path.abspath(path))
+    if make_dirs:
+        writable_dir(option, parent, of=path)
+    elif not os.path.isdir(parent):
+        raise ValueError(f"{option}: cannot write {path!r}: directory {parent!r} does not exist")
+    elif not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"{option}: cannot write {path!r}: directory {parent!r} is not writable")
+
+
+def writable_dir(option, path, *, of=None):
+    """Refuse a directory that cannot be made or written into: the nearest
+    existing ancestor of ``path`` must be a writable directory (a missing
+    directory is made by the caller). ``of``: the file named in the message."""
+    what = path if of is None else of
+    probe = os.path.abspath(path)
+    while not os.path.exists(probe):
+        probe = os.path.dirname(probe)
+    if not os.path.isdir(probe):
+        raise ValueError(f"{option}: cannot write {what!r}: {probe!r} is not a directory")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise ValueError(f"{option}: cannot write {what!r}: {probe!r} is not writable")
+
+
+def figure_path(args, name=None):
+    """Where a subcommand's figure goes: ``--outdir`` joined with ``name``
+    (default ``--output``), its directory made if missing. Call it before the
+    simulation too: it refuses a location that cannot be written."""
+    outdir = getattr(args, "outdir", None) or "."
+    writable_dir("--outdir", outdir)
+    path = os.path.join(outdir, name or args.output)
+    writable_file("--output", path, make_dirs=True)
+    os.makedirs(os.path.dirname(path) or ".", exist_ok=True)
+    return path
+
+
 class DefaultsHelp(argparse.HelpFormatter):
     """Appends "(default: X)" to an option's help unless the help already says it or
     the default is empty (None, False)."""
@@ -46,16 +129,30 @@ class DefaultsHelp(argparse.HelpFormatter):
 
 
 def guarded(func):
-    """Wrap a subcommand: a parameter error (ValueError) becomes a one-line
-    message on stderr and exit code 2, not a traceback."""
+    """Wrap a subcommand: a parameter error (ValueError) or a file that cannot be
+    written or read (OSError) becomes a one-line message on stderr and exit code
+    2; an error LAMMPS raises during the run (not a usage error) one line and
+    exit code 1. No traceback reaches the user."""
     def wrapped(args):
         try:
             return func(args)
-        except ValueError as err:
+        except (ValueError, OSError) as err:
             print(f"mesocontact {args.command}: error: {err}", file=sys.stderr)
             return 2
+        except Exception as err:  # noqa: BLE001 - the lammps module raises plain Exception
+            if not _is_lammps_error(err):
+                raise
+            first = str(err).strip().splitlines()[0]
+            print(f"mesocontact {args.command}: LAMMPS error: {first}", file=sys.stderr)
+            return 1
     wrapped.__doc__ = func.__doc__
     return wrapped
+
+
+def _is_lammps_error(err):
+    """The lammps module reports a failed command as a plain Exception whose
+    message starts with "ERROR" (LAMMPS's own error line)."""
+    return str(err).lstrip().startswith("ERROR")
 
 
 @contextlib.contextmanager

@@ -8,8 +8,18 @@ as the last line.
 
 from __future__ import annotations
 
-from .common import DefaultsHelp, guarded, positive_number
-from .packing import _common, _finish, _nonneg
+from .common import DefaultsHelp, guarded, nonnegative_number, positive_number
+from .packing import _common, _finish, check_outputs
+
+
+def _check_speed(cfg):
+    """Refuse a piston too fast for the grains (see DieConfig.max_piston_speed)."""
+    vmax = cfg.max_piston_speed
+    if cfg.piston_speed > vmax:
+        raise ValueError(
+            f"--speed {cfg.piston_speed:g} m/s is too fast: a grain struck by the piston "
+            f"sinks into it by v sqrt(m0/kp), which must stay below 0.05 a0, so --speed "
+            f"<= {vmax:.3g} m/s for these grains (faster, LAMMPS loses atoms)")
 
 
 def cmd_die(args):
@@ -21,6 +31,8 @@ def cmd_die(args):
         n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
         die_radius=args.die_radius, wall_mu=args.wall_mu, target_stress=args.target,
         piston_speed=args.speed, steps_per_tc=args.steps_per_tc)
+    _check_speed(cfg)
+    check_outputs(args)
     c = cfg
     print(f"die: {c.n} grains, radius {c.radius:g} m (+-{100 * c.polydispersity:g} %), "
           f"poured into a cylinder of radius R = {c.die_radius:g} a = "
@@ -82,18 +94,22 @@ def register(subparsers):
                     "irreversible strain, the contacts on the limit branch at the peak and "
                     "the force balance floor + piston + side wall + weight. The walls have "
                     "the grains' law without adhesion; --wall-mu adds wall friction. "
-                    "--plot writes die.png. The default (N = 300) takes about 15 s.")
+                    "--plot writes die.png. The default (N = 300) takes about 17 s.")
     p.set_defaults(n=dc.n, beta=dc.beta)
-    p.add_argument("--bond", type=_nonneg, default=dc.bond, metavar="BO",
+    p.add_argument("--bond", type=nonnegative_number, default=dc.bond, metavar="BO",
                    help="adhesion fa = BO m0 g")
-    p.add_argument("--mu", type=_nonneg, default=dc.mu, help="grain-grain Coulomb friction")
-    p.add_argument("--wall-mu", type=_nonneg, default=dc.wall_mu, metavar="MU",
+    p.add_argument("--mu", type=nonnegative_number, default=dc.mu,
+                   help="grain-grain Coulomb friction")
+    p.add_argument("--wall-mu", type=nonnegative_number, default=dc.wall_mu, metavar="MU",
                    help="friction of floor, side wall and piston; 0 = none")
     p.add_argument("--die-radius", type=positive_number, default=dc.die_radius, metavar="R",
                    help="die radius in mean grain radii")
     p.add_argument("--target", type=positive_number, default=dc.target_stress, metavar="PA",
                    help="piston stress at which unloading starts, Pa")
     p.add_argument("--speed", type=positive_number, default=dc.piston_speed, metavar="V",
-                   help="piston speed, m/s")
+                   help=f"piston speed, m/s; at most 0.05 a0 sqrt(kp/m0) = "
+                        f"{dc.max_piston_speed:.3g} m/s for these grains (the "
+                        "overlap v sqrt(m0/kp) of a grain struck by the piston stays "
+                        "below 0.05 a0)")
     _common(p, "die.png")
     p.set_defaults(func=guarded(cmd_die))

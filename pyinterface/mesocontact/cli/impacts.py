@@ -12,12 +12,12 @@ object with the numbers.
 from __future__ import annotations
 
 import math
-import os
 import time
 
 import numpy as np
 
-from .common import DefaultsHelp, emit_json, guarded, positive_number
+from .common import (DefaultsHelp, adhesion_values, count, emit_json, figure_path, guarded,
+                     increasing_range, positive_number)
 from ..scenes.impacts import ENGINES
 
 ENGINE_HELP = ("lammps: pair_style gran/luding; reference: the NumPy engine replicating "
@@ -94,7 +94,8 @@ def _params(args):
         mode, fa, kca = args.adhesion
         if mode == "none":
             raise ValueError("--adhesion none takes no FA KCA; leave --adhesion out")
-        kw.update(adhesion=mode, fa=float(fa), kca=None if kca == "kc" else float(kca))
+        fa, kca = adhesion_values(fa, kca)
+        kw.update(adhesion=mode, fa=fa, kca=kca)
     return Params(**kw)
 
 
@@ -114,12 +115,6 @@ def _describe(g):
     return f"{what}, mr = {g.mr:.6g} kg, a12 = {g.a12:.6g} m"
 
 
-def _outpath(args, name):
-    outdir = getattr(args, "outdir", None) or "."
-    os.makedirs(outdir, exist_ok=True)
-    return os.path.join(outdir, name)
-
-
 def _fmt(x, spec=".6f"):
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "-"
@@ -132,6 +127,8 @@ def cmd_demo(args):
     from ..plots.impacts import plot_restitution  # noqa: PLC0415
     from ..scenes import sweeps  # noqa: PLC0415
 
+    increasing_range(args.chi_min, args.chi_max, "--chi-min, --chi-max")
+    figure_path(args)
     t0 = time.perf_counter()
     d = sweeps.demo(args.points, steps_per_tc=args.steps_per_tc, engine=args.engine,
                     progress=not args.quiet, lo=args.chi_min, hi=args.chi_max)
@@ -139,8 +136,10 @@ def cmd_demo(args):
     c1, c2 = d["window"]
     print(f"Two-grain impacts, reference set: k1 = {p.k1:g} N/m, kp = {p.kp:g} N/m, "
           f"kc = {p.kc:g} N/m, phi_f = {p.phi_f:g} (eta = {p.eta:g}, beta = {p.beta:g}),")
+    # the exact engine is event-driven: no time step to report
+    step = f", dt = t_c(kp)/{d['steps_per_tc']:g} = {d['dt']:.4g} s" if d["dt"] else ""
     print(f"radius {d['grains'].radius:g} m, density {d['grains'].density:g} kg/m^3; "
-          f"engine {d['engine']}, dt = t_c(kp)/{d['steps_per_tc']:g} = {d['dt']:.4g} s")
+          f"engine {d['engine']}{step}")
     print(f"sticking window (eqs. 31, 35): chi_c1 = {c1:.4f}, chi_c2 = {c2:.4f}")
     print()
     print(f"{'chi':>10} {'e ' + d['engine']:>14} {'e theory':>12} {'difference':>12}")
@@ -149,7 +148,7 @@ def cmd_demo(args):
         mark = "  (sticks)" if c1 <= chi <= c2 else ""
         print(f"{chi:10.4f} {e:14.6f} {th:12.6f} {df:12.2e}{mark}")
         rows.append(dict(chi=float(chi), e_lammps=float(e), e_theory=float(th), diff=float(df)))
-    path = plot_restitution(d, _outpath(args, args.output))
+    path = plot_restitution(d, figure_path(args))
     total = time.perf_counter() - t0
     print()
     print(f"max |e - theory| = {d['max_abs_diff']:.2e} over {len(rows)} impacts "
@@ -171,6 +170,8 @@ def cmd_impact(args):
 
     p = _params(args)
     g = _grains(args)
+    if args.plot:
+        figure_path(args)
     if args.chi is not None:
         v = sweeps.velocity_for_chi(p, g, args.chi)
     else:
@@ -203,7 +204,7 @@ def cmd_impact(args):
                                 duration=args.duration * tc1)
         ex = None if args.engine == "exact" else sweeps.trajectory(
             p, g, v, engine="exact", duration=lam["t"][-1])
-        path = plot_impact(lam, _outpath(args, args.output), exact=ex, params=p,
+        path = plot_impact(lam, figure_path(args), exact=ex, params=p,
                            a12=g.a12, title=f"chi = {_fmt(r.chi, '.4g')}, e = {r.e:.4f}"
                            + (" (grain on a plane wall)" if g.wall else ""))
         print(f"wrote {path}")
@@ -223,8 +224,8 @@ def cmd_sweep(args):
     g = _grains(args)
     use_chi = args.velocity is None
     lo, hi = (args.chi if args.chi is not None else (0.05, 10.0)) if use_chi else args.velocity
-    if not (0 < lo < hi):
-        raise ValueError(f"range ({lo!r}, {hi!r}) must satisfy 0 < lo < hi")
+    increasing_range(lo, hi, "--chi LO HI" if use_chi else "--velocity LO HI")
+    figure_path(args)
     xs = np.geomspace(lo, hi, args.points) if args.log else np.linspace(lo, hi, args.points)
     if use_chi and p.elastic:
         raise ValueError("kp == k1 has no v_p, so no chi: use --velocity LO HI")
@@ -260,8 +261,7 @@ def cmd_sweep(args):
     xlabel = r"$\chi = v_i/v_p$" if use_chi else r"$v_i^\infty$ (m/s)"
     path = plot_sweep(dict(x=xs, e=s[key], xlabel=xlabel, ylabel=key, lines=lines,
                            window=window, log=args.log, label=args.engine),
-                      _outpath(args, args.output),
-                      title=f"pair_coeff {p.pair_coeff()}")
+                      figure_path(args), title=f"pair_coeff {p.pair_coeff()}")
     name = "chi" if use_chi else "v_inf"
     refname = "exact" if use_exact else "theory"
     print(f"pair_coeff * * {p.pair_coeff()}; engine {args.engine}"
@@ -290,22 +290,34 @@ def cmd_sweep(args):
 
 # --------------------------------------------------------------- figures
 def _parse_only(text):
+    """--only LIST: figure numbers and ranges A-B, comma-separated; an empty or
+    malformed selection is an error naming --only (not zero figures)."""
     from ..scenes.paper import FIGURES  # noqa: PLC0415
 
     if text is None:
         return sorted(FIGURES)
     out = []
-    for part in text.split(","):
-        part = part.strip()
-        if "-" in part:
-            a, b = (int(x) for x in part.split("-"))
-            out += list(range(a, b + 1))
-        elif part:
-            out.append(int(part))
+    for part in filter(None, (x.strip() for x in text.split(","))):
+        out += _only_part(text, part)
+    if not out:
+        raise ValueError(f"--only {text!r} selects no figure: give numbers or ranges A-B "
+                         f"(A <= B) among {sorted(FIGURES)}")
     bad = [n for n in out if n not in FIGURES]
     if bad:
         raise ValueError(f"--only {text!r}: figures {bad} are not among {sorted(FIGURES)}")
     return sorted(set(out))
+
+
+def _only_part(text, part):
+    """One item of --only: N or A-B with A <= B."""
+    try:
+        a, b = (int(x) for x in part.split("-")) if "-" in part else (int(part),) * 2
+    except ValueError:
+        raise ValueError(f"--only {text!r}: {part!r} is not a figure number N or a "
+                         "range A-B") from None
+    if a > b:
+        raise ValueError(f"--only {text!r}: range {part!r} is reversed (A-B needs A <= B)")
+    return list(range(a, b + 1))
 
 
 def cmd_figures(args):
@@ -314,13 +326,14 @@ def cmd_figures(args):
     from ..scenes import paper  # noqa: PLC0415
 
     nums = _parse_only(args.only)
+    figure_path(args, f"fig{nums[0]}.png")
     done = {}
     t_all = time.perf_counter()
     for n in nums:
         t0 = time.perf_counter()
         d = paper.figure_data(n, quick=args.quick, steps_per_tc=args.steps_per_tc,
                               progress=not args.quiet)
-        path = PLOTS[n](d, _outpath(args, f"fig{n}.png"))
+        path = PLOTS[n](d, figure_path(args, f"fig{n}.png"))
         sec = time.perf_counter() - t0
         print(f"fig. {n:2d}: wrote {path} ({sec:.1f} s)")
         for name, val in d["checks"].items():
@@ -349,6 +362,8 @@ def cmd_substrate(args):
     if args.wall and args.ratio is not None:
         raise ValueError(f"--ratio {args.ratio:g} sizes a substrate grain; --wall is a flat "
                          "substrate without a radius: give one of them")
+    increasing_range(args.vmin, args.vmax, "--vmin, --vmax")
+    figure_path(args)
     d = substrate(p, radius=args.radius, density=args.density,
                   ratio=50.0 if args.ratio is None else args.ratio, wall=args.wall,
                   n=args.points, vmin=args.vmin, vmax=args.vmax, engine=args.engine,
@@ -374,7 +389,7 @@ def cmd_substrate(args):
         print(f"deposition for {a:.4g} <= v <= {b:.4g} m/s: {kind}")
     both = "adhesion" in regimes and "plastic window" in regimes
     print("both sticking regimes seen" if both else "NOT both sticking regimes")
-    path = plot_substrate(d, _outpath(args, args.output))
+    path = plot_substrate(d, figure_path(args))
     print(f"wrote {path}")
     if args.json:
         emit_json(dict(command="substrate", engine=d["engine"], partner=g.partner, mr=g.mr,
@@ -410,7 +425,7 @@ def register(subparsers):
                     "density 2000 kg/m^3) across chi = v_i/v_p, in LAMMPS "
                     "(pair_style gran/luding), compared with eqs. 27/28. Prints the table "
                     "and writes restitution.png.")
-    p.add_argument("--points", type=int, default=22, help="number of impacts")
+    p.add_argument("--points", type=count, default=22, help="number of impacts")
     p.add_argument("--chi-min", type=positive_number, default=0.05, help="smallest chi")
     p.add_argument("--chi-max", type=positive_number, default=10.0, help="largest chi")
     p.add_argument("--steps-per-tc", type=positive_number, default=None, metavar="N",
@@ -456,7 +471,7 @@ def register(subparsers):
                     help="chi range (default 0.05 10)")
     rg.add_argument("--velocity", nargs=2, type=positive_number, metavar=("LO", "HI"),
                     help="approach speed range, m/s")
-    p.add_argument("--points", type=int, default=16, help="number of impacts")
+    p.add_argument("--points", type=count, default=16, help="number of impacts")
     p.add_argument("--linear", dest="log", action="store_false", help="linear spacing and axis")
     _add_step(p)
     p.add_argument("--engine", choices=ENGINES, default="lammps", help=ENGINE_HELP)
@@ -514,7 +529,7 @@ def register(subparsers):
                    help=f"a flat substrate instead of a frozen grain: {WALL}; not with --ratio")
     g.add_argument("--vmin", type=positive_number, default=1e-6, help="slowest impact, m/s")
     g.add_argument("--vmax", type=positive_number, default=2.0, help="fastest impact, m/s")
-    g.add_argument("--points", type=int, default=24, help="number of impacts")
+    g.add_argument("--points", type=count, default=24, help="number of impacts")
     _add_step(p, "t_c(kp)/400 with adhesion")
     p.add_argument("--engine", choices=ENGINES, default="lammps", help=ENGINE_HELP)
     p.add_argument("--output", default="substrate.png", help="figure file name")

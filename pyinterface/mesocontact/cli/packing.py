@@ -9,38 +9,27 @@ prints one JSON object as the last line.
 
 from __future__ import annotations
 
-import argparse
 import math
-import os
 from dataclasses import replace
 
-from .common import DefaultsHelp, emit_json, guarded, positive_number
+from .common import (DefaultsHelp, count, emit_json, figure_path, guarded,
+                     nonnegative_number, positive_number, writable_file)
 
 
-def _nonneg(text):
-    x = float(text)
-    if not (x >= 0 and math.isfinite(x)):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
-    return x
-
-
-def _count(text):
-    n = int(text)
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 1")
-    return n
-
-
-def _outpath(args):
-    os.makedirs(args.outdir, exist_ok=True)
-    return os.path.join(args.outdir, args.output)
+def check_outputs(args):
+    """Before the simulation: refuse a --log or a figure location (with --plot)
+    that cannot be written, instead of failing after the run."""
+    if args.log is not None:
+        writable_file("--log", args.log)
+    if args.plot:
+        figure_path(args)
 
 
 def _finish(args, summary, plot, result):
     """The end of a subcommand: with --plot write the figure (its path goes into the
     summary), with --json print the summary as the last line; exit code 0."""
     if args.plot:
-        path = plot(result, _outpath(args))
+        path = plot(result, figure_path(args))
         print(f"wrote {path}")
         summary["figure"] = path
     if args.json:
@@ -49,9 +38,9 @@ def _finish(args, summary, plot, result):
 
 
 def _common(p, output, seed_help="random seed (positions, radii)", **seed_kw):
-    p.add_argument("--n", type=_count, default=p.get_default("n"), help="number of grains")
-    p.add_argument("--seed", type=_count, default=1, help=seed_help, **seed_kw)
-    p.add_argument("--beta", type=_nonneg, default=p.get_default("beta"),
+    p.add_argument("--n", type=count, default=p.get_default("n"), help="number of grains")
+    p.add_argument("--seed", type=count, default=1, help=seed_help, **seed_kw)
+    p.add_argument("--beta", type=nonnegative_number, default=p.get_default("beta"),
                    help="contact adhesion kc = beta k1")
     p.add_argument("--steps-per-tc", type=positive_number, default=50.0, metavar="N",
                    help="dt = t_c/N, t_c of the stiffest branch (kp), lightest pair")
@@ -79,7 +68,11 @@ def cmd_pack(args):
         floor_cells=args.floor, drag_speed=args.drag_speed or None, ke_tol=args.ke_tol,
         max_time=args.max_time, steps_per_tc=args.steps_per_tc, box=args.box,
         side_mu=args.side_mu, rolling=args.rolling[0], twisting=args.twisting)
-    if len(args.bond) * len(args.rolling) * len(args.seed) > 1:
+    sweep = len(args.bond) * len(args.rolling) * len(args.seed) > 1
+    if sweep and args.output == _PACK_PNG:
+        args.output = _SWEEP_PNG
+    check_outputs(args)
+    if sweep:
         return _pack_sweep(args, cfg)
     c = cfg
     where = (f"into a box with flat walls ({c.width * 1e3:.2f} mm = {c.floor_cells} d wide, "
@@ -138,8 +131,6 @@ def _pack_sweep(args, cfg):
     from ..scenes.packing_sweep import pack_sweep  # noqa: PLC0415
 
     total = len(args.bond) * len(args.rolling) * len(args.seed)
-    if args.output == _PACK_PNG:
-        args.output = _SWEEP_PNG
     print(f"pour {total} beds of {cfg.n} grains onto a rough floor of {cfg.floor_cells}x"
           f"{cfg.floor_cells} frozen grains{' (box)' if cfg.box else ''}: Bo = "
           f"{', '.join(f'{b:g}' for b in args.bond)}; rolling mu_r = "
@@ -178,6 +169,7 @@ def cmd_compact(args):
         phi_start=args.phi_start, phi_max=args.phi_max, dphi=args.dphi,
         relax_time=args.relax_time, deform_time=args.deform_time,
         steps_per_tc=args.steps_per_tc)
+    check_outputs(args)
     c = cfg
     print(f"compaction: {c.n} grains in a periodic box, no gravity, "
           f"{'mu = %g' % c.mu if c.mu > 0 else 'frictionless'}; phi {c.phi_start:g} -> "
@@ -238,23 +230,25 @@ def register(subparsers):
                     "about twice that with rolling resistance (its damping time, shorter "
                     "than t_c(kp), then sets t_c for --steps-per-tc).")
     p.set_defaults(n=pk.n, beta=pk.beta)
-    p.add_argument("--bond", type=_nonneg, nargs="+", default=[0.0], metavar="BO",
+    p.add_argument("--bond", type=nonnegative_number, nargs="+", default=[0.0], metavar="BO",
                    help="Bond number fa/(m0 g); 0 = dry (several: one bed each)")
-    p.add_argument("--mu", type=_nonneg, default=pk.mu, help="Coulomb friction coefficient")
-    p.add_argument("--rolling", type=_nonneg, nargs="+", default=[pk.rolling], metavar="MU_R",
+    p.add_argument("--mu", type=nonnegative_number, default=pk.mu,
+                   help="Coulomb friction coefficient")
+    p.add_argument("--rolling", type=nonnegative_number, nargs="+", default=[pk.rolling],
+                   metavar="MU_R",
                    help="rolling resistance mu_r (pair_coeff ... rolling kr mu_r gamma_r, "
                         "kr = kt, gamma_r critical; needs mu > 0); 0 = none (several: one "
                         "bed each)")
-    p.add_argument("--twisting", type=_nonneg, default=pk.twisting, metavar="MU_O",
+    p.add_argument("--twisting", type=nonnegative_number, default=pk.twisting, metavar="MU_O",
                    help="twisting resistance mu_o (ko = kt, gamma_o critical); 0 = none")
-    p.add_argument("--floor", type=_count, default=pk.floor_cells, metavar="CELLS",
+    p.add_argument("--floor", type=count, default=pk.floor_cells, metavar="CELLS",
                    help="box width CELLS x 2a (rough floor: CELLS floor grains per side)")
     p.add_argument("--box", action="store_true",
                    help="pour into a box with flat walls (floor and four side walls)")
-    p.add_argument("--side-mu", type=_nonneg, default=pk.side_mu, metavar="MU",
+    p.add_argument("--side-mu", type=nonnegative_number, default=pk.side_mu, metavar="MU",
                    help="friction of the box's side walls (with --box; 0: they carry no "
                         "weight)")
-    p.add_argument("--drag-speed", type=_nonneg, default=pk.drag_speed, metavar="V_T",
+    p.add_argument("--drag-speed", type=nonnegative_number, default=pk.drag_speed, metavar="V_T",
                    help="terminal falling speed set by the drag (fix viscous), m/s; "
                         "0 = no drag (free fall)")
     p.add_argument("--ke-tol", type=positive_number, default=pk.ke_tol,
@@ -278,9 +272,10 @@ def register(subparsers):
                     "(dmax >= delta_p, eq. 11). --plot writes compaction.png. The default "
                     "(N = 400, dphi = 0.01) takes about 10-20 s.")
     p.set_defaults(n=cc.n, beta=cc.beta)
-    p.add_argument("--bond", type=_nonneg, default=cc.bond, metavar="BO",
+    p.add_argument("--bond", type=nonnegative_number, default=cc.bond, metavar="BO",
                    help="adhesion fa = BO m0 g (no gravity acts: BO is fa in grain weights)")
-    p.add_argument("--mu", type=_nonneg, default=cc.mu, help="Coulomb friction; 0 = none")
+    p.add_argument("--mu", type=nonnegative_number, default=cc.mu,
+                   help="Coulomb friction; 0 = none")
     p.add_argument("--phi-start", type=positive_number, default=cc.phi_start,
                    help="first (and last) volume fraction")
     p.add_argument("--phi-max", type=positive_number, default=cc.phi_max, help="largest volume fraction")

@@ -188,6 +188,7 @@ class _Sync:
     # contact pair-steps below / on each limit {"rolling": (held, on limit), ...}
     rel_pair_local: np.ndarray | None = None
     limits: dict = field(default_factory=dict)
+    in_range: int = 0           # pair-steps in range (contact or adhesion) in either engine
 
 
 def _synchronised(scene, run, steps):
@@ -224,6 +225,7 @@ def _synchronised(scene, run, steps):
     bmis = {}
     mismatch = 0
     near = 0
+    in_range = 0
     hist = {}                               # LAMMPS's stored history before step 1: empty
     touched = {}                            # jump-in flags, propagated from LAMMPS overlaps
     # friction: the springs are carried by the reference from its own previous
@@ -287,6 +289,7 @@ def _synchronised(scene, run, steps):
         only_l = np.setdiff1d(lkey, common)
         only_r = np.setdiff1d(rkey, common)
         mismatch += len(only_l) + len(only_r)
+        in_range += len(lkey) + len(only_r)
         dpair = dp_per_a12[tidx[lo], tidx[hi]] * 2.0 * rad[lo] * rad[hi] / (rad[lo] + rad[hi])
         ddm = np.abs(lm[il] - ev.dmax[ir])
         extra = [np.abs(lm[np.isin(lkey, only_l)]), np.abs(ev.dmax[np.isin(rkey, only_r)])]
@@ -334,7 +337,8 @@ def _synchronised(scene, run, steps):
                  bmis, near, time.perf_counter() - t0,
                  out["trel"] if fric else None, stick, slip,
                  walls.result() if walls is not None else None,
-                 out["plrel"] if resist else None, {k: tuple(v) for k, v in limits.items()})
+                 out["plrel"] if resist else None, {k: tuple(v) for k, v in limits.items()},
+                 in_range)
 
 
 @dataclass
@@ -440,6 +444,7 @@ class CrosscheckReport:
     max_rel_pair_local: float | None = None
     rel_pair_local: np.ndarray | None = field(default=None, repr=False)
     limits: dict = field(default_factory=dict)
+    pairs_compared: int = 0
     length_scale: float = 1.0
     speed_scale: float = 1.0
     seconds: dict = field(default_factory=dict)
@@ -478,7 +483,7 @@ class CrosscheckReport:
             branch_mismatch={f"ref{a}->lammps{b}": c for (a, b), c in self.branch_mismatch.items()},
             max_rel_torque=self.max_rel_torque,
             stick=self.stick, slip=self.slip,
-            max_rel_pair_local=self.max_rel_pair_local,
+            max_rel_pair_local=self.max_rel_pair_local, pairs_compared=self.pairs_compared,
             limits={k: dict(held=v[0], on_limit=v[1]) for k, v in self.limits.items()},
             walls=None if self.walls is None else self.walls.to_dict(BRANCH_NAMES),
             free_dx_rel={str(s): float(self.free_dx_rel[s - 1]) for s in marks},
@@ -584,7 +589,7 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
         stick=sync.stick, slip=sync.slip, rel_torque=sync.rel_torque, walls=sync.walls,
         max_rel_pair_local=None if sync.rel_pair_local is None
         else float(np.max(sync.rel_pair_local)),
-        rel_pair_local=sync.rel_pair_local, limits=sync.limits,
+        rel_pair_local=sync.rel_pair_local, limits=sync.limits, pairs_compared=sync.in_range,
         length_scale=float(run.radius.min()), speed_scale=speed if speed > 0 else 1.0,
         seconds=dict(lammps=run.seconds, synchronised=sync.seconds, free=free.seconds),
         info=dict(sc.info))
@@ -615,8 +620,19 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
                                     f"limit {on}: both must occur")
     if rep.walls is not None:
         rep.failures += rep.walls.failures(tol, require_branches, BRANCH_NAMES)
+    if _nothing_compared(rep):
+        rep.failures.append(f"nothing was compared: no pair in range and no wall contact in "
+                            f"any of the {steps} steps (the grains never met: more steps, or "
+                            "a larger chi or agitation)")
     rep.seconds["total"] = time.perf_counter() - t_all
     return rep
+
+
+def _nothing_compared(rep):
+    """True when no force could differ: every step's comparison was of zero
+    forces, so a small difference proves nothing."""
+    walls = 0 if rep.walls is None else int(np.sum(rep.walls.contacts))
+    return rep.pairs_compared == 0 and walls == 0
 
 
 # ------------------------------------------------------------------------ text report

@@ -130,6 +130,16 @@ class DieConfig(_Pour):
 
     # the piston ---------------------------------------------------------
     @property
+    def max_piston_speed(self) -> float:
+        """Fastest piston the scene resolves, m/s: 0.05 a0 sqrt(kp/m0).
+
+        A grain struck by the piston at speed v sinks into it by about
+        v sqrt(m0/kp) (elastic on the stiffest branch); this keeps that below
+        5 % of a0, whatever the time step. Faster pistons throw grains through
+        the walls (LAMMPS: "Lost atoms"; seen from about 3 times this speed)."""
+        return 0.05 * self.radius * math.sqrt(self.kp / self.mass)
+
+    @property
     def sample_steps(self) -> int:
         """Steps of one sample window: ``sample_travel`` a0 of piston travel."""
         return max(1, int(round(self.sample_travel * self.radius / (self.piston_speed * self.dt))))
