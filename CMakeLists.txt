@@ -66,6 +66,8 @@ add_library(ludingplugin MODULE
   lammps_src/luding_plugin.cpp
   lammps_src/luding_coeffs.cpp
   lammps_src/pair_gran_luding.cpp
+  lammps_src/pair_gran_luding_setup.cpp
+  lammps_src/pair_gran_luding_restart.cpp
   lammps_src/fix_luding_companion.cpp
   lammps_src/fix_wall_gran_luding.cpp)
 set_target_properties(ludingplugin PROPERTIES PREFIX "" SUFFIX ".so")

@@ -15,6 +15,7 @@
 
 #include "luding_contact.h"
 
+#include <cmath>
 #include <string>
 
 namespace LAMMPS_NS {
@@ -40,6 +41,39 @@ namespace Luding {
 
   const char *unloading_name(int mode);
   const char *adhesion_name(int mode);
+
+  // the coefficients a user types, their mixing rule for unset I J pairs
+  // (docs/model.md sec. 2.2) and their place in Coeffs; restart files and extract()
+  // go through this list, in this order
+  enum Mixing { HARMONIC, ARITHMETIC, GEOMETRIC };
+  struct Field {
+    const char *name;
+    double Coeffs::*member;
+    Mixing mixing;
+  };
+  inline const Field FIELDS[] = {
+      {"k1", &Coeffs::k1, HARMONIC},       {"kp", &Coeffs::kp, HARMONIC},
+      {"kc", &Coeffs::kc, HARMONIC},       {"phi_f", &Coeffs::phi_f, ARITHMETIC},
+      {"gamma_n", &Coeffs::gamma_n, HARMONIC}, {"fa", &Coeffs::fa, GEOMETRIC},
+      {"kca", &Coeffs::kca, HARMONIC},     {"kt", &Coeffs::kt, HARMONIC},
+      {"mu", &Coeffs::mu, ARITHMETIC},     {"gamma_t", &Coeffs::gamma_t, HARMONIC},
+      {"kr", &Coeffs::kr, HARMONIC},       {"mu_r", &Coeffs::mu_r, ARITHMETIC},
+      {"gamma_r", &Coeffs::gamma_r, HARMONIC}, {"ko", &Coeffs::ko, HARMONIC},
+      {"mu_o", &Coeffs::mu_o, ARITHMETIC}, {"gamma_o", &Coeffs::gamma_o, HARMONIC},
+  };
+  const int NFIELDS = sizeof(FIELDS) / sizeof(FIELDS[0]);
+
+  inline double mix(Mixing rule, double a, double b)
+  {
+    switch (rule) {
+      case HARMONIC:
+        return (a + b > 0.0) ? 2.0 * a * b / (a + b) : 0.0;
+      case ARITHMETIC:
+        return 0.5 * (a + b);
+      default:
+        return sqrt(a * b);
+    }
+  }
 
   // The shortest time scale of a contact with these coefficients and reduced
   // mass mr (docs/model.md sec. 14): the half period pi sqrt(mr / k) of the

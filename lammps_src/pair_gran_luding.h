@@ -3,6 +3,10 @@
    Adhesive elasto-plastic contacts of Singh, Magnanimo & Luding (2014).
    The force law is in luding_contact.h; this class is the LAMMPS plumbing:
    input parsing, mixing, neighbour lists, history, tallies, restarts.
+   Its members are defined by job: pair_gran_luding.cpp (the force path:
+   compute(), the kernels, single()), pair_gran_luding_setup.cpp (pair_coeff,
+   mixing, init, history layout, checks), pair_gran_luding_restart.cpp
+   (history hand-over, restart and data files, extract()).
 ------------------------------------------------------------------------- */
 
 #ifdef PAIR_CLASS
