@@ -69,7 +69,9 @@ add_library(ludingplugin MODULE
   lammps_src/pair_gran_luding_setup.cpp
   lammps_src/pair_gran_luding_restart.cpp
   lammps_src/fix_luding_companion.cpp
-  lammps_src/fix_wall_gran_luding.cpp)
+  lammps_src/fix_wall_gran_luding.cpp
+  lammps_src/fix_wall_gran_luding_contact.cpp
+  lammps_src/fix_wall_gran_luding_history.cpp)
 set_target_properties(ludingplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_compile_definitions(ludingplugin PRIVATE
   $<$<BOOL:${LUDING_NORMAL_ONLY}>:LUDING_NORMAL_ONLY>

@@ -4,7 +4,11 @@
    infinite mass and signed curvature radius (docs/model.md sec. 11).  The
    law is in luding_contact.h, the coefficient words in luding_coeffs.h;
    this class is the wall plumbing: geometry, wall motion, per-grain contact
-   history, tallies, restarts.
+   history, tallies, restarts.  Its members are defined by job:
+   fix_wall_gran_luding.cpp (parsing, init, checks, wall motion),
+   fix_wall_gran_luding_contact.cpp (the contact path: post_force(), apply<>(),
+   touch<>()), fix_wall_gran_luding_history.cpp (per-grain history, restarts,
+   outputs).
 ------------------------------------------------------------------------- */
 
 #ifdef FIX_CLASS

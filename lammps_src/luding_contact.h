@@ -9,7 +9,8 @@
    inline function of (coefficients, overlap, normal speed, reduced radius,
    history) returning the force, the energy, the branch and the new history.
    The pair style (pair_gran_luding.cpp) loops over neighbours and calls it;
-   the wall fix (fix_wall_gran_luding.cpp) calls it with the wall as partner.
+   the wall fix (fix_wall_gran_luding_contact.cpp) calls it with the wall as
+   partner.
 
    Optional terms are selected at compile time (template arguments), so a
    scene without damping or adhesion carries no code for them.

@@ -2,7 +2,7 @@
    mesocontact: from the modes a run uses to the compiled kernel
 
    Each optional term of the law is a template argument of the loops in
-   pair_gran_luding.cpp and fix_wall_gran_luding.cpp, so a term that is off
+   pair_gran_luding.cpp and fix_wall_gran_luding_contact.cpp, so a term that is off
    has no code in the loop.  This header turns the modes of a run into those
    template arguments, once per run: it calls
      visitor.template select<UNLOAD, ADH, DAMP, FRIC>()

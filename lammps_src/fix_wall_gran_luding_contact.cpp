@@ -1,0 +1,368 @@
+/* ----------------------------------------------------------------------
+   mesocontact: fix wall/gran/luding, the contact path: post_force(), the
+   loop over grains, region contacts, one grain against one wall surface
+   (touch<>()), and the compile-time kernel selection
+------------------------------------------------------------------------- */
+
+#include "fix_wall_gran_luding.h"
+#include "fix_wall_gran_luding_internal.h"
+
+#include "luding_dispatch.h"
+
+#include "atom.h"
+#include "error.h"
+#include "neighbor.h"
+#include "region.h"
+#include "update.h"
+
+#include <cmath>
+
+using namespace LAMMPS_NS;
+using namespace Luding;
+using namespace WallGranLuding;
+
+namespace {
+inline Vec3 row(const double *a) { return {a[0], a[1], a[2]}; }
+const Vec3 ZERO = {0.0, 0.0, 0.0};
+inline double *flat(double **a) { return a ? a[0] : nullptr; }
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+void FixWallGranLuding::post_force(int vflag)
+{
+  v_init(vflag);
+  st.update_history = (update->setupflag == 0);    // never written in setup
+  st.dt = update->dt;
+  st.v = flat(atom->v);
+  st.omega = flat(atom->omega);
+  st.radius = atom->radius;
+  st.f = flat(atom->f);
+  st.torque = flat(atom->torque);
+  st.evflag = evflag;
+  st.deep_overlap = 0;
+  st.energy = 0.0;
+  for (auto &fw : st.force) fw[0] = fw[1] = fw[2] = 0.0;
+  st.ncontact = 0;
+  tally_reduced = 0;
+  if (contacts_flag)
+    for (int i = 0; i < atom->nlocal; i++)
+      for (int k = 0; k < NCONTACT_COLS; k++) array_atom[i][k] = 0.0;
+
+  set_wall_motion();
+  (this->*kernel)();
+
+  deep_seen |= st.deep_overlap;
+  if (neighbor->ago == 0) warn_deep_overlap();
+}
+
+/* ----------------------------------------------------------------------
+   the loop over grains: distance to the wall and the outward normal, then
+   touch<>() for each wall surface within reach
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply()
+{
+  double **x = atom->x;
+  const int *mask = atom->mask;
+  const double *radius = atom->radius;
+  const int nlocal = atom->nlocal;
+  const double range = (ADH != NONE) ? coeffs.range : 0.0;
+
+  // most grains are away from the wall: the loop only sorts them out, with
+  // what it reads held in locals (touch() writes through pointers the
+  // compiler cannot tell from these members)
+  const bool update = st.update_history;
+  const int touched = touched_slot;
+  auto forget = [&](double *hist) {
+    // test before writing: most slots are already clear
+    if (update && (hist[0] != 0.0 || (touched > 0 && hist[touched] != 0.0))) clear_slot(hist);
+  };
+
+  const int group = groupbit;
+  if (wallstyle <= ZPLANE) {
+    const int dim = wallstyle, ss = slot_size;
+    const bool lo = bound[0].kind != ABSENT, hi = bound[1].kind != ABSENT;
+    // a side that is absent is never within reach
+    const double pos_lo = lo ? wall_pos[0] : -INFINITY, pos_hi = hi ? wall_pos[1] : INFINITY;
+    const Vec3 n_lo = {dim == 0 ? 1.0 : 0.0, dim == 1 ? 1.0 : 0.0, dim == 2 ? 1.0 : 0.0};
+    const Vec3 n_hi = -1.0 * n_lo;    // the normals point into the box
+    const Vec3 v_lo = row(side_vel[0]), v_hi = row(side_vel[1]);
+    const double *xs = flat(x) + dim;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & group)) continue;
+      const double xi = xs[3 * i];
+      const double reach = radius[i] + range;
+      double *slots = history[i];
+      const double dist_lo = xi - pos_lo, dist_hi = pos_hi - xi;
+      if (dist_lo < reach)
+        touch<UNLOAD, ADH, DAMP, TANG>(i, 0, slots, dist_lo, n_lo, INFINITY, v_lo, ZERO);
+      else if (lo)
+        forget(slots);
+      if (dist_hi < reach)
+        touch<UNLOAD, ADH, DAMP, TANG>(i, 1, slots + ss, dist_hi, n_hi, INFINITY, v_hi, ZERO);
+      else if (hi)
+        forget(slots + ss);
+    }
+  } else if (wallstyle == ZCYLINDER) {
+    const bool rotating = shear && axis != 2;
+    // its angular velocity, for rolling and twisting resistance (clockwise
+    // seen from +z for vshear > 0)
+    const Vec3 wcyl = {0.0, 0.0, rotating ? -vshear / cylradius : 0.0};
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & group)) continue;
+      double *hist = history[i];
+      const double rxy = sqrt(x[i][0] * x[i][0] + x[i][1] * x[i][1]);
+      const double dist = cylradius - rxy;
+      if (dist >= radius[i] + range || rxy == 0.0) {
+        forget(hist);
+        continue;
+      }
+      const Vec3 n = {-x[i][0] / rxy, -x[i][1] / rxy, 0.0};
+      Vec3 vwall = row(side_vel[0]);
+      // shear x|y: the cylinder turns about z with surface speed vshear
+      if (rotating) vwall = vwall + vshear * Vec3{x[i][1] / rxy, -x[i][0] / rxy, 0.0};
+      // seen from inside, the surface is concave: R_w = -R
+      touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, dist, n, -cylradius, vwall, wcyl);
+    }
+  } else {
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      region_contacts<UNLOAD, ADH, DAMP, TANG>(i, radius[i] + range);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   a region reports each surface within reach with a stable ID; the grain
+   keeps one history slot per surface it touches
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG>
+void FixWallGranLuding::region_contacts(int i, double reach)
+{
+  double **x = atom->x;
+  double *slots = history[i];
+  int nc = 0;
+  if (region->match(x[i][0], x[i][1], x[i][2])) nc = region->surface(x[i][0], x[i][1], x[i][2], reach);
+  if (nc > nslots)
+    error->one(FLERR, "{}: region '{}' reported {} contacts for one grain, more than its {} "
+               "surfaces", COMMAND, region_id, nc, nslots);
+
+  // the grain's used slots come first (tag = surface ID + 1), packed, so
+  // that a grain with no surface near and none kept costs one test
+  int nused = 0;
+  while (nused < nslots && slots[nused * slot_size] != 0.0) nused++;
+  if (nc == 0 && nused == 0) return;
+
+  // match the reported surfaces to the grain's slots
+  for (int ic = 0; ic < nc; ic++) {
+    slot_of_contact[ic] = -1;
+    const double tag = region->contact[ic].iwall + 1.0;
+    for (int s = 0; s < nused; s++)
+      if (slots[s * slot_size] == tag) slot_of_contact[ic] = s;
+  }
+  // a slot whose surface is out of reach is freed (real steps only): the
+  // last used slot moves into its place
+  if (st.update_history) {
+    for (int s = 0; s < nused;) {
+      bool reported = false;
+      for (int ic = 0; ic < nc; ic++) reported |= (slot_of_contact[ic] == s);
+      if (reported) {
+        s++;
+        continue;
+      }
+      const int last = --nused;
+      for (int k = 0; k < slot_size; k++) {
+        slots[s * slot_size + k] = slots[last * slot_size + k];
+        slots[last * slot_size + k] = 0.0;
+      }
+      for (int ic = 0; ic < nc; ic++)
+        if (slot_of_contact[ic] == last) slot_of_contact[ic] = s;
+    }
+  }
+
+  double scratch[16];
+  const Vec3 wregion = (region->dynamic_check() && region->rotateflag) ? row(region->omega) : ZERO;
+  for (int ic = 0; ic < nc; ic++) {
+    const Region::Contact &c = region->contact[ic];
+    // a centre on the surface itself has no direction to the wall: the
+    // overlap is the whole radius, far beyond what the model is for
+    if (!(c.r > 0.0)) {
+      st.deep_overlap = 1;
+      continue;
+    }
+    double *hist = nullptr;
+    if (slot_of_contact[ic] >= 0) {
+      hist = &slots[slot_of_contact[ic] * slot_size + 1];
+    } else if (st.update_history && nused < nslots) {
+      double *slot = &slots[nused++ * slot_size];
+      for (int k = 0; k < slot_size; k++) slot[k] = 0.0;
+      slot[0] = c.iwall + 1.0;
+      hist = slot + 1;
+    }
+    if (!hist) {
+      // setup of a new contact: evaluated with a fresh history, not stored
+      for (int k = 0; k < hsize; k++) scratch[k] = 0.0;
+      hist = scratch;
+    }
+    const Vec3 n = {c.delx / c.r, c.dely / c.r, c.delz / c.r};
+    double vw[3] = {0.0, 0.0, 0.0};
+    if (region->dynamic_check()) region->velocity_contact(vw, x[i], ic);
+    // the region's curvature radius: 0 for a flat surface, < 0 where concave
+    const double radius_w = (c.radius == 0.0) ? INFINITY : c.radius;
+    touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, c.r, n, radius_w, row(vw), wregion);
+  }
+}
+
+void FixWallGranLuding::clear_slot(double *hist)
+{
+  for (int k = 0; k < hsize; k++) hist[k] = 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   one grain and one wall surface at distance dist (centre to surface), n
+   from the wall to the grain, curvature radius radius_w (inf for a plane,
+   < 0 concave), wall velocity vwall at the contact point
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG>
+void FixWallGranLuding::touch(int i, int surface, double *hist, double dist, const Vec3 &n,
+                              double radius_w, const Vec3 &vwall, const Vec3 &wwall)
+{
+  const double a = st.radius[i];
+  const double delta = a - dist;
+
+  // a12 = 2 a R_w / (a + R_w): 2 a for a plane; a concave wall tighter than
+  // the grain has no meaningful curvature and is taken flat
+  double a12 = 2.0 * a, inv_a12 = 0.5 / a;
+  if (std::isfinite(radius_w) && (a + radius_w) * radius_w > 0.0) {
+    a12 = 2.0 * a * radius_w / (a + radius_w);
+    inv_a12 = 1.0 / a12;
+  }
+
+  Vec3 vr = {0.0, 0.0, 0.0};
+  double vn = 0.0;
+  if (DAMP || TANG) {
+    vr = row(&st.v[3 * i]) - vwall;
+    vn = -dot(vr, n);
+  }
+  History h;
+  h.dmax = hist[0];
+  h.touched = (touched_slot > 0) ? hist[touched_slot] : 0.0;
+  const Result res = normal_force<UNLOAD, ADH, DAMP != 0, true>(coeffs, delta, vn, a12, inv_a12, h);
+  if (st.update_history) {
+    hist[0] = res.hist.dmax;
+    if (touched_slot > 0) hist[touched_slot] = res.hist.touched;
+  }
+  st.deep_overlap |= (2.0 * delta > a);
+
+  Vec3 force = res.f * n;
+  double energy = res.energy;
+  if (TANG && delta > 0.0) {
+    double *xi = &hist[xi_slot];
+    const Vec3 wr = a * row(&st.omega[3 * i]);
+    const Vec3 vt = contact_slip_velocity(vr, vn, n, wr);
+    const Tangential t =
+        tangential_force<DAMP != 0>(coeffs, n, vt, row(xi), res.load, st.dt, st.update_history);
+    if (st.update_history) {
+      xi[0] = t.xi.x;
+      xi[1] = t.xi.y;
+      xi[2] = t.xi.z;
+    }
+    force = force + t.f;
+    energy += t.energy;
+    Vec3 tor = -a * cross(n, t.f);
+
+    // rolling and twisting resistance against the wall: torques only, arm
+    // a' = a12 / 2 (a_i for a plane), relative to the wall's rotation
+    constexpr bool ROLL = (TANG & ROLLING_ON) != 0, TWIST = (TANG & TWISTING_ON) != 0;
+    if (ROLL || TWIST) {
+      const double arm = 0.5 * a12;
+      const Vec3 w = row(&st.omega[3 * i]) - wwall;
+      if (ROLL) {
+        double *xr = &hist[roll_slot];
+        const PlaneSpring rs = rolling_resistance<DAMP != 0>(coeffs, n, arm * cross(w, n),
+                                                             row(xr), res.load, st.dt,
+                                                             st.update_history);
+        if (st.update_history) {
+          xr[0] = rs.xi.x;
+          xr[1] = rs.xi.y;
+          xr[2] = rs.xi.z;
+        }
+        energy += rs.energy;
+        tor = tor + arm * cross(n, rs.f);
+      }
+      if (TWIST) {
+        const Twist ts = twisting_resistance<DAMP != 0>(coeffs, arm * dot(n, w), hist[twist_slot],
+                                                        res.load, st.dt, st.update_history);
+        if (st.update_history) hist[twist_slot] = ts.xi;
+        energy += ts.energy;
+        tor = tor + (arm * ts.f) * n;
+      }
+    }
+    double *torque = &st.torque[3 * i];
+    torque[0] += tor.x;
+    torque[1] += tor.y;
+    torque[2] += tor.z;
+  } else if (TANG && st.update_history) {
+    // held beyond contact: no spring
+    for (int k = xi_slot; k < hsize; k++) hist[k] = 0.0;
+  }
+
+  double *f = &st.f[3 * i];
+  f[0] += force.x;
+  f[1] += force.y;
+  f[2] += force.z;
+  double *fw = st.force[surface];
+  fw[0] -= force.x;
+  fw[1] -= force.y;
+  fw[2] -= force.z;
+  st.energy += energy;
+  if (delta > 0.0) st.ncontact++;
+
+  if (st.evflag) {
+    // the pair virial with the wall's contact point as partner: f (x) dist n
+    const Vec3 d = dist * n;
+    // (the order of LAMMPS's pair tally: xx yy zz xy xz yz = dx fy, dx fz, dy fz)
+    double v[6] = {d.x * force.x, d.y * force.y, d.z * force.z,
+                   d.x * force.y, d.x * force.z, d.y * force.z};
+    v_tally(i, v);
+  }
+  if (contacts_flag) {
+    // the grain's deepest wall contact
+    double *out = array_atom[i];
+    if (out[3] == 0.0 || delta > out[0]) {
+      out[0] = delta;
+      out[1] = res.hist.dmax;
+      out[2] = res.k2;
+      out[3] = res.branch;
+      out[4] = res.f;
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   compile-time kernel selection, as in the pair style: a term that is off
+   is not in the loop
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::select()
+{
+  kernel = &FixWallGranLuding::apply<UNLOAD, ADH, DAMP, TANG>;
+}
+
+void FixWallGranLuding::choose_kernel()
+{
+  const bool damp = coeffs.gamma_n > 0.0 || (coeffs.tangential && coeffs.gamma_t > 0.0) ||
+      (coeffs.rolling && coeffs.gamma_r > 0.0) || (coeffs.twisting && coeffs.gamma_o > 0.0);
+  const int u = coeffs.unloading, a = coeffs.adhesion;
+#ifdef LUDING_NORMAL_ONLY
+  if (u != LINEAR || a != NONE || damp || coeffs.tangential)
+    error->all(FLERR, "{}: this build (LUDING_NORMAL_ONLY) has only linear unloading without "
+               "damping, adhesion or friction", COMMAND);
+#endif
+
+  const int fric = friction_bits(coeffs.tangential, coeffs.rolling, coeffs.twisting);
+  dispatch_kernel<false>(u, a, damp, fric, *this);
+}
