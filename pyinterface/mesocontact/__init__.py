@@ -30,8 +30,9 @@ Where the law is: once per language, each a pure function. In C++,
 ``resistance_torques``).
 From a LAMMPS input line to a force: ``pair_coeff I J k1 kp kc phi_f ...`` is
 parsed and checked by ``PairGranLuding::coeff`` in
-``lammps_src/pair_gran_luding.cpp``, mixed and derived when a run starts
-(``init_style``), and at each step ``compute()`` runs ``eval<>()`` over the
+``lammps_src/pair_gran_luding_setup.cpp``, mixed and derived when a run starts
+(``init_style``, same file), and at each step ``compute()``
+(``lammps_src/pair_gran_luding.cpp``) runs ``eval<>()`` over the
 neighbour pairs, which calls ``Luding::normal_force`` with the overlap, the
 normal speed and the stored history. In Python, :class:`Params` holds the same
 coefficients (:meth:`Params.pair_coeff` writes the line);

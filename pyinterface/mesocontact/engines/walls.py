@@ -22,7 +22,7 @@ radius, so for a grain of radius ``a_i`` at distance ``d`` from the plane
 * the energy is that of the law, as between grains (sec. 7).
 
 The order of operations is that of ``FixWallGranLuding::apply`` and
-``touch`` (lammps_src/fix_wall_gran_luding.cpp), evaluated for all grains
+``touch`` (lammps_src/fix_wall_gran_luding_contact.cpp), evaluated for all grains
 in reach of a wall at once (no loop over grains).  :class:`PlaneWall`
 describes one wall; :class:`WallSet` is what
 :class:`~mesocontact.engines.reference.ReferenceEngine` computes them with.
