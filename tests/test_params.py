@@ -254,7 +254,7 @@ def test_pair_coeff_strings():
 
 
 # --------------------------------------------------------------------- mixing
-def test_mixing_rule_interfaces_md():
+def test_mixing_rule_of_model_md_sec_2_2():
     """docs/model.md sec. 2.2: stiffnesses and damping harmonic, phi_f arithmetic, fa geometric."""
     a = Params(k1=100, kp=500, kc=100, phi_f=0.05, damping=1e-3, adhesion="reversible", fa=4e-7, kca=50)
     b = Params(k1=300, kp=600, kc=20, phi_f=0.15, damping=3e-3, adhesion="reversible", fa=9e-7, kca=150)
