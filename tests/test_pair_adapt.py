@@ -14,11 +14,12 @@ forms; tolerance 1e-12 relative (one evaluation of the law).
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
 
-from lammps_helpers import A, lammps_error, lammps_session, load
+from lammps_helpers import A, lammps_error, lammps_session, load, run_lammps
 
 PHI_F = 0.05
 A12 = A                                # two equal grains: 2 a a / (a + a)
@@ -167,3 +168,46 @@ def test_adapted_friction_coefficient_sets_the_coulomb_limit_of_a_sliding_contac
           f"to {limit[-1]:.6g} N; worst relative difference {err:.3g}")
     assert err <= 1e-12
     assert math.isclose(abs(fy[-1]) / abs(fy[5]), limit[-1] / limit[5], rel_tol=1e-12)
+
+
+GROW = """units si
+atom_style sphere 1
+atom_modify map array
+comm_modify vel yes
+region box block -0.01 0.01 -0.005 0.005 -0.005 0.005
+create_box 1 box
+create_atoms 1 single -0.003 0 0 units box
+create_atoms 1 single 0.003 0 0 units box
+set atom * diameter {d0!r}
+set atom * density 2000
+pair_style gran/luding
+pair_coeff * * 100 500 100 0.05
+neighbor {skin!r} bin
+fix 1 all nve/sphere
+variable d equal {d0!r}+{growth!r}*step/100
+fix a all adapt 1 atom diameter v_d
+timestep 1e-6
+run 100
+"""
+
+
+@pytest.mark.parametrize("fraction, warns", [(0.4, False), (0.6, True)])
+def test_grains_grown_past_the_cutoff_basis_warn(tmp_path, fraction, warns):
+    """Without adhesion the neighbour list finds a pair up to the sum of the
+    largest radii at the start of the run plus the skin: a grain that grew by
+    more than half the skin (fix adapt diameter) can be missed, and the pair
+    style says so once, naming the type and the radius (docs/pair_gran_luding.md).
+    Grown by 0.4 and 0.6 skins (radius 1 mm, skin 0.1 mm): silent, then warned
+    with the radius fix adapt gave it."""
+    skin, d0 = 1e-4, 2e-3
+    (tmp_path / "in.grow").write_text(GROW.format(d0=d0, skin=skin, growth=2 * fraction * skin))
+    out = run_lammps(["-in", "in.grow"], tmp_path)
+    found = re.findall(r"WARNING: pair gran/luding: grains of type 1 grew to radius (\S+), "
+                       r"past the (\S+) ", out)
+    print(f"\ngrown by {fraction} skin: {found}")
+    if not warns:
+        assert found == []
+    else:
+        assert len(found) == 1
+        assert float(found[0][0]) == pytest.approx(d0 / 2 + fraction * skin, rel=1e-5)
+        assert float(found[0][1]) == pytest.approx(d0 / 2, rel=1e-5)
