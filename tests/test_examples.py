@@ -57,7 +57,7 @@ def quick_output(tmp_path_factory):
 def test_there_are_examples():
     names = [os.path.basename(p) for p in LAMMPS_INPUTS + PY_SCRIPTS]
     for name in ("in.impact", "in.substrate", "in.substrate_wall", "in.die", "in.pour_box",
-                 "impact_api.py", "sweep_api.py"):
+                 "in.hopper", "impact_api.py", "sweep_api.py"):
         assert name in names
 
 
@@ -116,6 +116,45 @@ def test_in_pour_box_floor_carries_the_weight(quick_output):
     assert side == 0.0
     phi = float(re.search(r"BOX Bo = 0: packing fraction (\S+)", out).group(1))
     assert 0.45 < phi < 0.64   # below random close packing; the wall layers are looser
+
+
+def test_in_hopper_discharge_balances_and_stays_inside_the_cone(quick_output):
+    """in.hopper quick: 200 grains poured into a conical hopper, the plug under the
+    orifice removed, 0.1 s of discharge.  Count balance, exact: every grain is
+    either deleted below the orifice (fix evaporate's running count), falling
+    between the orifice and the deletion plane, or inside the closed cone (both
+    counted by position, each from its own region), and they add up to the grains
+    poured and to the atoms left; the periodic rows add up too and the discharge
+    count never decreases.  The hopper discharges (a free sphere rolls down the
+    60 deg wall at any mu): > 0 and the steady rate within a factor 2 of
+    Beverloo's W = 0.58 rho_b sqrt(g) (D - 1.5 d)^2.5 (printed; recomputed here;
+    measured 2156 against 1907 grains/s).  Geometry, from the positions: every
+    centre above the orifice lies inside the cone (radial excess r - R(z) < 0;
+    measured -0.95 a, a grain's radius in from the wall) and no grain overlaps
+    the cone's face by more than 0.1 a (sampled every 1 ms; measured 0.033 a; the
+    bed's weight on k1 = 100 N/m gives ~0.01 a, a wall the grains passed through
+    would give ~a)."""
+    out = quick_output("in.hopper")
+    n, d, flight, inside, total, left = (int(g) for g in re.search(
+        r"HOPPER mass balance: poured (\d+) = discharged (\d+) \+ in flight (\d+) \+ in "
+        r"hopper (\d+) = (\d+) \(atoms (\d+)\)", out).groups())
+    assert n == 200 and total == n and d + flight + inside == n and flight + inside == left
+    assert re.search(rf"HOPPER discharged {d} of {n} in 0.100 s", out)
+    rows = [tuple(int(v) for v in r) for r in re.findall(r"^HOPPER \S+ (\d+) (\d+) (\d+)$", out,
+                                                         re.M)]
+    assert len(rows) == 10 and all(sum(r) == n for r in rows)
+    assert all(b[0] >= a[0] for a, b in zip(rows, rows[1:]))
+    assert d > 0 and rows[-1][0] == d
+    steady, bev = (float(g) for g in re.search(
+        r"HOPPER steady rate (\S+) grains/s .*; Beverloo (\S+) grains/s", out).groups())
+    a, rho, g = 1.1e-3, 2000.0, 9.81
+    m0 = 4.0 / 3.0 * math.pi * a ** 3 * rho
+    beverloo = 0.58 * 0.6 * rho * math.sqrt(g) * (12 * a - 3 * a) ** 2.5 / m0   # D = 6 d
+    assert bev == pytest.approx(beverloo, abs=0.06)
+    assert 0.5 * beverloo < steady < 2.0 * beverloo
+    overlap, excess = (float(v) for v in re.search(
+        r"HOPPER max wall overlap (\S+) a, max radial excess (\S+) a", out).groups())
+    assert 0.0 < overlap < 0.1 and excess < 0.0
 
 
 def test_in_substrate_outcomes(tmp_path):
