@@ -125,7 +125,7 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
                "atom_style sphere)", COMMAND);
 
   // the wall
-  bound[0] = bound[1] = Bound{ABSENT, 0.0, std::string(), -1};
+  bound[0] = bound[1] = Bound{ABSENT, 0.0, std::string(), -1, {NOT_SEEN, NOT_SEEN}, {0.0, 0.0}};
   const std::string style = arg[iwall];
   int iarg = iwall + 1;
   if (style == "xplane" || style == "yplane" || style == "zplane") {
@@ -284,6 +284,7 @@ void FixWallGranLuding::init()
 {
   for (Bound &b : bound) {
     if (b.kind != VARIABLE) continue;
+    b.seen_step[0] = b.seen_step[1] = NOT_SEEN;    // a new run: nothing seen yet
     b.ivar = input->variable->find(b.var.c_str());
     if (b.ivar < 0) error->all(FLERR, "{}: variable '{}' does not exist", COMMAND, b.var);
     if (!input->variable->equalstyle(b.ivar))
@@ -313,6 +314,15 @@ void FixWallGranLuding::init()
                    "twisting switched); wall contact history was reset", COMMAND);
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "{} does not support run_style respa (use run_style verlet)", COMMAND);
+
+  // a grain of zero radius has no contact geometry (a12 = 0), as for the pair style
+  double smallest = INFINITY, all_smallest;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) smallest = MIN(smallest, atom->radius[i]);
+  MPI_Allreduce(&smallest, &all_smallest, 1, MPI_DOUBLE, MPI_MIN, world);
+  if (!(all_smallest > 0.0))
+    error->all(FLERR, "{}: every grain in the group needs a radius > 0, found {} (point "
+               "particles have no contact geometry)", COMMAND, all_smallest);
 
   if (wallstyle == ZCYLINDER) {
     double big = 0.0, any;
@@ -394,6 +404,25 @@ double FixWallGranLuding::bound_position(const Bound &b, bigint step)
   return value;
 }
 
+/* ----------------------------------------------------------------------
+   a variable's value at the step before ``now``: the one it had when it was
+   evaluated then (exact for any variable, also one that reads a compute or
+   an atom's position), else - at the first step of a run - evaluated again
+   with the step counter set back (exact for variables of step or time)
+------------------------------------------------------------------------- */
+
+double FixWallGranLuding::value_before(Bound &b, bigint now, double value_now)
+{
+  if (b.seen_step[1] != now) {    // first call at this step (setup calls twice)
+    b.seen_step[0] = b.seen_step[1];
+    b.seen_value[0] = b.seen_value[1];
+    b.seen_step[1] = now;
+    b.seen_value[1] = value_now;
+  }
+  if (b.seen_step[0] == now - 1) return b.seen_value[0];
+  return bound_position(b, now - 1);
+}
+
 void FixWallGranLuding::set_wall_motion()
 {
   for (auto &v : side_vel) v[0] = v[1] = v[2] = 0.0;
@@ -402,13 +431,13 @@ void FixWallGranLuding::set_wall_motion()
   if (wallstyle <= ZPLANE) {
     const bigint now = update->ntimestep;
     for (int side = 0; side < 2; side++) {
-      const Bound &b = bound[side];
+      Bound &b = bound[side];
       if (b.kind == ABSENT) continue;
       wall_pos[side] = bound_position(b, now);
       // a variable's rate: its change over the last step, (x(t) - x(t - dt)) / dt,
       // the mean wall speed over the step in which the grains moved
       if (b.kind == VARIABLE)
-        side_vel[side][wallstyle] = (wall_pos[side] - bound_position(b, now - 1)) / dt;
+        side_vel[side][wallstyle] = (wall_pos[side] - value_before(b, now, wall_pos[side])) / dt;
     }
     if (bound[0].kind != ABSENT && bound[1].kind != ABSENT && !(wall_pos[0] < wall_pos[1]))
       error->all(FLERR, "{}: {}plane lo ({}) must be < hi ({}) (step {})", COMMAND,

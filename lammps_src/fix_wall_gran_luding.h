@@ -70,7 +70,12 @@ class FixWallGranLuding : public Fix {
     double value;
     std::string var;
     int ivar;
+    // a variable's values at the last two steps it was evaluated: its rate is
+    // then right also when it reads the system's state (a compute, x[id])
+    bigint seen_step[2];
+    double seen_value[2];
   };
+  static constexpr bigint NOT_SEEN = -(bigint(1) << 62);    // no step is ever this
   Bound bound[2];
   double cylradius;
   std::string region_id;
@@ -124,6 +129,7 @@ class FixWallGranLuding : public Fix {
   void set_region_velocity_at_setup();
   int layout_code() const;
   double bound_position(const Bound &b, bigint step);
+  double value_before(Bound &b, bigint now, double value_now);
   template <int UNLOAD, int ADH, int DAMP, int TANG> void region_contacts(int i, double reach);
   std::vector<int> slot_of_contact;
   void clear_slot(double *hist);

@@ -182,6 +182,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
   double **x = atom->x;
   const double *radius = atom->radius;
   const int *type = atom->type;
+  const double *special_lj = force->special_lj;
   const bool update_history = st.update_history;
   const int hs = st.hs;
 
@@ -217,6 +218,9 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
     }
 
     for (int jj = 0; jj < jnum; jj++) {
+      // bonded partners with special_bonds lj 0 never touch (as in LAMMPS's
+      // granular styles); the special bits are set only in molecular systems
+      if (sbmask(jlist[jj]) && special_lj[sbmask(jlist[jj])] == 0.0) continue;
       const int j = jlist[jj] & NEIGHMASK;
       const double delx = xtmp - x[j][0];
       const double dely = ytmp - x[j][1];
@@ -442,10 +446,11 @@ int PairGranLuding::history_index(int i, int j)
 ------------------------------------------------------------------------- */
 
 double PairGranLuding::single(int i, int j, int itype, int jtype, double rsq,
-                              double /*factor_coul*/, double /*factor_lj*/, double &fforce)
+                              double /*factor_coul*/, double factor_lj, double &fforce)
 {
   for (int k = 0; k < single_extra; k++) svector[k] = 0.0;
   fforce = 0.0;
+  if (factor_lj == 0.0) return 0.0;    // bonded grains that do not touch
 
   const double radi = atom->radius[i];
   const double radj = atom->radius[j];

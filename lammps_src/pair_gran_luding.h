@@ -68,6 +68,8 @@ class PairGranLuding : public Pair {
   std::vector<char> used;
   int first_used;    // index of the first used type pair in table
   bool pair_used(int i, int j) const { return used[i * stride + j] != 0; }
+  // unset type pairs that fix adapt changed during this run (mixed again at init)
+  std::vector<char> adapted;
 
   // what the current run needs, decided at init
   int any_adhesion, any_jumpin, any_damping, any_tangential, any_rolling, any_twisting;

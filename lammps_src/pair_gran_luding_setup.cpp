@@ -15,6 +15,7 @@
 #include "comm.h"
 #include "error.h"
 #include "fix.h"
+#include "force.h"
 #include "memory.h"
 #include "modify.h"
 #include "neighbor.h"
@@ -115,7 +116,7 @@ void PairGranLuding::mix_and_derive()
       }
       used[i * stride + j] = used[j * stride + i] = 1;
       Coeffs c;
-      if (setflag[i][j]) {
+      if (setflag[i][j] || adapted[i * stride + j]) {
         c = given[i * stride + j];
       } else {
         const Coeffs &a = given[i * stride + i];
@@ -197,6 +198,15 @@ void PairGranLuding::init_style()
     error->all(FLERR, "pair gran/luding: every grain needs a radius > 0, found {} (point "
                "particles have no contact geometry)", all_smallest);
 
+  // bonded grains (special_bonds): a partner either touches or does not; a
+  // fraction of a hysteretic contact force has no meaning
+  if (atom->molecular != Atom::ATOMIC)
+    for (int k = 1; k <= 3; k++)
+      if (force->special_lj[k] != 0.0 && force->special_lj[k] != 1.0)
+        error->all(FLERR, "pair gran/luding: special_bonds lj factor {} ({}) must be 0 (bonded "
+                   "grains do not touch) or 1 (they touch like any pair)", k,
+                   force->special_lj[k]);
+  adapted.assign((size_t) stride * stride, 0);    // each run mixes unset pairs afresh
   mix_and_derive();
   if (any_tangential && (!atom->omega_flag || !atom->torque_flag))
     error->all(FLERR, "pair gran/luding: tangential friction requires per-atom omega and torque "
@@ -473,7 +483,7 @@ void PairGranLuding::reinit()
     for (int j = i; j <= n; j++) {
       if (!pair_used(i, j)) continue;
       const Coeffs &now = table[i * stride + j];
-      Coeffs c = setflag[i][j] ? given[i * stride + j] : now;
+      Coeffs c = (setflag[i][j] || adapted[i * stride + j]) ? given[i * stride + j] : now;
       bool changed = false;
       for (int k = 0; k < NFIELDS; k++) {
         const double value = extracted[k][i][j];
@@ -498,8 +508,10 @@ void PairGranLuding::reinit()
       }
       if (!changed) continue;
       validate_coeffs(error, fmt::format("{} (types {} {})", command, i, j), c);
+      // an unset pair keeps its adapted values until the next run's init mixes it
+      // again (as LAMMPS's own styles do), without becoming a set pair
       given[i * stride + j] = c;
-      setflag[i][j] = 1;
+      if (!setflag[i][j]) adapted[i * stride + j] = 1;
     }
   }
   mix_and_derive();

@@ -211,3 +211,25 @@ def test_grains_grown_past_the_cutoff_basis_warn(tmp_path, fraction, warns):
         assert len(found) == 1
         assert float(found[0][0]) == pytest.approx(d0 / 2 + fraction * skin, rel=1e-5)
         assert float(found[0][1]) == pytest.approx(d0 / 2, rel=1e-5)
+
+
+def test_an_adapted_unset_pair_is_mixed_again_at_the_next_run(tmp_path):
+    """fix adapt on an unset (mixed) type pair 1 2 acts during its run; once the
+    fix is gone and ``pair_coeff 1 1`` / ``2 2`` change, the next run mixes 1 2
+    from the new diagonals (docs/model.md sec. 2.2), as LAMMPS's own styles do:
+    k1 = 3e4 harmonic mean of 3e4 and 3e4, force k1 delta at delta = 1e-3 a,
+    for both ``reset yes`` and ``reset no``.  To 1e-12 relative."""
+    delta = 1e-3 * A
+    for reset in ("yes", "no"):
+        text = held_pair(delta, ntypes=2, coeffs=("1 1 100 500 100 0.05", "2 2 100 500 100 0.05"))
+        text += ("variable k equal 200\n"
+                 f"fix a all adapt 1 pair gran/luding k1 1 2 v_k reset {reset}\nrun 0\n")
+        with lammps_session() as lmp:
+            lmp.commands_string(text)
+            during = lmp.numpy.extract_atom("f")[0, 0]
+            lmp.commands_string("unfix a\npair_coeff 1 1 300 500 100 0.05\n"
+                                "pair_coeff 2 2 300 500 100 0.05\nrun 0\n")
+            after = lmp.numpy.extract_atom("f")[0, 0]
+        print(f"\nreset {reset}: during {during:.6g} N (k1 = 200), after {after:.6g} N (k1 = 300)")
+        assert -during == pytest.approx(200.0 * delta, rel=1e-12)
+        assert -after == pytest.approx(300.0 * delta, rel=1e-12)

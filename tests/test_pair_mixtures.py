@@ -303,3 +303,62 @@ def test_under_pair_style_hybrid_gran_luding_computes_only_its_type_pairs():
     print(f"\nforces {got}, expected {expected}")
     assert got == pytest.approx(expected, rel=1e-12)
     assert np.array_equal(a["f"][0::2], -a["f"][1::2])
+
+
+BONDED = """units si
+atom_style hybrid sphere bond
+atom_modify map array
+comm_modify vel yes
+region box block -0.01 0.01 -0.01 0.01 -0.01 0.01
+create_box 1 box bond/types 1 extra/bond/per/atom 1 extra/special/per/atom 1
+create_atoms 1 single 0 0 0 units box
+create_atoms 1 single {x2!r} 0 0 units box
+create_atoms 1 single 0 0.005 0 units box
+create_atoms 1 single {x2!r} 0.005 0 units box
+set group all diameter 0.002 density 2000
+bond_style zero
+bond_coeff 1
+create_bonds single/bond 1 1 2
+special_bonds lj {lj} 1 1 coul 1 1 1
+pair_style gran/luding
+pair_coeff * * 100 500 100 0.05
+compute pl all pair/local p1 force
+compute n all reduce sum c_pl[1] inputs local
+thermo_style custom step c_n
+fix 1 all nve/sphere
+timestep 1e-6
+run 0
+"""
+
+
+@pytest.mark.parametrize("lj", ["0", "1"])
+def test_bonded_grains_touch_only_with_special_bonds_lj_1(lj):
+    """Two overlapping pairs (delta = 2e-5 m, first loading), one of them bonded
+    (``create_bonds``): with ``special_bonds lj 0`` the bonded pair has no contact
+    force, as in LAMMPS's granular styles (bonded
+    agglomerates: the bond carries the load); with ``lj 1`` it touches like the
+    unbonded pair.  The unbonded pair has k1 delta (eq. 6) either way, to 1e-12;
+    compute pair/local's row of a bonded pair that does not touch is 0."""
+    delta = 2e-5
+    with lammps_session() as lmp:
+        lmp.commands_string(BONDED.format(x2=0.002 - delta, lj=lj))
+        a = atoms(lmp)
+        rows = np.atleast_2d(lmp.numpy.extract_compute("pl", LMP_STYLE_LOCAL,
+                                                       LMP_TYPE_ARRAY)).copy()   # LAMMPS's memory
+    bonded, free = a["f"][1, 0], a["f"][3, 0]
+    print(f"\nspecial_bonds lj {lj}: bonded pair {bonded:.6g} N, free pair {free:.6g} N, "
+          f"pair/local rows {len(rows)}")
+    assert free == pytest.approx(100.0 * delta, rel=1e-12)
+    assert bonded == (0.0 if lj == "0" else pytest.approx(100.0 * delta, rel=1e-12))
+    # pair/local lists both pairs; a bonded pair that does not touch reports nothing
+    forces = np.sort(rows[:, 1])
+    assert len(rows) == 2 and forces[1] == pytest.approx(100.0 * delta, rel=1e-12)
+    assert forces[0] == (0.0 if lj == "0" else pytest.approx(100.0 * delta, rel=1e-12))
+
+
+def test_a_fraction_of_a_contact_for_bonded_grains_is_an_error():
+    with lammps_session() as lmp:
+        with pytest.raises(Exception) as err:
+            lmp.commands_string(BONDED.format(x2=0.002 - 2e-5, lj="0.5"))
+    message = str(err.value)
+    assert "special_bonds lj factor 1 (0.5) must be 0" in message, message

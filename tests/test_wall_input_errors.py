@@ -131,6 +131,14 @@ def test_bad_coefficients_give_the_pair_coeff_message_under_the_fix_name(words, 
     assert core(fix_msg, FIX) == core(pair_msg, "pair_coeff gran/luding")
 
 
+def test_a_grain_of_zero_radius_in_the_group_is_an_error():
+    """a12 = 0 has no contact geometry (the law would divide by it): refused at
+    init, as by the pair style."""
+    message = lammps_error(f"set atom 1 diameter 0\n{WALL} zplane -0.005 NULL\n"
+                           "fix 1 all nve/sphere\nrun 0")
+    assert FIX in message and "radius > 0" in message and "found 0" in message, message
+
+
 def test_run_style_respa_is_an_error():
     """The wall force is applied once per step (post_force): under rRESPA it
     would be applied at the outer level only, so the fix refuses it."""

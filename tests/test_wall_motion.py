@@ -278,3 +278,37 @@ def test_wiggle_is_the_variable_position_it_describes(tmp_path):
           f"{swing / amp:.4f} A")
     assert dz <= 1e-3 * amp
     assert swing == pytest.approx(2 * amp, rel=0.02)
+
+
+def test_a_wall_that_follows_an_atom_has_that_atom_s_speed(tmp_path):
+    """``zplane v_z NULL`` with ``v_z`` reading the system's state (``z[2]`` of a
+    marker atom moving at V, outside the fix's group) must give the wall the
+    marker's speed, as ``v_z = V*time`` does: a piston rising at V = 0.05 m/s
+    onto a grain at rest (damping 0.05 kg/s, so the wall speed enters the
+    force).  The grain starts out of reach (no contact at the setup, where the
+    state-reading variable has no previous value), and the two runs must
+    agree: the wall force every step to 1e-9 of its largest value (the
+    marker's position is integrated, V*time is computed: round-off apart).
+    Re-evaluating such a variable at the previous step would give it no speed,
+    and the damping force would differ by gamma_n V = 2.5e-3 N."""
+    V, law = 0.05, f"{LAW} damping 0.05"
+    dt = TC_KP / 100
+    forces = {}
+    for kind in ("time", "marker"):
+        text = header((-0.01, 0.01, -0.01, 0.01, -0.005, 0.01))
+        text += grain(1, (0.0, 0.0, A + 2e-5)) + grain(2, (0.005, 0.005, 0.0), (0.0, 0.0, V))
+        text += "group g1 id 1\ngroup g2 id 2\n"
+        text += (f"variable z equal {V!r}*time\n" if kind == "time" else
+                 "variable z equal z[2]\n")
+        text += (f"fix 1 all nve/sphere\nfix w g1 wall/gran/luding {law} zplane v_z NULL\n"
+                 f"timestep {dt!r}\n")
+        forces[kind] = tmp_path / f"{kind}.txt"
+        text += record(forces[kind], "f_w[3]", "vz[1]") + "run 2000\n"
+        run_in_process(text)
+    t, m = load(forces["time"]), load(forces["marker"])
+    fmax = np.abs(t[:, 1]).max()
+    d = np.abs(t[:, 1] - m[:, 1]).max() / fmax
+    print(f"\nwall force, marker-driven vs time-driven piston: {d:.3g} of the largest "
+          f"{fmax:.3g} N; grain leaves at {t[-1, 2]:.4g} m/s")
+    assert fmax > 1e-3                         # the piston struck the grain
+    assert d <= 1e-9
