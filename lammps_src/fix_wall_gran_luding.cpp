@@ -99,7 +99,7 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
     axis(-1), amplitude(0.0), period(0.0), angular(0.0), vshear(0.0), hsize(1),
     touched_slot(-1), xi_slot(-1), roll_slot(-1), twist_slot(-1), nslots(0), slot_size(0), history(nullptr), contacts_flag(0),
     tally_reduced(0), deep_seen(0), kernel(nullptr), overlap_warned(0),
-    restart_layout_mismatch(0), region_motion_reset(0)
+    restart_layout_mismatch(0), region_motion_reset(0), region_changed(0)
 {
   if (!atom->radius_flag || !atom->rmass_flag)
     error->all(FLERR, "{} requires per-atom radius and rmass (use atom_style sphere)", COMMAND);

@@ -136,6 +136,8 @@ class FixWallGranLuding : public Fix {
   void check_timestep();
   void warn_deep_overlap();
   int overlap_warned, restart_layout_mismatch, region_motion_reset;
+  int region_changed;    // the restart's wall history is of another region (ID or style)
+  bool same_region_as_stored(const char *entry) const;
   int dt_warned, inserting, timestep_pending;    // the time-step check (check_timestep)
 };
 

@@ -104,8 +104,8 @@ void FixWallGranLuding::unpack_restart(int nlocal, int nth)
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
   const double *stored = &extra[nlocal][m];
-  if ((int) stored[0] >= 4 && (int) stored[1] == nslots && (int) stored[2] == slot_size &&
-      (int) stored[3] == layout_code()) {
+  if (!region_changed && (int) stored[0] >= 4 && (int) stored[1] == nslots &&
+      (int) stored[2] == slot_size && (int) stored[3] == layout_code()) {
     for (int k = 0; k < nslots * slot_size; k++) history[nlocal][k] = stored[4 + k];
   } else {
     set_arrays(nlocal);
@@ -147,11 +147,32 @@ void FixWallGranLuding::restart(char *buf)
   double head[2];
   memcpy(head, buf, 2 * sizeof(double));
   time_origin = (bigint) head[0];
-  // a region reads its motion only from an entry a region wall wrote
+  // a region reads its motion only from an entry a region wall wrote; the
+  // per-grain history (kept per face) only from one of the same region
   if (region) {
-    int n = 2 * sizeof(double);
+    const int start = 2 * sizeof(double);
+    int n = start;
+    if ((int) head[1] != REGION || !same_region_as_stored(buf + start)) region_changed = 1;
     if ((int) head[1] != REGION || !region->restart(buf, n)) region_motion_reset = 1;
   }
+}
+
+/* ----------------------------------------------------------------------
+   the ID and style of the region that wrote a restart entry, in the layout
+   of Region::write_restart() (for the one LAMMPS version we build against):
+   int length, ID, int length, style, then its motion
+------------------------------------------------------------------------- */
+
+bool FixWallGranLuding::same_region_as_stored(const char *entry) const
+{
+  int size;
+  memcpy(&size, entry, sizeof(int));
+  entry += sizeof(int);
+  if (size <= 0 || strcmp(entry, region->id) != 0) return false;
+  entry += size;
+  memcpy(&size, entry, sizeof(int));
+  entry += sizeof(int);
+  return size > 0 && strcmp(entry, region->style) == 0;
 }
 
 double FixWallGranLuding::memory_usage()

@@ -260,3 +260,46 @@ def test_restart_into_another_wall_style_does_not_reuse_the_history(tmp_path):
     assert "another wall history than this fix" in outs["same"]
     assert np.array_equal(same, fresh)
     assert np.array_equal(read_state(tmp_path / "final.same"), read_state(tmp_path / "final.fresh"))
+
+
+@pytest.mark.parametrize("redefined, reused", [
+    ("region b prism -0.005 0.005 -0.005 0.005 0 0.008 0 0 0 side in", False),
+    ("region b block -0.005 0.005 -0.005 0.005 0 0.008 side in move NULL NULL v_up", True),
+])
+def test_restart_of_a_region_wall_reuses_the_history_only_of_the_same_region(tmp_path,
+                                                                              redefined, reused):
+    """A region wall keeps its history per face.  Read back with a region of the
+    same ID but another style and the same number of faces (a block's 6, a
+    prism's 6) the faces are other surfaces: the fix must warn and start fresh,
+    i.e. continue exactly as a fix of another ID.  The same block given a motion
+    (still at rest: v_up = 0) is the same surfaces: the history is kept, so the
+    grain, unloading on its floor at the restart (dmax > delta), continues on
+    its un/reloading branch, not on first loading as a fresh fix would."""
+    text = header((-0.01, 0.01, -0.01, 0.01, -0.01, 0.01))
+    text += grain(1, (0.0, 0.0, A - 4e-5), (0.0, 0.0, 0.02))
+    text += ("region b block -0.005 0.005 -0.005 0.005 0 0.008 side in\nfix 1 all nve/sphere\n"
+             f"fix w all wall/gran/luding {LAW} region b\ntimestep {TC_KP / 200!r}\nrun 5\n"
+             "write_restart region.restart\n")
+    (tmp_path / "in.write").write_text(text)
+    run_lammps(["-in", "in.write"], tmp_path)
+    outs = {}
+    for tag, fid in (("same", "w"), ("fresh", "other")):
+        (tmp_path / f"in.{tag}").write_text(
+            "units si\natom_style sphere\nread_restart region.restart\nvariable up equal 0\n"
+            f"{redefined}\nfix 1 all nve/sphere\n"
+            f"fix {fid} all wall/gran/luding {LAW} region b contacts\n"
+            f"run 0\nwrite_dump all custom c.{tag} id f_{fid}[*] modify format float %.17g\n"
+            "run 100\n" + dump_state(f"final.{tag}"))
+        outs[tag] = run_lammps(["-in", f"in.{tag}"], tmp_path)
+    same, fresh = (read_state(tmp_path / f"c.{t}") for t in ("same", "fresh"))
+    print(f"\n{redefined.split()[2]}: same ID delta dmax k2 branch fn = {same[0, 1:]}, "
+          f"fresh fix {fresh[0, 1:]}")
+    assert fresh[0, 4] == 1                                  # a fresh fix: first loading
+    if reused:
+        assert same[0, 4] == 2 and same[0, 2] > same[0, 1]   # kept: unloading, dmax > delta
+        assert "another wall history than this fix" not in outs["same"]
+    else:
+        assert "another wall history than this fix" in outs["same"]
+        assert np.array_equal(same, fresh)
+        assert np.array_equal(read_state(tmp_path / "final.same"),
+                              read_state(tmp_path / "final.fresh"))
