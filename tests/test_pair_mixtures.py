@@ -14,7 +14,7 @@ from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
 from conftest import closed_form_en
 from lammps_helpers import (
-    A_REF, REFERENCE, RHO_REF, atoms, frozen_floor, lammps_session, lmp_box, pair_rows)
+    A_REF, REFERENCE, RHO_REF, atoms, frozen_floor, header, lammps_session, lmp_box, pair_rows)
 from mesocontact import impact
 from mesocontact.params import sphere_mass
 
@@ -258,13 +258,7 @@ def test_two_types_of_frozen_grains_never_interact(tmp_path):
     assert pe == pytest.approx(0.5 * (k1 * d) ** 2 / k2 - 0.5 * fa**2 / kca - fa * d, rel=1e-12)
 
 
-HYBRID = """units si
-atom_style sphere
-atom_modify map array
-comm_modify vel yes
-region box block -0.02 0.02 -0.02 0.02 -0.01 0.01
-create_box 3 box
-{grains}
+HYBRID = header((-0.02, 0.02, -0.02, 0.02, -0.01, 0.01), ntypes=3) + """{grains}
 set type * diameter 0.002
 set type * density 2000
 pair_style hybrid gran/luding gran/hooke {kn!r} NULL 0 NULL 0 0

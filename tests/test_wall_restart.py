@@ -229,6 +229,30 @@ def test_restart_with_another_history_layout_warns_and_starts_fresh(tmp_path):
     assert np.abs(kept[:, 1:4] - fresh[:, 1:4]).max() > 1e-3 * A
 
 
+def write_then_read_back(tmp_path, grain_line, wall, read_setup, read_wall, steps):
+    """Run a grain against ``fix w ... <wall>`` for 5 steps and write a restart;
+    read it back twice, defining ``fix w`` (the same ID: the stored history is
+    offered to it) and ``fix other`` with ``read_wall``, after ``read_setup``.
+    Returns the screens and each read-back's ``contacts`` row (id delta dmax k2
+    branch fn) at the setup; both end with a state dump final.same/.fresh
+    after ``steps`` more steps."""
+    text = header((-0.01, 0.01, -0.01, 0.01, -0.01, 0.01)) + grain_line
+    text += (f"{wall[0]}\nfix 1 all nve/sphere\nfix w all wall/gran/luding {LAW} {wall[1]}\n"
+             f"timestep {TC_KP / 200!r}\nrun 5\nwrite_restart w.restart\n")
+    (tmp_path / "in.write").write_text(text)
+    run_lammps(["-in", "in.write"], tmp_path)
+    outs = {}
+    for tag, fid in (("same", "w"), ("fresh", "other")):
+        (tmp_path / f"in.{tag}").write_text(
+            f"units si\natom_style sphere\nread_restart w.restart\n{read_setup}"
+            f"fix 1 all nve/sphere\nfix {fid} all wall/gran/luding {read_wall} contacts\n"
+            f"run 0\nwrite_dump all custom c.{tag} id f_{fid}[*] modify format float %.17g\n"
+            f"run {steps}\n" + dump_state(f"final.{tag}"))
+        outs[tag] = run_lammps(["-in", f"in.{tag}"], tmp_path)
+    same, fresh = (read_state(tmp_path / f"c.{t}") for t in ("same", "fresh"))
+    return outs, same, fresh
+
+
 def test_restart_into_another_wall_style_does_not_reuse_the_history(tmp_path):
     """Same check when the wall style changes under the same fix ID: a restart
     written by a ``region cylinder`` wall (two slots, each a surface tag and
@@ -238,22 +262,10 @@ def test_restart_into_another_wall_style_does_not_reuse_the_history(tmp_path):
     sits on the cylinder's floor cap at the restart (overlap 5e-5 m), the
     same floor as the zplane's: with a fresh history the contact is loading
     (fn = k1 delta - fa > 0)."""
-    text = header((-0.01, 0.01, -0.01, 0.01, -0.01, 0.01))
-    text += grain(1, (0.002, 0.0, A - 5e-5))
-    text += ("region c cylinder z 0 0 0.005 0 0.008 side in\nfix 1 all nve/sphere\n"
-             f"fix w all wall/gran/luding {LAW} region c\ntimestep {TC_KP / 200!r}\nrun 5\n"
-             "write_restart style.restart\n")
-    (tmp_path / "in.write").write_text(text)
-    run_lammps(["-in", "in.write"], tmp_path)
-    outs = {}
-    for tag, fid in (("same", "w"), ("fresh", "other")):
-        (tmp_path / f"in.{tag}").write_text(
-            "units si\natom_style sphere\nread_restart style.restart\nfix 1 all nve/sphere\n"
-            f"fix {fid} all wall/gran/luding {LAW} adhesion jumpin 1e-5 1 zplane 0 NULL contacts\n"
-            f"run 0\nwrite_dump all custom c.{tag} id f_{fid}[*] modify format float %.17g\n"
-            "run 200\n" + dump_state(f"final.{tag}"))
-        outs[tag] = run_lammps(["-in", f"in.{tag}"], tmp_path)
-    same, fresh = (read_state(tmp_path / f"c.{t}") for t in ("same", "fresh"))
+    outs, same, fresh = write_then_read_back(
+        tmp_path, grain(1, (0.002, 0.0, A - 5e-5)),
+        ("region c cylinder z 0 0 0.005 0 0.008 side in", "region c"), "",
+        f"{LAW} adhesion jumpin 1e-5 1 zplane 0 NULL", 200)
     print(f"\nafter read_restart: same ID delta dmax k2 branch fn = {same[0, 1:]}, "
           f"fresh fix {fresh[0, 1:]}")
     assert fresh[0, 4] == 1 and fresh[0, 5] > 0          # loading, repulsive
@@ -275,23 +287,10 @@ def test_restart_of_a_region_wall_reuses_the_history_only_of_the_same_region(tmp
     (still at rest: v_up = 0) is the same surfaces: the history is kept, so the
     grain, unloading on its floor at the restart (dmax > delta), continues on
     its un/reloading branch, not on first loading as a fresh fix would."""
-    text = header((-0.01, 0.01, -0.01, 0.01, -0.01, 0.01))
-    text += grain(1, (0.0, 0.0, A - 4e-5), (0.0, 0.0, 0.02))
-    text += ("region b block -0.005 0.005 -0.005 0.005 0 0.008 side in\nfix 1 all nve/sphere\n"
-             f"fix w all wall/gran/luding {LAW} region b\ntimestep {TC_KP / 200!r}\nrun 5\n"
-             "write_restart region.restart\n")
-    (tmp_path / "in.write").write_text(text)
-    run_lammps(["-in", "in.write"], tmp_path)
-    outs = {}
-    for tag, fid in (("same", "w"), ("fresh", "other")):
-        (tmp_path / f"in.{tag}").write_text(
-            "units si\natom_style sphere\nread_restart region.restart\nvariable up equal 0\n"
-            f"{redefined}\nfix 1 all nve/sphere\n"
-            f"fix {fid} all wall/gran/luding {LAW} region b contacts\n"
-            f"run 0\nwrite_dump all custom c.{tag} id f_{fid}[*] modify format float %.17g\n"
-            "run 100\n" + dump_state(f"final.{tag}"))
-        outs[tag] = run_lammps(["-in", f"in.{tag}"], tmp_path)
-    same, fresh = (read_state(tmp_path / f"c.{t}") for t in ("same", "fresh"))
+    outs, same, fresh = write_then_read_back(
+        tmp_path, grain(1, (0.0, 0.0, A - 4e-5), (0.0, 0.0, 0.02)),
+        ("region b block -0.005 0.005 -0.005 0.005 0 0.008 side in", "region b"),
+        f"variable up equal 0\n{redefined}\n", f"{LAW} region b", 100)
     print(f"\n{redefined.split()[2]}: same ID delta dmax k2 branch fn = {same[0, 1:]}, "
           f"fresh fix {fresh[0, 1:]}")
     assert fresh[0, 4] == 1                                  # a fresh fix: first loading
