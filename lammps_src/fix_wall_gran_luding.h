@@ -76,6 +76,8 @@ class FixWallGranLuding : public Fix {
     double seen_value[2];
   };
   static constexpr bigint NOT_SEEN = -(bigint(1) << 62);    // no step is ever this
+  // first value of the global restart entry (a wiggle origin is >= 0)
+  static constexpr double RESTART_MARK = -3.0;
   Bound bound[2];
   double cylradius;
   std::string region_id;

@@ -133,24 +133,34 @@ int FixWallGranLuding::layout_code() const
 void FixWallGranLuding::write_restart(FILE *fp)
 {
   if (comm->me != 0) return;
-  // the wiggle origin and the wall style, then (a region) the region's motion
-  int len = 2 * sizeof(double);
+  // a mark, the wiggle origin and the wall style, then (a region) the region's motion
+  int len = 3 * sizeof(double);
   if (region) region->length_restart_string(len);
   fwrite(&len, sizeof(int), 1, fp);
-  const double head[2] = {(double) time_origin, (double) wallstyle};
-  fwrite(head, sizeof(double), 2, fp);
+  const double head[3] = {RESTART_MARK, (double) time_origin, (double) wallstyle};
+  fwrite(head, sizeof(double), 3, fp);
   if (region) region->write_restart(fp);
 }
 
 void FixWallGranLuding::restart(char *buf)
 {
+  double first;
+  memcpy(&first, buf, sizeof(double));
+  if (first != RESTART_MARK) {
+    // an entry of an earlier version: the wiggle origin alone (8 bytes for a
+    // plane, a region's state after it); reading no further is safe, and a
+    // region wall then starts with a fresh history and motion
+    time_origin = (bigint) first;
+    if (region) region_changed = region_motion_reset = 1;
+    return;
+  }
   double head[2];
-  memcpy(head, buf, 2 * sizeof(double));
+  memcpy(head, buf + sizeof(double), 2 * sizeof(double));
   time_origin = (bigint) head[0];
   // a region reads its motion only from an entry a region wall wrote; the
   // per-grain history (kept per face) only from one of the same region
   if (region) {
-    const int start = 2 * sizeof(double);
+    const int start = 3 * sizeof(double);
     int n = start;
     if ((int) head[1] != REGION || !same_region_as_stored(buf + start)) region_changed = 1;
     if ((int) head[1] != REGION || !region->restart(buf, n)) region_motion_reset = 1;

@@ -83,7 +83,7 @@ PairGranLuding::PairGranLuding(LAMMPS *lmp) :
     timestep_pending(0)
 {
   first_used = -1;
-  radii_may_grow = grown_warned = 0;
+  radii_may_grow = grown_warned = sub_style_special = 0;
 
   // our declarations of LAMMPS internals are only valid for one version
   if (strcmp(lmp->version, LUDING_BUILT_FOR) != 0)
@@ -138,6 +138,7 @@ PairGranLuding::~PairGranLuding()
 void PairGranLuding::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  if (sub_style_special) check_special_bonds();    // hybrid's per-style factors
   (this->*kernel[evflag ? 1 : 0])();
   // what needs all ranks waits for a step on which all re-neighbour anyway
   if (neighbor->ago == 0) collective_checks();

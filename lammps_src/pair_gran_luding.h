@@ -57,6 +57,8 @@ class PairGranLuding : public Pair {
   void prepare_history_for_restart();
   void collective_checks();
   void check_radii();
+  void check_special_bonds();
+  void absorb_adapted_values();
 
  protected:
   // per type pair, row-major (ntypes+1)^2: the numbers as given in pair_coeff
@@ -121,6 +123,7 @@ class PairGranLuding : public Pair {
   int inserting;           // a fix pour or fix deposit may bring grains of new types
   int timestep_pending;    // some type had no grains at the last time-step check
   int radii_may_grow;      // a fix adapt may change radii during the run
+  int sub_style_special;   // bonded grains under pair_style hybrid: check at compute()
   int grown_warned;
   void allocate();
   void mix_and_derive();

@@ -103,12 +103,15 @@ void PairGranLuding::mix_and_derive()
   const int n = atom->ntypes;
   any_adhesion = any_jumpin = any_damping = any_tangential = any_rolling = any_twisting = 0;
   used.assign((size_t) stride * stride, 0);
+  const bool sub_style = force->pair && force->pair != this && force->pair->setflag;
 
   for (int i = 1; i <= n; i++) {
     for (int j = i; j <= n; j++) {
       // under pair_style hybrid a type pair may belong to another style:
-      // neither set here nor mixable from I I and J J set here
-      if (!setflag[i][j] && !(setflag[i][i] && setflag[j][j])) {
+      // ours when set here, or when hybrid leaves it unset and mixes it
+      // from I I and J J, both set here
+      const bool assigned_elsewhere = sub_style && force->pair->setflag[i][j];
+      if (!setflag[i][j] && !(setflag[i][i] && setflag[j][j] && !assigned_elsewhere)) {
         Coeffs none = Coeffs();
         derive(none);
         table[i * stride + j] = table[j * stride + i] = none;
@@ -190,24 +193,25 @@ void PairGranLuding::init_style()
     error->all(FLERR, "pair gran/luding requires ghost atoms to store velocities: add "
                "'comm_modify vel yes' to the input");
 
-  // a grain of zero radius has no contact geometry (a12 = 0)
+  adapted.assign((size_t) stride * stride, 0);    // each run mixes unset pairs afresh
+  mix_and_derive();
+  // under hybrid this style's special factors are in place only in compute()
+  sub_style_special = atom->molecular != Atom::ATOMIC && force->pair != this;
+  if (!sub_style_special) check_special_bonds();
+
+  // a grain of zero radius has no contact geometry (a12 = 0); under hybrid
+  // only the types this style computes matter
+  std::vector<char> type_used(atom->ntypes + 1, 0);
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = 1; j <= atom->ntypes; j++)
+      if (pair_used(i, j)) type_used[i] = 1;
   double smallest = INFINITY, all_smallest;
-  for (int i = 0; i < atom->nlocal; i++) smallest = MIN(smallest, atom->radius[i]);
+  for (int i = 0; i < atom->nlocal; i++)
+    if (type_used[atom->type[i]]) smallest = MIN(smallest, atom->radius[i]);
   MPI_Allreduce(&smallest, &all_smallest, 1, MPI_DOUBLE, MPI_MIN, world);
   if (!(all_smallest > 0.0))
     error->all(FLERR, "pair gran/luding: every grain needs a radius > 0, found {} (point "
                "particles have no contact geometry)", all_smallest);
-
-  // bonded grains (special_bonds): a partner either touches or does not; a
-  // fraction of a hysteretic contact force has no meaning
-  if (atom->molecular != Atom::ATOMIC)
-    for (int k = 1; k <= 3; k++)
-      if (force->special_lj[k] != 0.0 && force->special_lj[k] != 1.0)
-        error->all(FLERR, "pair gran/luding: special_bonds lj factor {} ({}) must be 0 (bonded "
-                   "grains do not touch) or 1 (they touch like any pair)", k,
-                   force->special_lj[k]);
-  adapted.assign((size_t) stride * stride, 0);    // each run mixes unset pairs afresh
-  mix_and_derive();
   if (any_tangential && (!atom->omega_flag || !atom->torque_flag))
     error->all(FLERR, "pair gran/luding: tangential friction requires per-atom omega and torque "
                "(use atom_style sphere)");
@@ -415,6 +419,18 @@ void PairGranLuding::collective_checks()
    without (a size list) once it has eaten half the skin
 ------------------------------------------------------------------------- */
 
+void PairGranLuding::check_special_bonds()
+{
+  // bonded grains (special_bonds): a partner either touches or does not; a
+  // fraction of a hysteretic contact force has no meaning.  Under hybrid the
+  // factors of this sub-style are in force->special_lj only during compute()
+  if (atom->molecular == Atom::ATOMIC) return;
+  for (int k = 1; k <= 3; k++)
+    if (force->special_lj[k] != 0.0 && force->special_lj[k] != 1.0)
+      error->all(FLERR, "pair gran/luding: special_bonds lj factor {} ({}) must be 0 (bonded "
+                 "grains do not touch) or 1 (they touch like any pair)", k, force->special_lj[k]);
+}
+
 void PairGranLuding::check_radii()
 {
   const int n = atom->ntypes;
@@ -427,8 +443,10 @@ void PairGranLuding::check_radii()
   MPI_Allreduce(local.data(), all.data(), 2 * (n + 1), MPI_DOUBLE, MPI_MAX, world);
   const double slack = beyond_contact ? 0.0 : 0.5 * neighbor->skin;
   for (int t = 1; t <= n; t++) {
-    const double built = MAX(maxrad_dynamic[t], maxrad_frozen[t]);
-    const double now = MAX(all[t], all[n + 1 + t]);
+    // mobile and frozen grains enter different cutoffs (init_one)
+    const bool mobile_grew = all[t] > maxrad_dynamic[t] + slack;
+    const double built = mobile_grew ? maxrad_dynamic[t] : maxrad_frozen[t];
+    const double now = mobile_grew ? all[t] : all[n + 1 + t];
     if (now > built + slack) {
       grown_warned = 1;
       if (comm->me == 0)
@@ -446,6 +464,8 @@ void PairGranLuding::check_radii()
 
 double PairGranLuding::init_one(int i, int j)
 {
+  absorb_adapted_values();    // fix adapt under pair_style hybrid
+
   // cutoff = sum of the largest radii of the two types, for dynamic/dynamic
   // and dynamic/frozen pairs (not frozen/frozen), plus the adhesion range
   double cutoff = maxrad_dynamic[i] + maxrad_dynamic[j];
@@ -477,6 +497,20 @@ double PairGranLuding::init_one(int i, int j)
 
 void PairGranLuding::reinit()
 {
+  absorb_adapted_values();
+  Pair::reinit();    // cutoffs, unchanged: the adhesion range is fixed
+}
+
+/* ----------------------------------------------------------------------
+   take the values fix adapt wrote into the extract() arrays: validated by
+   the pair_coeff rules, then mixed and dispatched again.  Called by
+   reinit() and, since pair_style hybrid re-initialises its sub-styles
+   through init_one() only, by init_one(); a no-op when nothing changed
+------------------------------------------------------------------------- */
+
+void PairGranLuding::absorb_adapted_values()
+{
+  bool any_change = false;
   const char *command = "fix adapt on pair gran/luding";
   const int n = atom->ntypes;
   for (int i = 1; i <= n; i++) {
@@ -507,6 +541,7 @@ void PairGranLuding::reinit()
         changed = true;
       }
       if (!changed) continue;
+      any_change = true;
       validate_coeffs(error, fmt::format("{} (types {} {})", command, i, j), c);
       // an unset pair keeps its adapted values until the next run's init mixes it
       // again (as LAMMPS's own styles do), without becoming a set pair
@@ -514,7 +549,7 @@ void PairGranLuding::reinit()
       if (!setflag[i][j]) adapted[i * stride + j] = 1;
     }
   }
+  if (!any_change) return;
   mix_and_derive();
   choose_kernel();
-  Pair::reinit();    // cutoffs, unchanged: the adhesion range is fixed
 }

@@ -19,7 +19,7 @@ import re
 import numpy as np
 import pytest
 
-from lammps_helpers import A, lammps_error, lammps_session, load, run_lammps
+from lammps_helpers import A, atoms, lammps_error, lammps_session, load, run_lammps
 
 PHI_F = 0.05
 A12 = A                                # two equal grains: 2 a a / (a + a)
@@ -233,3 +233,36 @@ def test_an_adapted_unset_pair_is_mixed_again_at_the_next_run(tmp_path):
         print(f"\nreset {reset}: during {during:.6g} N (k1 = 200), after {after:.6g} N (k1 = 300)")
         assert -during == pytest.approx(200.0 * delta, rel=1e-12)
         assert -after == pytest.approx(300.0 * delta, rel=1e-12)
+
+
+@pytest.mark.parametrize("pair", ["1 1", "1 2"])
+def test_fix_adapt_reaches_gran_luding_under_pair_style_hybrid(pair):
+    """Under ``pair_style hybrid gran/luding zero`` fix adapt re-initialises the
+    sub-style through init_one() only; the adapted k1 = 50 must still set the
+    force k1 delta (eq. 6, first loading) of the adapted pair (1 1, or the
+    mixed 1 2), and when 1 1 is adapted the mixed 1 2 follows (harmonic mean
+    with k1_22 = 300, docs/model.md sec. 2.2).  Two held pairs, 1 1 and 1 2,
+    at delta = 1e-3 a.  To 1e-12 relative."""
+    delta, k1_after = 1e-3 * A, 50.0
+    x1, x2 = -A + delta / 2, A - delta / 2
+    text = "\n".join([
+        "units si", "atom_style sphere", "atom_modify map array", "comm_modify vel yes",
+        "region box block -0.01 0.01 -0.01 0.01 -0.005 0.005", "create_box 3 box",
+        f"create_atoms 1 single {x1!r} 0 0 units box", f"create_atoms 1 single {x2!r} 0 0 units box",
+        f"create_atoms 1 single {x1!r} 0.005 0 units box",
+        f"create_atoms 2 single {x2!r} 0.005 0 units box",
+        f"set atom * diameter {2 * A!r}", "set atom * density 2000",
+        "pair_style hybrid gran/luding zero 0.004",
+        "pair_coeff 1 1 gran/luding 100 500 100 0.05", "pair_coeff 2 2 gran/luding 300 500 100 0.05",
+        "pair_coeff * 3 zero", "timestep 1e-6",
+        f"variable k equal {k1_after!r}", f"fix a all adapt 1 pair gran/luding k1 {pair} v_k",
+        "run 0", ""])
+    with lammps_session() as lmp:
+        lmp.commands_string(text)
+        f = atoms(lmp)["f"]
+    harmonic = lambda a, b: 2 * a * b / (a + b)     # noqa: E731
+    k11 = k1_after if pair == "1 1" else 100.0
+    k12 = k1_after if pair == "1 2" else harmonic(k11, 300.0)
+    print(f"\nadapted k1 {pair} = {k1_after}: f11 {f[1, 0]:.6g} N, f12 {f[3, 0]:.6g} N")
+    assert f[1, 0] == pytest.approx(k11 * delta, rel=1e-12)
+    assert f[3, 0] == pytest.approx(k12 * delta, rel=1e-12)

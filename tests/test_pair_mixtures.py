@@ -356,3 +356,62 @@ def test_a_fraction_of_a_contact_for_bonded_grains_is_an_error():
             lmp.commands_string(BONDED.format(x2=0.002 - 2e-5, lj="0.5"))
     message = str(err.value)
     assert "special_bonds lj factor 1 (0.5) must be 0" in message, message
+
+
+HYBRID_OWNED = header((-0.02, 0.02, -0.02, 0.02, -0.01, 0.01), ntypes=3) + """{grains}
+set type * diameter 0.002
+set type * density 2000
+set type 3 diameter 0
+pair_style hybrid gran/luding gran/hooke {kn!r} NULL 0 NULL 0 0 zero 0.004
+pair_coeff 1 1 gran/luding 100 500 100 0.05
+pair_coeff 2 2 gran/luding 150 600 80 0.04 unloading sqrt
+pair_coeff 1 2 gran/hooke
+pair_coeff * 3 zero
+run 0
+"""
+
+
+def test_under_hybrid_pairs_owned_by_other_styles_are_not_mixed_or_checked():
+    """Types 1 (linear unloading) and 2 (sqrt) in gran/luding cannot be mixed,
+    but 1 2 belongs to gran/hooke here, and type 3 (point particles, radius 0)
+    only to ``zero``: gran/luding must neither refuse the unmixable pair nor the
+    radius it never sees.  Forces at rest, delta = 2e-5 m: k1 delta for 1 1 and
+    2 2 (first loading, either unloading rule), kn delta for the gran/hooke
+    pair 1 2.  To 1e-12 relative."""
+    delta, kn = 2e-5, 2000.0
+    lines = []
+    for k, (ti, tj) in enumerate([(1, 1), (2, 2), (1, 2)]):
+        y = -0.015 + 0.01 * k
+        lines += [f"create_atoms {ti} single 0 {y!r} 0 units box",
+                  f"create_atoms {tj} single {0.002 - delta!r} {y!r} 0 units box"]
+    lines.append("create_atoms 3 single 0.015 0.015 0 units box")
+    with lammps_session() as lmp:
+        lmp.commands_string(HYBRID_OWNED.format(grains="\n".join(lines), kn=kn))
+        a = atoms(lmp)
+    got = a["f"][1:6:2, 0]
+    assert got == pytest.approx([100.0 * delta, 150.0 * delta, kn * delta], rel=1e-12)
+
+
+@pytest.mark.parametrize("own, refused", [("0 1 1", False), ("0.5 1 1", True)])
+def test_under_hybrid_the_sub_style_s_own_special_factors_count(own, refused):
+    """``pair_modify pair gran/luding special lj ...`` under ``pair_style hybrid
+    gran/luding`` gives the sub-style its own
+    factors (hybrid puts them in place during its compute): with its own
+    ``lj 0`` the bonded pair does not touch although the global factor is 0.5;
+    its own 0.5 is refused."""
+    delta = 2e-5
+    text = BONDED.format(x2=0.002 - delta, lj="0.5").replace(
+        "pair_style gran/luding\npair_coeff * * 100 500 100 0.05",
+        "pair_style hybrid gran/luding\npair_coeff * * gran/luding 100 500 100 0.05\n"
+        f"pair_modify pair gran/luding special lj {own}")
+    # (hybrid's single() refuses per-style factors: no pair/local here)
+    text = text.replace("compute pl all pair/local p1 force\n", "").replace(
+        "compute n all reduce sum c_pl[1] inputs local\nthermo_style custom step c_n\n", "")
+    with lammps_session() as lmp:
+        if refused:
+            with pytest.raises(Exception, match=r"special_bonds lj factor 1 \(0.5\) must be 0"):
+                lmp.commands_string(text)
+            return
+        lmp.commands_string(text)
+        f = atoms(lmp)["f"]
+    assert f[1, 0] == 0.0 and f[3, 0] == pytest.approx(100.0 * delta, rel=1e-12)
