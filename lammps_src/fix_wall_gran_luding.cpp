@@ -315,14 +315,10 @@ void FixWallGranLuding::init()
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "{} does not support run_style respa (use run_style verlet)", COMMAND);
 
-  // a grain of zero radius has no contact geometry (a12 = 0), as for the pair style
-  double smallest = INFINITY, all_smallest;
+  double smallest = INFINITY;
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) smallest = MIN(smallest, atom->radius[i]);
-  MPI_Allreduce(&smallest, &all_smallest, 1, MPI_DOUBLE, MPI_MIN, world);
-  if (!(all_smallest > 0.0))
-    error->all(FLERR, "{}: every grain in the group needs a radius > 0, found {} (point "
-               "particles have no contact geometry)", COMMAND, all_smallest);
+  require_positive_radii(error, world, COMMAND, " in the group", smallest);
 
   if (wallstyle == ZCYLINDER) {
     double big = 0.0, any;

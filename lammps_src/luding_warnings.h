@@ -1,7 +1,8 @@
 /* -*- c++ -*- ----------------------------------------------------------
-   mesocontact: the two warnings of gran/luding and fix wall/gran/luding,
-   worded once (docs/model.md sec. 14): an unsafe time step and an overlap
-   deeper than the model is meant for.  Both are reported once, from rank 0.
+   mesocontact: the messages gran/luding and fix wall/gran/luding share,
+   worded once: the two warnings (docs/model.md sec. 14), an unsafe time
+   step and an overlap deeper than the model is meant for, each reported
+   once from rank 0, and the error for a grain without a radius.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_LUDING_WARNINGS_H
@@ -47,6 +48,19 @@ namespace Luding {
                      "{} by step {}; the contact model is not meant for such deformations "
                      "(impact too fast or kp too soft for these grains)",
                      what, step);
+  }
+
+  // Collective: a grain of zero radius has no contact geometry (a12 = 0).
+  // `smallest` is this rank's smallest radius among the grains `command`
+  // touches (INFINITY if none); `which` narrows "every grain" in the message.
+  inline void require_positive_radii(Error *error, MPI_Comm world, const std::string &command,
+                                     const std::string &which, double smallest)
+  {
+    double all_smallest;
+    MPI_Allreduce(&smallest, &all_smallest, 1, MPI_DOUBLE, MPI_MIN, world);
+    if (!(all_smallest > 0.0))
+      error->all(FLERR, "{}: every grain{} needs a radius > 0, found {} (point particles have "
+                 "no contact geometry)", command, which, all_smallest);
   }
 
 }    // namespace Luding

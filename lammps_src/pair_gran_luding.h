@@ -128,6 +128,7 @@ class PairGranLuding : public Pair {
   void allocate();
   void mix_and_derive();
   void find_max_radii();
+  void largest_radii_present(std::vector<double> &dynamic, std::vector<double> &frozen) const;
   void check_timestep();
   void create_history_fix();
   std::string coeff_string(int i, int j) const;

@@ -199,19 +199,15 @@ void PairGranLuding::init_style()
   sub_style_special = atom->molecular != Atom::ATOMIC && force->pair != this;
   if (!sub_style_special) check_special_bonds();
 
-  // a grain of zero radius has no contact geometry (a12 = 0); under hybrid
-  // only the types this style computes matter
+  // under hybrid only the types this style computes need a radius
   std::vector<char> type_used(atom->ntypes + 1, 0);
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = 1; j <= atom->ntypes; j++)
       if (pair_used(i, j)) type_used[i] = 1;
-  double smallest = INFINITY, all_smallest;
+  double smallest = INFINITY;
   for (int i = 0; i < atom->nlocal; i++)
     if (type_used[atom->type[i]]) smallest = MIN(smallest, atom->radius[i]);
-  MPI_Allreduce(&smallest, &all_smallest, 1, MPI_DOUBLE, MPI_MIN, world);
-  if (!(all_smallest > 0.0))
-    error->all(FLERR, "pair gran/luding: every grain needs a radius > 0, found {} (point "
-               "particles have no contact geometry)", all_smallest);
+  require_positive_radii(error, world, "pair gran/luding", "", smallest);
   if (any_tangential && (!atom->omega_flag || !atom->torque_flag))
     error->all(FLERR, "pair gran/luding: tangential friction requires per-atom omega and torque "
                "(use atom_style sphere)");
@@ -246,26 +242,36 @@ void PairGranLuding::find_max_radii()
   freeze_group_bit = 0;
   for (auto *ifix : modify->get_fix_by_style("^freeze")) freeze_group_bit |= ifix->groupbit;
 
-  const int n = atom->ntypes;
-  std::vector<double> dynamic(n + 1, 0.0), frozen(n + 1, 0.0);
-  for (int i = 1; i <= n; i++) {
+  largest_radii_present(maxrad_dynamic, maxrad_frozen);
+  for (int i = 1; i <= atom->ntypes; i++) {
     for (const char *inserter : {"^pour", "^deposit"}) {
       for (auto *ifix : modify->get_fix_by_style(inserter)) {
         int itype = i;
         auto *maxrad = (double *) ifix->extract("radius", itype);
-        if (maxrad && *maxrad > dynamic[i]) dynamic[i] = *maxrad;
+        if (maxrad && *maxrad > maxrad_dynamic[i]) maxrad_dynamic[i] = *maxrad;
       }
     }
   }
-  const double *radius = atom->radius;
-  const int *mask = atom->mask;
-  const int *type = atom->type;
+}
+
+/* ----------------------------------------------------------------------
+   collective: the largest radius per type of the grains present, mobile
+   and held by fix freeze (freeze_group_bit) apart
+------------------------------------------------------------------------- */
+
+void PairGranLuding::largest_radii_present(std::vector<double> &dynamic,
+                                           std::vector<double> &frozen) const
+{
+  const int n = atom->ntypes;
+  std::vector<double> local(2 * (n + 1), 0.0), all(2 * (n + 1));
   for (int i = 0; i < atom->nlocal; i++) {
-    double &slot = (mask[i] & freeze_group_bit) ? frozen[type[i]] : dynamic[type[i]];
-    slot = MAX(slot, radius[i]);
+    const int t = atom->type[i];
+    double &slot = (atom->mask[i] & freeze_group_bit) ? local[n + 1 + t] : local[t];
+    slot = MAX(slot, atom->radius[i]);
   }
-  MPI_Allreduce(dynamic.data(), maxrad_dynamic.data(), n + 1, MPI_DOUBLE, MPI_MAX, world);
-  MPI_Allreduce(frozen.data(), maxrad_frozen.data(), n + 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(local.data(), all.data(), 2 * (n + 1), MPI_DOUBLE, MPI_MAX, world);
+  dynamic.assign(all.begin(), all.begin() + n + 1);
+  frozen.assign(all.begin() + n + 1, all.end());
 }
 
 /* ----------------------------------------------------------------------
@@ -433,20 +439,14 @@ void PairGranLuding::check_special_bonds()
 
 void PairGranLuding::check_radii()
 {
-  const int n = atom->ntypes;
-  std::vector<double> local(2 * (n + 1), 0.0), all(2 * (n + 1));
-  for (int i = 0; i < atom->nlocal; i++) {
-    const int t = atom->type[i];
-    double &slot = (atom->mask[i] & freeze_group_bit) ? local[n + 1 + t] : local[t];
-    slot = MAX(slot, atom->radius[i]);
-  }
-  MPI_Allreduce(local.data(), all.data(), 2 * (n + 1), MPI_DOUBLE, MPI_MAX, world);
+  std::vector<double> dynamic, frozen;
+  largest_radii_present(dynamic, frozen);
   const double slack = beyond_contact ? 0.0 : 0.5 * neighbor->skin;
-  for (int t = 1; t <= n; t++) {
+  for (int t = 1; t <= atom->ntypes; t++) {
     // mobile and frozen grains enter different cutoffs (init_one)
-    const bool mobile_grew = all[t] > maxrad_dynamic[t] + slack;
+    const bool mobile_grew = dynamic[t] > maxrad_dynamic[t] + slack;
     const double built = mobile_grew ? maxrad_dynamic[t] : maxrad_frozen[t];
-    const double now = mobile_grew ? all[t] : all[n + 1 + t];
+    const double now = mobile_grew ? dynamic[t] : frozen[t];
     if (now > built + slack) {
       grown_warned = 1;
       if (comm->me == 0)
@@ -464,7 +464,8 @@ void PairGranLuding::check_radii()
 
 double PairGranLuding::init_one(int i, int j)
 {
-  absorb_adapted_values();    // fix adapt under pair_style hybrid
+  // hybrid re-initialises its sub-styles for fix adapt through init_one alone
+  if (force->pair != this) absorb_adapted_values();
 
   // cutoff = sum of the largest radii of the two types, for dynamic/dynamic
   // and dynamic/frozen pairs (not frozen/frozen), plus the adhesion range

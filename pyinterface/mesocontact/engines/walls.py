@@ -58,10 +58,10 @@ def _finite(name, value):
 
 def _time_step(dt):
     """The time step a moving wall is advanced with: finite and > 0."""
-    if isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating)) \
-            or not (math.isfinite(dt) and dt > 0.0):
-        raise ValueError(f"PlaneWall: dt ({dt!r}) must be a finite number > 0")
-    return float(dt)
+    dt = _finite("dt", dt)
+    if not dt > 0.0:
+        raise ValueError(f"PlaneWall: dt ({dt!r}) must be > 0")
+    return dt
 
 
 @dataclass(frozen=True)
