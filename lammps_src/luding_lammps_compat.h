@@ -1,11 +1,18 @@
 /* -*- c++ -*- ----------------------------------------------------------
-   mesocontact: the two LAMMPS interfaces the PyPI wheel does not ship.
+   mesocontact: what differs between the LAMMPS versions we build against
+   (2 Aug 2023 to 4 Jul 2026), in one place.
 
-   Inside a LAMMPS source tree (or with -DLAMMPS_SOURCE_DIR) the real
-   headers are found and used.  Otherwise we declare the smallest subset we
-   need, written for exactly one LAMMPS version (LUDING_LAMMPS_VERSION, set
-   by CMakeLists.txt from the wheel's LAMMPS config); the pair style refuses
-   to run under any other version, because these layouts may change.
+   The PyPI wheels ship 41 public headers but not fix_neigh_history.h nor
+   lammpsplugin.h.  Inside a LAMMPS source tree (in-tree build, or the
+   plugin built with -DLAMMPS_SOURCE_DIR) the real headers are used.  Built
+   against a wheel we declare the small subset we need; it is the same in
+   every supported version (checked against the trees of 4 Feb 2025 and
+   4 Jul 2026 and by the test runs on the 2023, 2024 and 2025 wheels,
+   docs/install.md).  The plugin refuses to run in a LAMMPS other than the
+   one it was built for (luding_plugin.cpp), because layouts may change.
+
+   Apart from these declarations the styles use only API present in every
+   supported version, so nothing else needs bridging here.
 ------------------------------------------------------------------------- */
 
 #ifndef LMP_LUDING_LAMMPS_COMPAT_H
@@ -33,13 +40,13 @@
 #elif defined(LUDING_LAMMPS_VERSION)
 #define LUDING_BUILT_FOR LUDING_LAMMPS_VERSION
 #else
-#error "define LUDING_LAMMPS_VERSION (e.g. \"22 Jul 2025\") or build with the LAMMPS headers"
+#error "define LUDING_LAMMPS_VERSION (e.g. \"22 Jul 2025\") or build inside a LAMMPS tree"
 #endif
 
 #ifndef LUDING_HAVE_FIX_NEIGH_HISTORY_H
 namespace LAMMPS_NS {
-// Leading public data members of FixNeighHistory in LAMMPS 22 Jul 2025
-// (src/fix_neigh_history.h).  Never constructed here: we only read the
+// Leading public data members of FixNeighHistory (src/fix_neigh_history.h),
+// unchanged from 2 Aug 2023 to 4 Jul 2026.  Never constructed here: we only read the
 // members of the instance LAMMPS creates from "fix ID all NEIGH_HISTORY n".
 class FixNeighHistory : public Fix {
  public:
@@ -55,7 +62,7 @@ class FixNeighHistory : public Fix {
 #endif
 
 #ifndef LUDING_HAVE_LAMMPSPLUGIN_H
-// src/lammpsplugin.h of LAMMPS 22 Jul 2025: the C entry point of a plugin
+// src/lammpsplugin.h (unchanged since 2021): the C entry point of a plugin
 extern "C" {
 typedef void *(lammpsplugin_factory1)(void *);
 typedef void *(lammpsplugin_factory2)(void *, int, char **);

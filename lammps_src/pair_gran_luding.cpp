@@ -85,14 +85,6 @@ PairGranLuding::PairGranLuding(LAMMPS *lmp) :
   first_used = -1;
   radii_may_grow = grown_warned = sub_style_special = 0;
 
-  // our declarations of LAMMPS internals are only valid for one version
-  if (strcmp(lmp->version, LUDING_BUILT_FOR) != 0)
-    error->all(FLERR,
-               "pair gran/luding was built for LAMMPS version '{}' but this is LAMMPS '{}': "
-               "reinstall mesocontact in this environment (pip install --force-reinstall "
-               "<mesocontact source>) or build it with -DLAMMPS_SOURCE_DIR=<your lammps/src>",
-               LUDING_BUILT_FOR, lmp->version);
-
   single_enable = 1;
   no_virial_fdotr_compute = 1;
   finitecutflag = 1;

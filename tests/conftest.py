@@ -1,5 +1,6 @@
 """Shared test fixtures: the paper's reference grains (docs/model.md sec. 9)."""
 
+import functools
 import math
 import os
 import shutil
@@ -29,6 +30,21 @@ def last_crossing(x, y, level):
     interpolation between the two points that bracket it)."""
     k = max(n for n in range(len(y) - 1) if (y[n] - level) * (y[n + 1] - level) <= 0)
     return x[k] + (x[k + 1] - x[k]) * (level - y[k]) / (y[k + 1] - y[k])
+
+
+@functools.lru_cache(maxsize=None)
+def lammps_version():
+    """The version number (YYYYMMDD) of this environment's LAMMPS."""
+    import lammps
+    with lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"]) as lmp:
+        return lmp.version()
+
+
+def reduce_local():
+    """What ``compute reduce`` of a local vector needs: the ``inputs local``
+    keyword from LAMMPS 7 Feb 2024 on (later versions refuse local inputs
+    without it), nothing before (2 Aug 2023 has no such keyword)."""
+    return " inputs local" if lammps_version() >= 20240207 else ""
 
 
 def venv_command(name):

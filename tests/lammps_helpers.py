@@ -24,7 +24,8 @@ import numpy as np
 import pytest
 from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
-from conftest import REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_RADIUS, venv_command
+from conftest import (REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_RADIUS, reduce_local,
+                      venv_command)
 from mesocontact import Params
 from mesocontact.engines.lammps import open_lammps
 from mesocontact.params import sphere_mass
@@ -60,6 +61,16 @@ def run_lammps(args, cwd, nproc=1, timeout=240):
     out = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
     assert out.returncode == 0 and "ERROR" not in out.stdout, out.stdout[-3000:] + out.stderr
     return out.stdout
+
+
+def extract_pair(lmp, name):
+    """``lmp.extract_pair(name)``: LAMMPS's Python module has it from 29 Aug 2024 on;
+    with an older LAMMPS the test stops here with a skip that says so (what it
+    asserted before this call has passed)."""
+    if not hasattr(lmp, "extract_pair"):
+        pytest.skip(f"lammps.extract_pair is in LAMMPS's Python module from 29 Aug 2024 on; "
+                    f"this is LAMMPS {lmp.version()} (the checks before it passed)")
+    return lmp.extract_pair(name)
 
 
 def atoms(lmp):
@@ -429,7 +440,7 @@ def two_grain_input(p, v, dt, gap, record=None, radius=A_REF, density=RHO_REF):
 def record_lines(record):
     if record is None:
         return []
-    return ["compute dm all reduce max c_pl[2] inputs local",
+    return ["compute dm all reduce max c_pl[2]" + reduce_local(),
             f'fix rec all print 1 "$(step) $(x[1]:%.17g) $(x[2]:%.17g) $(vx[1]:%.17g) '
             f'$(vx[2]:%.17g) $(ke:%.17g) $(pe:%.17g) $(c_dm:%.17g)" file {record} screen no']
 

@@ -61,11 +61,13 @@ def test_there_are_examples():
         assert name in names
 
 
+@pytest.mark.compat
 @pytest.mark.parametrize("path", LAMMPS_INPUTS, ids=os.path.basename)
 def test_lammps_example_runs_quick(path, quick_output):
     quick_output(os.path.basename(path))
 
 
+@pytest.mark.compat
 def test_in_die_peak_balances_floor_piston_and_weight(quick_output):
     """At the quasi-static peak F_floor + F_piston + F_side + M g = -M dv_cm/dt ~ 0
     (momentum of the grains; docs in in.die). Measured in quick mode: 0.7 % of the
@@ -88,6 +90,7 @@ def test_in_die_peak_balances_floor_piston_and_weight(quick_output):
     assert unload[-1] < 0.01 * stress   # the piston left the bed
 
 
+@pytest.mark.compat
 def test_in_pour_box_floor_carries_the_weight(quick_output):
     """Frictionless side walls push horizontally only: at rest the floor carries the
     whole weight. Averaged over the window T, momentum leaves F_floor + M g =
@@ -118,6 +121,7 @@ def test_in_pour_box_floor_carries_the_weight(quick_output):
     assert 0.45 < phi < 0.64   # below random close packing; the wall layers are looser
 
 
+@pytest.mark.compat
 def test_in_hopper_discharge_balances_and_stays_inside_the_cone(quick_output):
     """in.hopper quick: 200 grains poured into a conical hopper, the plug under the
     orifice removed, 0.1 s of discharge.  Count balance, exact: every grain is
@@ -157,6 +161,7 @@ def test_in_hopper_discharge_balances_and_stays_inside_the_cone(quick_output):
     assert 0.0 < overlap < 0.1 and excess < 0.0
 
 
+@pytest.mark.compat
 def test_in_substrate_outcomes(tmp_path):
     """Deposited (v < v_f^a, eq. 20), rebound, deposited (chi_c1 < chi < chi_c2, eqs. 31,
     35), rebound; the fast rebound is eq. 28 at chi = 2.477 (1 - A = eta (1+beta)/(1+beta+eta)
@@ -178,6 +183,7 @@ def test_in_substrate_outcomes(tmp_path):
     assert float(lines[1][3]) == pytest.approx(slow.e, abs=1e-3)
 
 
+@pytest.mark.compat
 def test_in_substrate_wall_outcomes(quick_output):
     """The same four speeds on a plane wall (docs/model.md sec. 11: mr = m, a12 = 2a,
     so v_p = sqrt(k1/m) kp/(kp-k1) phi_f 2a = 0.4118 m/s, eq. 13): deposited below
@@ -208,6 +214,7 @@ def test_in_substrate_wall_outcomes(quick_output):
     assert float(lines[1][3]) == pytest.approx(slow.e, abs=1e-3)
 
 
+@pytest.mark.compat
 def test_in_impact_prints_eq27(tmp_path):
     out = run_lammps(os.path.join(EXAMPLES, "in.impact"), tmp_path)
     e = float(re.search(r"chi = 0.34\s+e = (\S+)", out).group(1))

@@ -20,6 +20,9 @@ import pytest
 from conftest import REFERENCE_DENSITY, REFERENCE_MR, REFERENCE_RADIUS, closed_form_en
 from mesocontact import Params, impact
 
+#: part of the subset run on every supported LAMMPS (tools/check_wheels.py)
+pytestmark = pytest.mark.compat
+
 TOLERANCE = 2e-3
 
 

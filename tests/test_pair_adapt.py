@@ -19,7 +19,8 @@ import re
 import numpy as np
 import pytest
 
-from lammps_helpers import A, atoms, lammps_error, lammps_session, load, run_lammps
+from conftest import reduce_local
+from lammps_helpers import A, atoms, extract_pair, lammps_error, lammps_session, load, run_lammps
 
 PHI_F = 0.05
 A12 = A                                # two equal grains: 2 a a / (a + a)
@@ -36,7 +37,7 @@ def held_pair(delta, ntypes=1, coeffs=("* * 100 500 100 0.05",)):
              "pair_style gran/luding"] + [f"pair_coeff {c}" for c in coeffs] + [
              "neighbor 1e-4 bin", "timestep 1e-6",
              "compute pl all pair/local p1 p2 p3 p4",
-             "compute dm all reduce max c_pl[2] inputs local"]
+             "compute dm all reduce max c_pl[2]" + reduce_local()]
     return "\n".join(lines) + "\n"
 
 
@@ -61,7 +62,7 @@ def test_adapted_k1_of_one_type_sets_the_first_loading_force_of_the_mixed_pair(t
             held_pair(delta, 2, ("1 1 100 500 100 0.05", f"2 2 {k1_22!r} 500 100 0.05"))
             + "variable k1 equal 100+3*step\n"
             "fix ad all adapt 1 pair gran/luding k1 1 1 v_k1\n" + record(rec) + "run 100\n")
-        after = lmp.extract_pair("k1")
+        after = extract_pair(lmp, "k1")
         after = (after[1][1], after[1][2])
     r = load(rec)
     step, fx, dmax = r.T

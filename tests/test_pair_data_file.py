@@ -11,8 +11,9 @@ import numpy as np
 import pytest
 
 from lammps_helpers import (
-    LATTICE_STATE, TYPE_RADII, atoms, coeffs_line, copy_scene, k2_rule, lammps_session,
-    lattice_input, lmp_box, min_image, pair_rows, read_state, run_lammps, sticky_lattice)
+    LATTICE_STATE, TYPE_RADII, atoms, coeffs_line, copy_scene, extract_pair, k2_rule,
+    lammps_session, lattice_input, lmp_box, min_image, pair_rows, read_state, run_lammps,
+    sticky_lattice)
 
 
 EXPLICIT_12 = "120 700 50 0.03 damping 0.004 unloading sqrt adhesion reversible 9e-5 2.5"
@@ -22,7 +23,7 @@ PAIR_NAMES = ("k1", "kp", "kc", "phi_f", "gamma_n", "fa", "kca")
 
 
 def extract_all(lmp):
-    return {name: np.array(lmp.extract_pair(name)) for name in PAIR_NAMES}
+    return {name: np.array(extract_pair(lmp, name)) for name in PAIR_NAMES}
 
 
 def test_write_data_and_read_data_keep_every_pair_coeff_and_keyword(tmp_path, dense_scene):
@@ -131,5 +132,5 @@ def test_write_data_between_runs_keeps_the_run_and_friction_coefficients(tmp_pat
             "units si", "atom_style sphere", "atom_modify map array", "boundary p p p",
             "comm_modify vel yes", "pair_style gran/luding",
             f"read_data {tmp_path / 'written.data'}", "run 0"]))
-        got = {name: lmp.extract_pair(name)[1][1] for name in ("kt", "mu", "gamma_t")}
+        got = {name: extract_pair(lmp, name)[1][1] for name in ("kt", "mu", "gamma_t")}
     assert got == {"kt": 28.0, "mu": 0.5, "gamma_t": 0.0}

@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
-from conftest import closed_form_en
+from conftest import closed_form_en, reduce_local
 from lammps_helpers import (
-    A_REF, REFERENCE, RHO_REF, atoms, frozen_floor, header, lammps_session, lmp_box, pair_rows)
+    A_REF, REFERENCE, RHO_REF, atoms, extract_pair, frozen_floor, header, lammps_session,
+    lmp_box, pair_rows)
 from mesocontact import impact
 from mesocontact.params import sphere_mass
 
@@ -54,7 +55,7 @@ def test_unset_type_pairs_follow_the_mixing_rule_of_sec_2_2():
             "set type * diameter 0.002", "set type * density 2000", "pair_style gran/luding"]
             + [f"pair_coeff {t} {t} {coeff_args(c)}" for t, c in THREE_TYPES.items()]
             + [f"pair_coeff 2 3 {coeff_args(EXPLICIT_23)}", "run 0"]))
-        got = {name: lmp.extract_pair(name) for name in THREE_TYPES[1]}
+        got = {name: extract_pair(lmp, name) for name in THREE_TYPES[1]}
     harmonic = lambda a, b: 0.0 if a == 0 or b == 0 else 2 * a * b / (a + b)  # noqa: E731
     rule = dict(k1=harmonic, kp=harmonic, kc=harmonic, kca=harmonic, gamma_n=harmonic,
                 phi_f=lambda a, b: 0.5 * (a + b), fa=lambda a, b: math.sqrt(a * b))
@@ -317,7 +318,7 @@ special_bonds lj {lj} 1 1 coul 1 1 1
 pair_style gran/luding
 pair_coeff * * 100 500 100 0.05
 compute pl all pair/local p1 force
-compute n all reduce sum c_pl[1] inputs local
+compute n all reduce sum c_pl[1]{reduce_local}
 thermo_style custom step c_n
 fix 1 all nve/sphere
 timestep 1e-6
@@ -335,7 +336,7 @@ def test_bonded_grains_touch_only_with_special_bonds_lj_1(lj):
     compute pair/local's row of a bonded pair that does not touch is 0."""
     delta = 2e-5
     with lammps_session() as lmp:
-        lmp.commands_string(BONDED.format(x2=0.002 - delta, lj=lj))
+        lmp.commands_string(BONDED.format(x2=0.002 - delta, lj=lj, reduce_local=reduce_local()))
         a = atoms(lmp)
         rows = np.atleast_2d(lmp.numpy.extract_compute("pl", LMP_STYLE_LOCAL,
                                                        LMP_TYPE_ARRAY)).copy()   # LAMMPS's memory
@@ -353,7 +354,7 @@ def test_bonded_grains_touch_only_with_special_bonds_lj_1(lj):
 def test_a_fraction_of_a_contact_for_bonded_grains_is_an_error():
     with lammps_session() as lmp:
         with pytest.raises(Exception) as err:
-            lmp.commands_string(BONDED.format(x2=0.002 - 2e-5, lj="0.5"))
+            lmp.commands_string(BONDED.format(x2=0.002 - 2e-5, lj="0.5", reduce_local=reduce_local()))
     message = str(err.value)
     assert "special_bonds lj factor 1 (0.5) must be 0" in message, message
 
@@ -400,13 +401,13 @@ def test_under_hybrid_the_sub_style_s_own_special_factors_count(own, refused):
     ``lj 0`` the bonded pair does not touch although the global factor is 0.5;
     its own 0.5 is refused."""
     delta = 2e-5
-    text = BONDED.format(x2=0.002 - delta, lj="0.5").replace(
+    text = BONDED.format(x2=0.002 - delta, lj="0.5", reduce_local=reduce_local()).replace(
         "pair_style gran/luding\npair_coeff * * 100 500 100 0.05",
         "pair_style hybrid gran/luding\npair_coeff * * gran/luding 100 500 100 0.05\n"
         f"pair_modify pair gran/luding special lj {own}")
     # (hybrid's single() refuses per-style factors: no pair/local here)
     text = text.replace("compute pl all pair/local p1 force\n", "").replace(
-        "compute n all reduce sum c_pl[1] inputs local\nthermo_style custom step c_n\n", "")
+        "compute n all reduce sum c_pl[1]" + reduce_local() + "\nthermo_style custom step c_n\n", "")
     with lammps_session() as lmp:
         if refused:
             with pytest.raises(Exception, match=r"special_bonds lj factor 1 \(0.5\) must be 0"):

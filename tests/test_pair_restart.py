@@ -18,10 +18,13 @@ import pytest
 
 from lammps_helpers import (
     ATOMS_DUMP, A_REF, LATTICE_STATE, LOCAL_DUMP, MR_REF, REFERENCE, TYPE_RADII, copy_scene,
-    flow_head, k2_rule, lammps_session, lattice_input, load_record, local_dump, min_image,
-    pair_rows, pairs_by_id, read_state, restart_commands, run_lammps, sticky_lattice,
-    two_grain_input)
+    extract_pair, flow_head, k2_rule, lammps_session, lattice_input, load_record, local_dump,
+    min_image, pair_rows, pairs_by_id, read_state, restart_commands, run_lammps,
+    sticky_lattice, two_grain_input)
 from mesocontact import Params, law
+
+#: part of the subset run on every supported LAMMPS (tools/check_wheels.py)
+pytestmark = pytest.mark.compat
 
 
 def test_restart_continues_a_sticking_pair_exactly_on_the_tensile_and_k2_branches(tmp_path):
@@ -138,6 +141,15 @@ def restart_differences(tmp_path, reference, continued):
 
 RESTART_SETTINGS = "neighbor 1e-4 bin"     # not stored in a restart file (LAMMPS)
 
+# The local computes made anew after write_restart: up to LAMMPS 2 Aug 2023 their
+# occasional neighbour lists, built earlier in the same step, are not rebuilt
+# after write_restart has re-sorted the atoms, so they report a stale subset of
+# the pairs (634 of them before, 103 after in the sheared packing; the run itself
+# is bit-identical).  New computes build new lists.
+FRESH_LOCAL_COMPUTES = ["uncompute pl", "uncompute pid",
+                        "compute pl all pair/local p1 p2 p3 p4",
+                        "compute pid all property/local patom1 patom2"]
+
 
 def test_restart_of_a_sticky_sheared_packing_keeps_coefficients_cutoff_and_every_history(
         tmp_path, dense_scene):
@@ -240,7 +252,7 @@ def test_write_restart_command_between_runs_keeps_histories_through_periodic_ima
         head, "run 500", "run 500", ATOMS_DUMP.format("atoms.plain"), ""]))
     (tmp_path / "in.written").write_text("\n".join([
         head, "run 500", LOCAL_DUMP.format("before.dump"), "write_restart plain.restart",
-        "run 0 post no", LOCAL_DUMP.format("after.dump"), "run 500",
+        *FRESH_LOCAL_COMPUTES, "run 0 post no", LOCAL_DUMP.format("after.dump"), "run 500",
         ATOMS_DUMP.format("atoms.written"), ""]))
     for name in ("plain", "written"):
         run_lammps(["-in", f"in.{name}"], tmp_path)
@@ -295,7 +307,7 @@ def test_pair_coeff_after_read_restart_replaces_the_stored_coefficients(tmp_path
     with lammps_session() as lmp:
         lmp.commands_string(restart_commands(tmp_path / "pair.restart", p=new))
         lmp.command("run 0")
-        values = {name: lmp.extract_pair(name)[1][1] for name in ("k1", "kp", "kc", "phi_f")}
+        values = {name: extract_pair(lmp, name)[1][1] for name in ("k1", "kp", "kc", "phi_f")}
     assert values == {"k1": 100.0, "kp": 600.0, "kc": 60.0, "phi_f": 0.05}
 
 

@@ -25,7 +25,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_MR, REFERENCE_RADIUS, venv_command
+from conftest import (REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_MR, REFERENCE_RADIUS,
+                      reduce_local, venv_command)
 from lammps_helpers import frozen_floor
 from mesocontact import Params, impact
 
@@ -361,7 +362,7 @@ def test_a_deep_overlap_on_rank_1_is_reported_once_from_rank_0(tmp_path, nproc):
         f"set atom 1 vx {v / 2!r}", f"set atom 2 vx {-v / 2!r}",
         "pair_style gran/luding", f"pair_coeff * * {REF.pair_coeff()}",
         "neighbor 1e-3 bin", "fix 1 all nve/sphere", f"timestep {dt!r}",
-        "compute pl all pair/local p1", "compute dm all reduce max c_pl inputs local",
+        "compute pl all pair/local p1", "compute dm all reduce max c_pl" + reduce_local(),
         'fix rec all print 1 "$(step) $(c_dm:%.10g)" file peak.txt screen no',
         "thermo 50", "run 300", ""])
     (tmp_path / "in.deep").write_text(text)

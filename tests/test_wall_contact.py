@@ -19,7 +19,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import closed_form_en
+from conftest import closed_form_en, reduce_local
 from lammps_helpers import (
     A, BETA, ETA, K1, LAW, M, SPIN, SPIN_STATE, TC_KP, grain, header, load, record, run_in_process,
     run_track, v_p)
@@ -47,7 +47,7 @@ def head_on_track(tmp_path, wall, big_radius=None, chi=0.34, dt=TC_KP / 2000, st
         # nsq: the box is far smaller than the 2R neighbour cutoff
         text += (f"pair_style gran/luding\npair_coeff * * {law}\nneighbor 1e-4 nsq\n"
                  "fix 1 all nve/sphere\ngroup big id 2\nfix hold big freeze\n"
-                 "compute pl all pair/local p2\ncompute dmc all reduce max c_pl inputs local\n"
+                 "compute pl all pair/local p2\ncompute dmc all reduce max c_pl" + reduce_local() + "\n"
                  "variable dm equal (c_dmc>0)*c_dmc\n")    # reduce of no rows is -1e20
     text += f"timestep {dt!r}\n" + record(path, "x[1]", "vx[1]", "v_dm") + f"run {steps}\n"
     run_in_process(text)

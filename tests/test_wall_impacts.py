@@ -38,6 +38,9 @@ import pytest
 from conftest import REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_RADIUS, closed_form_en
 from mesocontact import Params, cli, impact, theory
 
+#: part of the subset run on every supported LAMMPS (tools/check_wheels.py)
+pytestmark = pytest.mark.compat
+
 A, RHO, M = REFERENCE_RADIUS, REFERENCE_DENSITY, REFERENCE_MASS
 K1, KP, KC, PHI_F = 100.0, 500.0, 100.0, 0.05
 ETA, BETA = (KP - K1) / K1, KC / K1                    # eqs. 25a, 25b: 4, 1

@@ -13,6 +13,9 @@ from lammps_helpers import (
     A, EPS, LAW, NEWTON_RANKS, RHO, read_dump_frames, read_state, run_lammps,
     run_newton_rank_variants, write_data)
 
+#: part of the subset run on every supported LAMMPS (tools/check_wheels.py)
+pytestmark = pytest.mark.compat
+
 
 BOX_WALLS = (-0.016, 0.016, -0.007, 0.007, 0.0, 0.02)
 

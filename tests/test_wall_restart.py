@@ -10,6 +10,9 @@ import pytest
 from lammps_helpers import (
     A, G, K1, LAW, M, TC_KP, dump_state, grain, header, read_state, run_lammps)
 
+#: part of the subset run on every supported LAMMPS (tools/check_wheels.py)
+pytestmark = pytest.mark.compat
+
 
 RESTART_LAW = f"{LAW} damping 2e-3 adhesion jumpin 2e-4 4 tangential 80 0.4 1e-3"
 

@@ -1,8 +1,8 @@
 """Drive LAMMPS (``pair_style gran/luding``, ``fix wall/gran/luding``) from Python.
 
 Everything here talks to a real LAMMPS instance; nothing re-implements the
-law.  :func:`open_lammps` starts an instance with the plugin available (the
-``lammps.plugins`` entry point of this package has already made that so);
+law.  :func:`open_lammps` starts an instance with the plugin available (through
+:mod:`mesocontact._lammps_hook`, for every supported LAMMPS);
 :class:`LammpsTwoGrain` runs a head-on collision of two grains,
 :class:`LammpsWall` one grain against a plane wall (docs/model.md sec. 11).
 Both return the per-step overlap, normal speed, normal force and potential
@@ -26,25 +26,33 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _lammps_hook
 from .._warn import warn_caller
 from ..params import Params
 from ..timestep import Contact, check_time_step
 
-LAMMPS_VERSION = 20250722
-
-
 def open_lammps(*, log: str | None = None, screen: bool = False):
-    """A fresh in-process LAMMPS instance (import of ``lammps`` deferred to here)."""
-    import lammps  # noqa: PLC0415 - importing mesocontact must not import lammps
+    """A fresh in-process LAMMPS instance with ``gran/luding`` in it.
 
+    Any supported LAMMPS Python module (a PyPI wheel from 2 Aug 2023 on, or
+    LAMMPS's own module of a source build): the plugin this package carries is
+    offered to it when it was built for that LAMMPS, else one the user put on
+    ``LAMMPS_PLUGIN_PATH`` is used; if neither is there,
+    :class:`mesocontact._lammps_hook.PluginMismatch` says which LAMMPS the
+    plugin was built for (docs/install.md).  ``import lammps`` is deferred to
+    here: importing mesocontact must not import it."""
+    import lammps  # noqa: PLC0415
+
+    _lammps_hook.prepare()
     args = ["-nocite", "-log", log or "none"]
     if not screen:
         args += ["-screen", "none"]
     lmp = lammps.lammps(cmdargs=args)
-    if lmp.version() != LAMMPS_VERSION:
+    try:
+        _lammps_hook.require_styles(lmp)
+    except BaseException:
         lmp.close()
-        raise RuntimeError(
-            f"mesocontact needs LAMMPS {LAMMPS_VERSION}, found {lmp.version()}")
+        raise
     return lmp
 
 

@@ -1,0 +1,200 @@
+"""A plugin runs only in the LAMMPS it was built for, and says so otherwise
+(docs/install.md, how the plugin loads).
+
+* ``ludingplugin.so`` checks the LAMMPS it is loaded into through LAMMPS's C
+  library interface before anything of its styles is loaded: in another
+  version every style it registers stops with an error naming both
+  versions, in ``lmp`` and in Python alike, and the process lives on.  These
+  tests need plugins built for other LAMMPS versions: tools/check_wheels.py
+  builds one per supported wheel and passes their folders in
+  ``MESOCONTACT_OTHER_PLUGINS``.
+* The Python package offers its plugin only to the LAMMPS it was built for
+  (``mesocontact._lammps_hook``), and :func:`open_lammps` names both
+  versions when no plugin fits.
+"""
+
+import importlib.metadata
+import os
+import subprocess
+import sys
+
+import pytest
+
+from mesocontact import _lammps_hook
+
+#: part of the subset run on every supported LAMMPS (tools/check_wheels.py)
+pytestmark = pytest.mark.compat
+
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), os.pardir))
+IMPACT = os.path.join(ROOT, "examples", "in.impact")
+OTHERS = [p for p in os.environ.get("MESOCONTACT_OTHER_PLUGINS", "").split(os.pathsep) if p]
+NO_OTHERS = ("needs plugins built for other LAMMPS versions in MESOCONTACT_OTHER_PLUGINS; "
+             "tools/check_wheels.py builds them (one per supported wheel) and runs this")
+MONTHS = "Jan Feb Mar Apr May Jun Jul Aug Sep Oct Nov Dec".split()
+
+
+def date(number):
+    return f"{number % 100} {MONTHS[number // 100 % 100 - 1]} {number // 10000}"
+
+
+def built_for(folder):
+    with open(os.path.join(folder, "built_for.txt")) as fh:
+        number, text = fh.read().strip().split(" ", 1)
+    return int(number), text
+
+
+def this_lammps():
+    """(version number, the lmp binary of this environment's LAMMPS run bare, its
+    environment): the binary itself, not the wheel's ``lmp`` command, which
+    would put this package's own plugin first."""
+    import lammps
+    binary = os.path.join(os.path.dirname(lammps.__file__), "lmp")
+    env = {k: v for k, v in os.environ.items() if k != "LAMMPS_PLUGIN_PATH"}
+    try:
+        libmpi = [f for f in importlib.metadata.files("mpich") or [] if f.name == "libmpi.so.12"]
+    except importlib.metadata.PackageNotFoundError:
+        libmpi = []
+    if libmpi:   # the 2025 wheel's lmp needs the mpich wheel's libmpi (its lmp command sets this)
+        env["LD_LIBRARY_PATH"] = os.path.dirname(str(libmpi[0].locate()))
+    with lammps.lammps(cmdargs=["-log", "none", "-screen", "none"]) as lmp:
+        version = lmp.version()
+    return version, binary, env
+
+
+@pytest.mark.skipif(not OTHERS, reason=NO_OTHERS)
+@pytest.mark.parametrize("folder", OTHERS)
+def test_lmp_refuses_a_plugin_of_another_version_naming_both(folder, tmp_path):
+    """examples/in.impact with only the other version's plugin on
+    LAMMPS_PLUGIN_PATH: an ERROR naming both versions at ``pair_style``, exit
+    status 1 (not a signal), nothing computed."""
+    version, binary, env = this_lammps()
+    other, other_text = built_for(folder)
+    assert other != version, f"{folder} is built for this very LAMMPS"
+    env["LAMMPS_PLUGIN_PATH"] = folder
+    out = subprocess.run([binary, "-in", IMPACT, "-var", "quick", "1", "-log", "none"],
+                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    text = out.stdout + out.stderr
+    assert out.returncode == 1, text[-2000:]
+    assert "ERROR" in text and "cannot run in this LAMMPS" in text, text[-2000:]
+    assert f"'{other_text}'" in text and f"'{date(version)}'" in text, text[-2000:]
+    assert "chi =" not in text
+
+
+@pytest.mark.skipif(not OTHERS, reason=NO_OTHERS)
+@pytest.mark.parametrize("folder", OTHERS)
+def test_python_gets_an_exception_from_a_plugin_of_another_version(folder):
+    """In process: after ``plugin load`` of the other version's plugin every style
+    it registers raises a LAMMPS exception naming both versions, and the
+    instance (and Python) keep running."""
+    code = f"""
+import lammps
+lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+for kind, name in (("pair", "gran/luding"), ("fix", "wall/gran/luding"),
+                   ("fix", "GRAN_LUDING_COMPANION")):
+    if lmp.has_style(kind, name):           # the 2025 wheel's own entry point loaded ours
+        lmp.command(f"plugin unload {{kind}} {{name}}")
+lmp.command("plugin load {os.path.join(folder, 'ludingplugin.so')}")
+lmp.commands_string("atom_style sphere\\nregion b block 0 1 0 1 0 1\\ncreate_box 1 b")
+for command in ("pair_style gran/luding",
+                "fix w all wall/gran/luding 100 500 100 0.05 xplane 0 NULL"):
+    try:
+        lmp.command(command)
+        print("RAN", command)
+    except Exception as error:
+        print("RAISED", str(error).replace(chr(10), " "))
+lmp.command("variable x equal 2*3")
+print("ALIVE", lmp.extract_variable("x"), lmp.version())
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, env={k: v for k, v in os.environ.items()
+                                           if k != "LAMMPS_PLUGIN_PATH"})
+    assert out.returncode == 0, out.stdout + out.stderr
+    lines = out.stdout.splitlines()
+    raised = [line for line in lines if line.startswith("RAISED")]
+    alive = [line for line in lines if line.startswith("ALIVE")]
+    assert len(raised) == 2 and not any(line.startswith("RAN") for line in lines), out.stdout
+    version = int(alive[0].split()[2])
+    other_text = built_for(folder)[1]
+    for line in raised:
+        # the same ABI: our message; the other string ABI: LAMMPS's own, pointing to it
+        assert (f"'{other_text}'" in line and f"'{date(version)}'" in line) or \
+            "mesocontact plugin refused" in line, line
+    assert alive[0].split()[1] == "6.0"
+
+
+def _installed_lammps_text():
+    try:
+        return importlib.metadata.version("lammps")
+    except importlib.metadata.PackageNotFoundError:
+        pytest.skip("this environment's LAMMPS module is not an installed distribution: "
+                    "the entry point has no version to compare with")
+
+
+def _pretend_built_for(monkeypatch, tmp_path, number):
+    fake = tmp_path / "built_for.txt"
+    fake.write_text(f"{number} {date(number)}\n")
+    monkeypatch.setattr(_lammps_hook, "_BUILT_FOR", str(fake))
+
+
+def test_the_entry_point_offers_the_plugin_only_to_the_lammps_it_was_built_for(
+        monkeypatch, tmp_path, capsys):
+    """The lammps.plugins entry point returns our folder for the environment's
+    own LAMMPS version, and "" with a note naming both versions for another."""
+    installed = _installed_lammps_text()
+    year, month, day = (int(x) for x in installed.split(".")[:3])
+    number = year * 10000 + month * 100 + day
+    _pretend_built_for(monkeypatch, tmp_path, number)
+    assert _lammps_hook.plugin_dir() == _lammps_hook.PLUGIN_DIR
+    other = 20240829 if number != 20240829 else 20230802
+    _pretend_built_for(monkeypatch, tmp_path, other)
+    assert _lammps_hook.plugin_dir() == ""
+    note = capsys.readouterr().err
+    assert date(other) in note and installed in note and "not loaded" in note
+
+
+def test_prepare_puts_our_folder_after_the_users_and_only_for_our_lammps(
+        monkeypatch, tmp_path):
+    installed = _installed_lammps_text()
+    year, month, day = (int(x) for x in installed.split(".")[:3])
+    _pretend_built_for(monkeypatch, tmp_path, year * 10000 + month * 100 + day)
+    monkeypatch.setenv("LAMMPS_PLUGIN_PATH", "/users/own/plugins")
+    _lammps_hook.prepare()
+    assert os.environ["LAMMPS_PLUGIN_PATH"] == "/users/own/plugins:" + _lammps_hook.PLUGIN_DIR
+    _lammps_hook.prepare()     # idempotent
+    assert os.environ["LAMMPS_PLUGIN_PATH"] == "/users/own/plugins:" + _lammps_hook.PLUGIN_DIR
+    _pretend_built_for(monkeypatch, tmp_path, 20230802 if year > 2023 else 20240829)
+    monkeypatch.setenv("LAMMPS_PLUGIN_PATH", "/users/own/plugins")
+    _lammps_hook.prepare()
+    assert os.environ["LAMMPS_PLUGIN_PATH"] == "/users/own/plugins"
+
+
+def test_open_lammps_names_both_versions_when_no_plugin_fits(tmp_path):
+    """A real LAMMPS started with no plugin folder, from a package whose plugin
+    was built for another version: PluginMismatch naming both.  In a fresh
+    process: from LAMMPS 22 Jul 2025 on, plugins loaded once stay loaded for
+    every later instance of the process."""
+    installed = _installed_lammps_text()
+    other = 20230802 if not installed.startswith("2023.8.2") else 20240829
+    code = f"""
+other = {other}
+open({str(tmp_path / "built_for.txt")!r}, "w").write(f"{{other}} pretend {{other}}")
+from mesocontact import _lammps_hook
+_lammps_hook._BUILT_FOR = {str(tmp_path / "built_for.txt")!r}
+from mesocontact.engines.lammps import open_lammps
+try:
+    open_lammps()
+    print("OPENED")
+except _lammps_hook.PluginMismatch as error:
+    print("MISMATCH", other, error)
+"""
+    # our fake is in place before anything imports lammps (whose entry point,
+    # in the 2025 wheel, asks mesocontact for its folder on import)
+    env = {k: v for k, v in os.environ.items() if k != "LAMMPS_PLUGIN_PATH"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, env=env)
+    assert out.returncode == 0, out.stdout + out.stderr
+    words = out.stdout.split()
+    assert words[0] == "MISMATCH", out.stdout
+    year, month, day = (int(x) for x in installed.split(".")[:3])
+    version = year * 10000 + month * 100 + day
+    assert f"pretend {other}" in out.stdout and f"version {version}" in out.stdout
