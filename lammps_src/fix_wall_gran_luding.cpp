@@ -31,6 +31,7 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "group.h"
 #include "input.h"
 #include "memory.h"
 #include "modify.h"
@@ -81,6 +82,25 @@ int parse_dim(Error *error, const char *keyword, const char *word)
   return -1;
 }
 
+// the first region style, in a union or intersection of regions, that does
+// not set the curvature (Region::Contact::radius) of its contacts, nullptr
+// if all do.  Read from the region sources of LAMMPS 2 Aug 2023 to 4 Jul
+// 2026: block, plane and prism report 0 (flat), sphere, cylinder and cone
+// their curvature, ellipsoid nothing; a style not known here counts as
+// not reporting (docs/fix_wall_gran_luding.md lists them)
+const char *style_without_curvature(const Region *r)
+{
+  const std::string style = std::string(r->style).substr(0, std::string(r->style).find('/'));
+  if (style == "union" || style == "intersect") {
+    for (int k = 0; k < r->nregion; k++)
+      if (const char *found = style_without_curvature(r->reglist[k])) return found;
+    return nullptr;
+  }
+  for (const char *known : {"block", "plane", "prism", "sphere", "cylinder", "cone"})
+    if (style == known) return nullptr;
+  return r->style;
+}
+
 double parse_finite(Error *error, const char *name, const char *word)
 {
   if (!utils::is_double(word))
@@ -99,7 +119,8 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
     axis(-1), amplitude(0.0), period(0.0), angular(0.0), vshear(0.0), hsize(1),
     touched_slot(-1), xi_slot(-1), roll_slot(-1), twist_slot(-1), nslots(0), slot_size(0), history(nullptr), contacts_flag(0),
     tally_reduced(0), deep_seen(0), kernel(nullptr), overlap_warned(0),
-    restart_layout_mismatch(0), region_motion_reset(0), region_changed(0)
+    restart_layout_mismatch(0), region_motion_reset(0), region_changed(0),
+    sweep_outside_group(1), behind_warned(0), region_curved(1), curvature_warned_for(nullptr)
 {
   if (!atom->radius_flag || !atom->rmass_flag)
     error->all(FLERR, "{} requires per-atom radius and rmass (use atom_style sphere)", COMMAND);
@@ -296,6 +317,15 @@ void FixWallGranLuding::init()
     if (region->cmax != nslots)
       error->all(FLERR, "{}: region '{}' was redefined with a different number of surfaces; "
                  "define the fix anew", COMMAND, region_id);
+    const char *flat_style = style_without_curvature(region);
+    region_curved = (flat_style == nullptr);
+    if (flat_style && curvature_warned_for != region) {
+      if (comm->me == 0)
+        error->warning(FLERR, "{}: region style '{}' (in region '{}') does not report the "
+                       "curvature of its surface: its contacts are taken as flat (a12 = 2 a_i)",
+                       COMMAND, flat_style, region_id);
+      curvature_warned_for = region;
+    }
     if (region_motion_reset) {
       if (comm->me == 0)
         error->warning(FLERR, "{}: the motion of region '{}' does not match the restart file; "
@@ -332,6 +362,9 @@ void FixWallGranLuding::init()
 
   choose_kernel();
   overlap_warned = dt_warned = 0;
+  behind_warned = 0;
+  behind.clear();
+  sweep_outside_group = 1;    // the group may have changed since the last run
   inserting = !modify->get_fix_by_style("^pour").empty() ||
       !modify->get_fix_by_style("^deposit").empty();
   // at the start of a run, not in the system init of write_restart or write_data
@@ -381,6 +414,27 @@ void FixWallGranLuding::warn_deep_overlap()
 void FixWallGranLuding::post_run()
 {
   warn_deep_overlap();
+  warn_behind();
+}
+
+// Collective: once per run, how many grains were found on the wrong side of
+// the wall (behind_wall()) since the last check; behind_warned is the same
+// on every rank, so all skip the reduction together
+void FixWallGranLuding::warn_behind()
+{
+  if (behind_warned) return;
+  int mine = (int) behind.size(), all = 0;
+  behind.clear();
+  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_SUM, world);
+  if (all == 0) return;
+  behind_warned = 1;
+  if (comm->me == 0)
+    error->warning(FLERR, "{}: {} grain{} of group '{}' found {} by step {}; the wall does not "
+                   "act on them (a grain gets there by moving through the wall in one step: "
+                   "reduce the time step or the speed)", COMMAND, all, all == 1 ? "" : "s",
+                   group->names[igroup],
+                   wallstyle == ZCYLINDER ? "outside the zcylinder" : "behind the plane",
+                   update->ntimestep);
 }
 
 /* ----------------------------------------------------------------------

@@ -24,6 +24,7 @@ FixStyle(wall/gran/luding,FixWallGranLuding);
 
 #include "luding_contact.h"
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -89,8 +90,9 @@ class FixWallGranLuding : public Fix {
   bigint time_origin;    // wiggle phase origin, kept in restarts
 
   // per grain: one history slot per wall surface it can touch (lo and hi
-  // of planes; one for a cylinder; region->tmax for a region, each slot then
+  // of planes; one for a cylinder; region->cmax for a region, each slot then
   // led by its surface's ID + 1, 0 if free), each dmax [touched] [xi 3]
+  // [xi_r 3] [xi_o]
   int hsize, touched_slot, xi_slot, roll_slot, twist_slot;
   int nslots, slot_size;
   double **history;
@@ -141,6 +143,23 @@ class FixWallGranLuding : public Fix {
   int region_changed;    // the restart's wall history is of another region (ID or style)
   bool same_region_as_stored(const char *entry) const;
   int dt_warned, inserting, timestep_pending;    // the time-step check (check_timestep)
+
+  void clear_grain(int i);
+  int sweep_outside_group;    // clear the history of grains outside the group (clear_grain)
+
+  // grains whose centre lies behind a plane or outside the zcylinder feel
+  // no force; their local indices since the last check, counted once per
+  // run by warn_behind() (indices are stable between re-neighbourings)
+  void behind_wall(int i, double *hist);
+  void warn_behind();
+  std::set<int> behind;
+  int behind_warned;
+
+  // a region whose style does not report the curvature of its contacts
+  // (region ellipsoid) is taken flat (style_without_curvature() in
+  // fix_wall_gran_luding.cpp)
+  int region_curved;
+  const class Region *curvature_warned_for;
 };
 
 }    // namespace LAMMPS_NS

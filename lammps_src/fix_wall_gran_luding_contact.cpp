@@ -11,6 +11,7 @@
 
 #include "atom.h"
 #include "error.h"
+#include "group.h"
 #include "neighbor.h"
 #include "region.h"
 #include "update.h"
@@ -49,8 +50,13 @@ void FixWallGranLuding::post_force(int vflag)
     for (int i = 0; i < atom->nlocal; i++)
       for (int k = 0; k < NCONTACT_COLS; k++) array_atom[i][k] = 0.0;
 
+  // (before this step's contacts: the grains recorded since the last
+  // re-neighbouring were all owned by this rank since then)
+  if (neighbor->ago == 0) warn_behind();
   set_wall_motion();
   (this->*kernel)();
+  // a static group changes only between runs: one sweep in the first real step
+  if (st.update_history) sweep_outside_group = group->dynamic[igroup];
 
   deep_seen |= st.deep_overlap;
   if (neighbor->ago == 0) warn_deep_overlap();
@@ -80,6 +86,13 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
   };
 
   const int group = groupbit;
+  // grains outside the group have no wall contact: clear what a grain kept
+  // from before it left the group (a dynamic group, or a group redefined
+  // between runs) in the first real step of a run and in every step of a
+  // dynamic group
+  if (update && sweep_outside_group)
+    for (int i = 0; i < nlocal; i++)
+      if (!(mask[i] & group)) clear_grain(i);
   if (wallstyle <= ZPLANE) {
     const int dim = wallstyle, ss = slot_size;
     const bool lo = bound[0].kind != ABSENT, hi = bound[1].kind != ABSENT;
@@ -95,14 +108,23 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
       const double reach = radius[i] + range;
       double *slots = history[i];
       const double dist_lo = xi - pos_lo, dist_hi = pos_hi - xi;
-      if (dist_lo < reach)
-        touch<UNLOAD, ADH, DAMP, TANG>(i, 0, slots, dist_lo, n_lo, INFINITY, v_lo, ZERO);
-      else if (lo)
+      // a centre behind the plane (dist < 0) is on the wrong side: no contact
+      if (dist_lo < reach) {
+        if (dist_lo >= 0.0)
+          touch<UNLOAD, ADH, DAMP, TANG>(i, 0, slots, dist_lo, n_lo, INFINITY, v_lo, ZERO);
+        else
+          behind_wall(i, slots);
+      } else if (lo) {
         forget(slots);
-      if (dist_hi < reach)
-        touch<UNLOAD, ADH, DAMP, TANG>(i, 1, slots + ss, dist_hi, n_hi, INFINITY, v_hi, ZERO);
-      else if (hi)
+      }
+      if (dist_hi < reach) {
+        if (dist_hi >= 0.0)
+          touch<UNLOAD, ADH, DAMP, TANG>(i, 1, slots + ss, dist_hi, n_hi, INFINITY, v_hi, ZERO);
+        else
+          behind_wall(i, slots + ss);
+      } else if (hi) {
         forget(slots + ss);
+      }
     }
   } else if (wallstyle == ZCYLINDER) {
     const bool rotating = shear && axis != 2;
@@ -116,6 +138,10 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
       const double dist = cylradius - rxy;
       if (dist >= radius[i] + range || rxy == 0.0) {
         forget(hist);
+        continue;
+      }
+      if (dist < 0.0) {    // centre outside the cylinder: the wrong side
+        behind_wall(i, hist);
         continue;
       }
       const Vec3 n = {-x[i][0] / rxy, -x[i][1] / rxy, 0.0};
@@ -209,8 +235,9 @@ void FixWallGranLuding::region_contacts(int i, double reach)
     const Vec3 n = {c.delx / c.r, c.dely / c.r, c.delz / c.r};
     double vw[3] = {0.0, 0.0, 0.0};
     if (region->dynamic_check()) region->velocity_contact(vw, x[i], ic);
-    // the region's curvature radius: 0 for a flat surface, < 0 where concave
-    const double radius_w = (c.radius == 0.0) ? INFINITY : c.radius;
+    // the region's curvature radius: 0 for a flat surface, < 0 where concave;
+    // a style that does not set it is taken flat
+    const double radius_w = (!region_curved || c.radius == 0.0) ? INFINITY : c.radius;
     touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, c.r, n, radius_w, row(vw), wregion);
   }
 }
@@ -218,6 +245,26 @@ void FixWallGranLuding::region_contacts(int i, double reach)
 void FixWallGranLuding::clear_slot(double *hist)
 {
   for (int k = 0; k < hsize; k++) hist[k] = 0.0;
+}
+
+// every slot of grain i (real steps only)
+void FixWallGranLuding::clear_grain(int i)
+{
+  double *h = history[i];
+  const int n = nslots * slot_size;
+  for (int k = 0; k < n; k++)
+    if (h[k] != 0.0) {
+      for (k = 0; k < n; k++) h[k] = 0.0;
+      return;
+    }
+}
+
+// a grain on the wrong side of a plane or outside the zcylinder: no
+// contact (its slot is cleared in real steps), recorded for warn_behind()
+void FixWallGranLuding::behind_wall(int i, double *hist)
+{
+  if (st.update_history) clear_slot(hist);
+  if (!behind_warned) behind.insert(i);
 }
 
 /* ----------------------------------------------------------------------

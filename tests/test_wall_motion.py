@@ -228,8 +228,10 @@ def test_rotating_region_cylinder_is_a_sheared_zcylinder(tmp_path):
     same path to 1e-9 of the scale (a, Vs, Vs/a): the region's angular
     velocity is a finite difference of Omega n dt (n eps relative), and its
     contact point is computed from the rotated frame (round-off of R).
-    The grain starts 2 um off the wall, so no contact at step 0 (a region's
-    velocity is zero at the setup of a run, see the conveyor test)."""
+    The grain starts 2 um off the wall, so the paths part only through the
+    walls' motion in contact (the region's velocity at the setup of a run is
+    its motion over the last step, as for a sheared wall: the conveyor test
+    checks it in contact from step 0)."""
     zcyl, Vs = turning_track(tmp_path, "zcylinder")
     region, _ = turning_track(tmp_path, "region")
     scale = np.array([A] * 3 + [Vs] * 3 + [Vs / A])

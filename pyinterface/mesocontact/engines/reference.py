@@ -136,6 +136,9 @@ class ReferenceEngine:
         gravity and freeze (the LAMMPS input must define the fixes in that
         order); their energy joins ``pe`` (``fix_modify ID energy yes``).
         A moving wall is placed by the step number :attr:`ntimestep`.
+        A grain behind a wall feels nothing from it; each run (and each
+        :meth:`evaluate`) that finds such grains warns once
+        (:class:`~mesocontact.engines.walls.WallSideWarning`).
 
     Attributes
     ----------
@@ -192,6 +195,7 @@ class ReferenceEngine:
         # no walls: none of the wall code runs
         self._walls = WallSet(walls, n, dim, self._periodic) if walls else None
         self._wall_hist = self._walls.empty_history() if self._walls else None
+        self._behind_warned = False     # grains behind a wall: warned in this run
         self.wall_forces = np.zeros((len(self._walls) if self._walls else 0, dim))
         self._rotate = self._friction or bool(self._walls and self._walls.friction)
         self.omega = np.zeros((n, 3)) if omega is None else check_array("omega", omega, (n, 3))
@@ -436,6 +440,9 @@ class ReferenceEngine:
             pe += e_w
             if update:
                 self._wall_hist = hist
+            # once per run (setup() starts one)
+            if not self._behind_warned:
+                self._behind_warned = self._walls.warn_behind(self.ntimestep)
         if T is not None:
             self.torque = self._post_torque(T)
         self.f = self._post_force(F)
@@ -453,6 +460,7 @@ class ReferenceEngine:
     # ------------------------------------------------------------ time steps
     def setup(self):
         """LAMMPS setup: wrap and re-neighbour, then forces without history update."""
+        self._behind_warned = False
         self._reneighbor()
         self._force(update=False)
 
@@ -677,6 +685,7 @@ class ReferenceEngine:
             e_w, _, _, extra["walls"] = self._walls.compute(
                 x, v, w, self.radius, self._dt, self.ntimestep if step is None else int(step),
                 whist, update, Ft, T, details=True)
+            self._walls.warn_behind(self.ntimestep if step is None else int(step))
             pe += e_w
         elif wall_history is not None:
             raise ValueError("wall_history given, but the engine has no walls")

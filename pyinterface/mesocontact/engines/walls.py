@@ -15,6 +15,9 @@ radius, so for a grain of radius ``a_i`` at distance ``d`` from the plane
 * with rolling and twisting resistance (docs/model.md sec. 12) the torques of
   :func:`mesocontact.law.resistance_torques` with the arm ``a' = a12/2 = a_i``
   and ``w = w_i`` (a plane wall does not rotate) turn it too;
+* a grain whose centre lies behind the plane (``d < 0``) is on the wrong
+  side: no contact, no force, its history with that wall cleared; the engine
+  warns once per run (:class:`WallSideWarning`);
 * history (``dmax``, jump-in ``touched``, the springs ``xi``, ``xi_r``, ``xi_o``) is kept per grain
   and wall, written in real steps only (docs/model.md sec. 3.3) and cleared
   when the grain is out of reach, ``d >= a_i + fa/kca`` (``d >= a_i`` without
@@ -38,10 +41,11 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import law
+from .._warn import warn_caller
 from ..params import Params
 from ._arrays import cross_rows
 
-__all__ = ["PlaneWall", "WallContacts", "WallHistory", "WallSet"]
+__all__ = ["PlaneWall", "WallContacts", "WallHistory", "WallSet", "WallSideWarning"]
 
 _AXES = "xyz"
 _LAMMPS_ID = re.compile(r"^[A-Za-z0-9_]+$")
@@ -62,6 +66,13 @@ def _time_step(dt):
     if not dt > 0.0:
         raise ValueError(f"PlaneWall: dt ({dt!r}) must be > 0")
     return dt
+
+
+class WallSideWarning(RuntimeWarning):
+    """Grains lie behind a plane wall: it does not act on them (docs/model.md sec. 11).
+
+    A grain gets there by moving through the wall in one step (the time step
+    too large for its speed) or by being placed there."""
 
 
 @dataclass(frozen=True)
@@ -343,6 +354,8 @@ class WallSet:
                 raise ValueError(f"walls[{k}]: shear {w.shear} has a component outside {dim}-d")
         self.walls = walls
         self.n, self.dim = int(n), int(dim)
+        #: how many grains the last :meth:`compute` found behind some wall
+        self.behind = 0
         self.friction = any(w.friction for w in walls)
         self.rolling = any(w.params.kr is not None for w in walls)
         self.twisting = any(w.params.ko is not None for w in walls)
@@ -449,12 +462,19 @@ class WallSet:
             slip_all = np.zeros((nw, n), bool) if self.friction else None
             limits = {k: np.zeros((nw, n), bool) if on else None
                       for k, on in (("roll", self.rolling), ("twist", self.twisting))}
+        behind = None
         for k, (w, wl) in enumerate(zip(self.walls, self._laws)):
             axis, sgn = w.axis, w.sign
             pos = w.position_at(step, dt)
             xa = x[:, axis]
             dist = xa - pos if sgn > 0.0 else pos - xa
-            near = np.flatnonzero(dist < radius + wl.range)
+            # a centre behind the plane is on the wrong side: no contact
+            wrong = dist < 0.0
+            if wrong.any():
+                behind = wrong if behind is None else behind | wrong
+                near = np.flatnonzero((dist < radius + wl.range) & ~wrong)
+            else:
+                near = np.flatnonzero(dist < radius + wl.range)
             if near.size == 0:
                 continue
             a = radius[near]
@@ -500,12 +520,24 @@ class WallSet:
                 branch[k, near] = res.branch
                 reach_all[k, near] = True
                 ncontact[k] = int(np.count_nonzero(contact))
+        self.behind = 0 if behind is None else int(np.count_nonzero(behind))
         contacts = None
         if details:
             contacts = WallContacts(out["delta"], out["dmax"], out["k2"], branch, out["fn"],
                                     reach_all, on_wall, energy, ncontact, new, ft_all, slip_all,
                                     limits["roll"], limits["twist"])
         return float(np.sum(energy)), new, on_wall, contacts
+
+    def warn_behind(self, step):
+        """Warn (:class:`WallSideWarning`) about the grains the last :meth:`compute`
+        found behind a wall; returns whether it warned."""
+        if not self.behind:
+            return False
+        n = self.behind
+        warn_caller(f"{n} grain{'' if n == 1 else 's'} found behind a plane wall at step {step}; "
+                    "the wall does not act on them (a grain gets there by moving through the "
+                    "wall in one step: reduce the time step or the speed)", WallSideWarning)
+        return True
 
     @staticmethod
     def _friction(k, w, wl, idx, a, vr, vn, load, omega, dt, hist, new, update, fw, c, T):
