@@ -5,10 +5,10 @@ Small beds keep the file under a minute: 200 grains on a 5 x 5 rough floor make 
 bed about 7 d high, so the bulk slab (2 d above the floor, 2 d below the free
 surface) is about 3 d thick and holds ~60 grains. Measured on this scene
 (seeds 1-4): dry phi = 0.576-0.593 (seed-to-seed standard deviation ~0.007),
-Z = 5.0-5.3; Bo = 10: phi = 0.466-0.471, Z ~ 4.9-5.0 (seeds 1-8: 0.446-0.493,
-standard deviation 0.0155); Bo = 10 with rolling resistance mu_r = 0.3: phi =
-0.366-0.407, Z = 3.5-3.8 (seeds 1-8). About 3-4 s per pour, twice that with rolling
-resistance (its damping halves the time step).
+Z = 5.0-5.3; Bo = 10: phi = 0.466-0.492 (seeds 1-3), Z ~ 4.9-5.0 (seeds 1-8:
+0.446-0.493, standard deviation 0.0155); Bo = 10 with rolling resistance mu_r =
+0.3: phi = 0.387-0.407 (seeds 1-3; seeds 1-8: 0.366-0.407), Z = 3.5-3.8. About 3-4 s
+per pour, twice that with rolling resistance (its damping halves the time step).
 """
 
 import contextlib
@@ -28,7 +28,7 @@ from mesocontact.scenes.compaction import compact
 
 SMALL = dict(n=200, floor_cells=5)
 DRY_SEEDS = (1, 2, 3)
-STICKY_SEEDS = (1, 2)
+STICKY_SEEDS = (1, 2, 3)      # three: the rolling test measures their scatter
 BOND = 10.0
 ROLLING = 0.3
 
@@ -223,20 +223,25 @@ def test_rolling_resistance_loosens_the_sticky_bed_beyond_seed_scatter(sticky, s
     """With rolling resistance a sticky grain that lands on the bed cannot roll into a
     pocket either: it stays where it first touched, held by the sliding and the
     rolling limits (both shifted by the adhesion), and the beds are looser still.
-    Measured on this scene (Bo = 10, seeds 1-8): mu_r = 0: phi = 0.446-0.493
-    (seed-to-seed standard deviation 0.0155); mu_r = 0.3: phi = 0.366-0.407 (0.015);
-    the drop with the same seed 0.064-0.107, i.e. 4-7 standard deviations.
-    Required: with the same seed the rolling bed looser by more than twice the
-    larger standard deviation (0.031), and every rolling bed looser than every bed
-    without. The pours run without LAMMPS warnings."""
+    The seed-to-seed scatter is measured here, from the three independent seeds
+    of each kind (sample standard deviations; measured: 0.013 without, 0.011 with
+    mu_r = 0.3, phi = 0.466-0.492 and 0.387-0.407; seeds 1-8 gave 0.0155 and
+    0.015).  Required: with the same seed the rolling bed looser by more than
+    twice the larger of the two (measured drops 0.064, 0.064, 0.104: 4.8-7.8
+    of them), the mean drop by more than three, and every rolling bed looser
+    than every bed without.  The pours run without LAMMPS warnings."""
     beds, caught = sticky_rolling
     assert not caught, [str(w.message) for w in caught]
-    sigma = 0.0155
+    plain_phi = np.array([r.packing_fraction for r in sticky])
+    rolled_phi = np.array([r.packing_fraction for r in beds])
+    assert len(plain_phi) >= 3
+    sigma = max(np.std(plain_phi, ddof=1), np.std(rolled_phi, ddof=1))
     for plain, rolled in zip(sticky, beds):
         assert rolled.settled and rolled.config.seed == plain.config.seed
         assert rolled.packing_fraction < plain.packing_fraction - 2 * sigma, \
-            (plain.packing_fraction, rolled.packing_fraction)
-    assert max(r.packing_fraction for r in beds) < min(r.packing_fraction for r in sticky)
+            (plain.packing_fraction, rolled.packing_fraction, sigma)
+    assert plain_phi.mean() - rolled_phi.mean() > 3 * sigma, (plain_phi, rolled_phi, sigma)
+    assert rolled_phi.max() < plain_phi.min()
 
 
 def test_rolling_torques_carry_the_bed_below_the_frictional_isostatic_coordination(

@@ -32,9 +32,8 @@ the rolling spring.
   ``ds_t/dt = 0``, comes when ``m a v + I w`` has run out, as for pure rolling): the formula
   is exact up to ``(2/7) |f_t| / kt`` (0.012 % of s without, 0.11 % with
   adhesion here) and the ~1-step build-up of the rolling spring to its limit
-  (``mu_r L / (kr v0)`` = 7e-6 s of a 7-21 ms stop).  Tolerance 2 % (the issue's);
-  measured +0.012 % and +0.11 % on the wall (that correction), <= 0.12 % on the
-  grain.
+  (``mu_r L / (kr v0)`` = 7e-6 s of a 7-21 ms stop).  Measured +0.012 % and
+  +0.11 % on the wall (that correction), <= 0.12 % on the grain; tolerance 0.4 %.
 * The spring reset.  At the stop ``xi_r`` sits on its limit, ``|xi_r| = mu_r L /
   kr``, and the tangential spring holds ``f_t``; released, the grain rolls back
   until both relax (``gamma_r`` and ``gamma_t`` damp the rocking), by ``d = mu_r L
@@ -56,7 +55,7 @@ the rolling spring.
   frequency by 3.1 % from the rolling-without-slipping value; the test starts the
   pure slow mode (velocities in its eigenvector ratio ``u/x = 1 - lambda / kt``).
   The twist has no coupling: ``I theta'' = -a^2 ko theta``, ``omega^2 = 2.5 ko / m``.
-  Periods to 0.5 % (4 rolling periods of ~700 steps; measured <= 1e-4).
+  Periods to 3e-4 (4 rolling periods of ~700 steps; measured <= 9.1e-5).
 
 Then the law's limits and resets, the partners' signs, Params (rules, words,
 mixing, time step) and the reference engine's springs.  LAMMPS against the
@@ -193,14 +192,16 @@ def test_rolling_stops_after_the_distance_of_the_shifted_limit_and_springs_back_
     ``s = v0^2 / (2 (5/7) mu_r g (1 + (fa + kc delta)/(m g)))`` (docs/model.md
     sec. 12; the derivation and the bias bound are in the module docstring), with
     mu_r = 0.1 and kc delta = m g + fa (kc = k1): the load is twice (no adhesion) or,
-    with fa = 2 m g, six times the weight, and s = 0.29 a or 0.10 a.  Tolerance 2 %;
-    measured <= 0.12 %.  The deceleration fitted over the middle half of the stop is
-    the same to 0.5 % (the slip transient is over; measured <= 0.021 %, 1e-13 on
-    the wall).  Released, it rolls back by ``mu_r L (1/kr + (5/7)/kt)`` (the
-    rolling spring was reset to ``-f_r / kr`` on the limit, the tangential one held
-    the decelerating force) within 2 % (the residual rocking after 20 ms of
-    damping; measured <= 0.05 %); an unreset spring would take it back by s,
-    1000 times more."""
+    with fa = 2 m g, six times the weight, and s = 0.29 a or 0.10 a.  Tolerance
+    0.4 %; measured <= 0.12 % (+0.012 %, +0.11 % on the wall, +0.030 %, +0.12 % on
+    the grain).  The deceleration fitted over the middle half of the stop is the
+    same to 0.07 % (the slip transient is over; measured <= 0.021 %, 1e-13 on the
+    wall).  Released, it rolls back by ``mu_r L (1/kr + (5/7)/kt)`` (the rolling
+    spring was reset to ``-f_r / kr`` on the limit, the tangential one held the
+    decelerating force) within 0.15 % (the residual rocking after 20 ms of
+    damping; measured <= 0.042 %, its peak-to-peak 0.05 % of that distance,
+    required below 0.2 %); an unreset spring would take it back by s, 1000
+    times more."""
     fa = 2.0 * M * G if adhesive else 0.0
     p = _law(fa=fa, kr=100.0, mu_r=0.1, gamma_r=0.01)
     L = _load(p)
@@ -217,18 +218,18 @@ def test_rolling_stops_after_the_distance_of_the_shifted_limit_and_springs_back_
     t_end, k = _stop(rows, 4)
     x_end = rows[k - 1, 1] + (rows[k, 1] - rows[k - 1, 1]) * (t_end - rows[k - 1, 0]) / dt
     print(f"\n{engine} {partner} fa={fa:.3g}: s {x_end / s - 1:+.2e}, ", end="")
-    assert x_end == pytest.approx(s, rel=0.02)
+    assert x_end == pytest.approx(s, rel=0.004)
     mid = (rows[:, 0] > 0.25 * t_end) & (rows[:, 0] < 0.75 * t_end)
     slope = np.polyfit(rows[mid, 0], rows[mid, 4], 1)[0]
     print(f"decel {-slope / decel - 1:+.2e}, ", end="")
-    assert -slope == pytest.approx(decel, rel=0.005)
+    assert -slope == pytest.approx(decel, rel=7e-4)
     # it rolled (the contact point at rest): v = a w
     assert rows[k // 2, 4] == pytest.approx(A * rows[k // 2, 8], rel=1e-3)
     back = x_end - np.mean(rows[-200:, 1])
     expected = p.mu_r * L * (1.0 / p.kr + 5.0 / 7.0 / p.kt)
     print(f"back {back / expected - 1:+.2e} ptp {np.ptp(rows[-200:, 1]) / expected:.2e}")
-    assert back == pytest.approx(expected, rel=0.02)
-    assert np.ptp(rows[-200:, 1]) < 0.05 * expected             # it has come to rest
+    assert back == pytest.approx(expected, rel=1.5e-3)
+    assert np.ptp(rows[-200:, 1]) < 2e-3 * expected             # it has come to rest
 
 
 # ========================================================= twisting to a stop
@@ -240,13 +241,13 @@ def test_spin_about_the_normal_decelerates_at_five_halves_mu_o_L_over_m_a(
     """A sphere spinning about the contact normal at w0 = 20 /s decelerates at
     ``dw/dt = -(5/2) mu_o L / (m a)`` (docs/model.md sec. 12; ``I dw/dt = -a' mu_o
     L`` with a' = a, module docstring), mu_o = 0.1, without (L = 2 m g) and with
-    adhesion (fa = 2 m g, L = 6 m g): the fitted deceleration within 0.5 % (a' = a
-    (1 - 1e-4) on the big grain; measured <= 1e-4) and the angle turned until it
-    stops, ``w0^2 / (2 * that)``, within 2 % (the issue's tolerance; the spring
-    needs ~1 step to reach its limit; measured <= 1e-4).  Then the twisting spring,
-    reset onto its limit (``xi_o = -f_o / ko``), turns it back by ``mu_o L / (ko
-    a')`` (2 %, measured <= 2e-4; without the reset it would unwind the whole
-    angle, 200 times more)."""
+    adhesion (fa = 2 m g, L = 6 m g): the fitted deceleration within 3e-4 (a' = a
+    (1 - 1e-4) on the big grain; measured 1.00e-4 there, 4e-14 on the wall) and
+    the angle turned until it stops, ``w0^2 / (2 * that)``, within 3e-4 (the
+    spring needs ~1 step to reach its limit; measured 1.00e-4 on the grain, 4e-11
+    on the wall).  Then the twisting spring, reset onto its limit (``xi_o = -f_o /
+    ko``), turns it back by ``mu_o L / (ko a')`` (5e-4, measured <= 1.54e-4;
+    without the reset it would unwind the whole angle, 200 times more)."""
     fa = 2.0 * M * G if adhesive else 0.0
     p = _law(fa=fa, kr=100.0, mu_r=0.1, gamma_r=0.01, ko=100.0, mu_o=0.1, gamma_o=0.01)
     L = _load(p)
@@ -267,9 +268,9 @@ def test_spin_about_the_normal_decelerates_at_five_halves_mu_o_L_over_m_a(
     print(f"\n{engine} {partner} fa={fa:.3g}: alpha {-slope / alpha - 1:+.2e}, angle "
           f"{phi_end / (w0 ** 2 / (2 * alpha)) - 1:+.2e}, back "
           f"{back / (p.mu_o * L / (p.ko * arm)) - 1:+.2e}")
-    assert -slope == pytest.approx(alpha, rel=0.005)
-    assert phi_end == pytest.approx(w0 ** 2 / (2.0 * alpha), rel=0.02)
-    assert back == pytest.approx(p.mu_o * L / (p.ko * arm), rel=0.02)
+    assert -slope == pytest.approx(alpha, rel=3e-4)
+    assert phi_end == pytest.approx(w0 ** 2 / (2.0 * alpha), rel=3e-4)
+    assert back == pytest.approx(p.mu_o * L / (p.ko * arm), rel=5e-4)
     assert np.max(np.abs(rows[:, 4:6])) < 1e-9 * A * w0        # no slip: it only spins
 
 
@@ -293,7 +294,8 @@ def test_small_rolling_and_twisting_spring_back_at_the_spring_frequencies(engine
     the tangential spring lets the contact creep.  Twisting: omega^2 = 2.5 ko / m.
     No damping, amplitudes at 30 % of the limits (mu_r L / kr, mu_o L / ko).  The
     periods from the zero crossings of v_x and w_z over 4 rolling periods within
-    0.5 % (measured <= 1e-4), and since nothing dissipates, ke + rotational ke + pe
+    3e-4 (measured <= 9.1e-5, on the grain, whose a' = a (1 - 1e-4); 1.6e-5 on
+    the wall), and since nothing dissipates, ke + rotational ke + pe
     (which holds 0.5 kt |xi|^2 + 0.5 kr |xi_r|^2 + 0.5 ko xi_o^2) stays within 1e-3
     of the oscillation energy (velocity Verlet, O((omega dt)^2); measured 5e-5)."""
     kr, ko = KT / 8.0, 20.0
@@ -320,8 +322,8 @@ def test_small_rolling_and_twisting_spring_back_at_the_spring_frequencies(engine
     got_r, got_o = period(4), period(9)
     print(f"\n{engine} {partner}: rolling period {got_r * w_roll / (2 * math.pi) - 1:+.2e}, "
           f"twisting {got_o * w_twist / (2 * math.pi) - 1:+.2e}", end=", ")
-    assert got_r == pytest.approx(2 * math.pi / w_roll, rel=0.005)
-    assert got_o == pytest.approx(2 * math.pi / w_twist, rel=0.005)
+    assert got_r == pytest.approx(2 * math.pi / w_roll, rel=3e-4)
+    assert got_o == pytest.approx(2 * math.pi / w_twist, rel=3e-4)
     ke = 0.5 * M * np.sum(rows[:, 4:7] ** 2, axis=1) + 0.2 * M * A * A * np.sum(
         rows[:, 7:10] ** 2, axis=1)
     e = ke + rows[:, 10]

@@ -6,7 +6,7 @@ two grains hold with those values: adhesion sticking below v_f^a = fa/sqrt(m kca
 (eq. 20) and the plastic window [chi_c1, chi_c2] v_p with v_p = sqrt(k1/m) delta_p,
 delta_p = kp/(kp - k1) phi_f 2a (eqs. 11, 13, 31, 35). The reference material of
 the paper's Fig. 5: k1 = 100, kp = 500, kc = 100 N/m, phi_f = 0.05, jump-in
-fa = 5e-7 N, kca = kc; grain radius 1.1 mm, 2000 kg/m^3. About 2 s.
+fa = 5e-7 N, kca = kc; grain radius 1.1 mm, 2000 kg/m^3. About 10 s.
 """
 
 import math
@@ -67,9 +67,51 @@ def test_flat_substrate_lammps_agrees_with_the_exact_solver(flat):
     assert np.allclose(ex["e"][idx], flat["e"], atol=2e-3)
 
 
+def _exact_at(result, v):
+    """The exact solver's e and outcome at the engine speeds v."""
+    ex = result["exact"]
+    k = np.searchsorted(ex["velocity"], v)
+    assert np.array_equal(ex["velocity"][k], v)
+    return ex["e"][k], ex["stuck"][k]
+
+
 def test_a_wall_is_the_flat_limit_of_the_frozen_grain(flat):
-    """The frozen grain of radius 50 a has a12 = 2a 50/51, the wall 2a: v_p (eq. 13)
-    and the window scale by 51/50, v_f^a (mr = m for both) does not."""
-    grain = substrate(ratio=50.0, velocities=[1.0], exact_points=2)
-    assert flat["v_fa"] == pytest.approx(grain["v_fa"], rel=1e-12)
-    assert np.divide(flat["v_window"], grain["v_window"]) == pytest.approx([51 / 50] * 2)
+    """docs/model.md sec. 11: a plane wall is a frozen grain of infinite radius.
+    The same impacts in LAMMPS on frozen grains of radius R = 50 a and 500 a
+    (a12 = 2a R/(R + a), mr = m as on the wall) against the wall's:
+
+    * outcomes: at 500 a every speed sticks or rebounds as on the wall; at 50 a
+      only speeds between the two plastic windows' lower or upper edges differ
+      (the grain's window lies lower by the factor 50/51, eqs. 13, 31, 35);
+    * rebound: e(R) - e(wall) is the exact solver's e(R) - e(wall) (no time
+      step) to 3e-5 (measured <= 1.1e-5, the dt error of the two LAMMPS runs
+      nearly cancelling), while it reaches 7e-3 at 50 a: the simulated
+      outcome moves onto the wall's as the curvature vanishes;
+    * and it vanishes like a/R: R (e(R) - e(wall)) is the same at 50 a and
+      500 a to 15 % (measured <= 4.7 %, the O((a/R)^2) term; 0.1 % away from
+      the window's edge).
+    """
+    v = flat["velocity"]
+    e_wall_exact, _ = _exact_at(flat, v)
+    scaled = {}
+    for ratio in (50.0, 500.0):
+        grain = substrate(ratio=ratio, velocities=v, exact_points=2)
+        assert np.array_equal(grain["velocity"], v)
+        shrink = ratio / (ratio + 1.0)            # the grain's v_p over the wall's
+        lo, hi = flat["v_window"]
+        between = ((v > shrink * lo) & (v < lo)) | ((v > shrink * hi) & (v < hi))
+        assert ratio < 100 or not between.any()
+        assert np.array_equal(grain["stuck"][~between], flat["stuck"][~between]), ratio
+        assert np.all(grain["stuck"][between] != flat["stuck"][between]), ratio
+        rebound = ~grain["stuck"] & ~flat["stuck"]
+        e_grain_exact, _ = _exact_at(grain, v)
+        de = (grain["e"] - flat["e"])[rebound]
+        de_exact = (e_grain_exact - e_wall_exact)[rebound]
+        print(f"\nR = {ratio:g} a: e(R) - e(wall) up to {np.abs(de).max():.3g}, off the exact "
+              f"solver's by {np.abs(de - de_exact).max():.3g}")
+        assert np.abs(de - de_exact).max() <= 3e-5
+        scaled[ratio] = (ratio * (grain["e"] - flat["e"]), rebound)
+    (s50, r50), (s500, r500) = scaled[50.0], scaled[500.0]
+    both = r50 & r500
+    assert both.sum() >= 10
+    assert np.all(np.abs(s500[both] - s50[both]) <= 0.15 * np.abs(s50[both]))

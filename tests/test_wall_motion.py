@@ -250,11 +250,14 @@ def test_wiggle_is_the_variable_position_it_describes(tmp_path):
     overlap, damping) on a wiggling floor must follow the same path as on
     ``zplane v_z NULL`` with that variable: the positions are equal; the
     velocities differ by the variable's backward difference over a step,
-    A w^2 dt / 2 = 2e-8 m/s here, which through the damping (gamma_n = 0.05
-    kg/s) and the spring k1 moves the grain by ~1e-11 m.  Tolerance 1e-3 of
-    A on z (A = 1 um, T = 20 ms, well below the contact's resonance
-    sqrt(k1/m) = 3000 rad/s; 2 periods), and the grain does follow the
-    floor: its z swings by 2 A to within 2 %."""
+    up to A w^2 dt / 2 = 2.3e-7 m/s here (w = 2 pi/T = 314 rad/s, dt = 4.7e-6
+    s), which through the damping (gamma_n = 0.05 kg/s) and the spring k1 moves
+    the grain by up to gamma_n A w^2 dt / (2 k1) = 1.16e-10 m = 1.16e-4 A
+    (A = 1 um, T = 20 ms, well below the contact's resonance w0 = sqrt(k1/m) =
+    2995 rad/s; 2 periods).  Measured 1.16e-4 A; tolerance 3e-4 A.  The grain
+    does follow the floor: its z swings by 2 A / (1 - (w/w0)^2) (the spring's
+    quasi-static response, 1.1 % above 2 A), measured 0.12 % below it (the
+    start from rest and the damping); tolerance 0.5 %."""
     amp, period = 1e-6, 2e-2
     fa = 2e-4
     law = f"{LAW} damping 0.05 adhesion jumpin {fa!r} 4"
@@ -278,8 +281,9 @@ def test_wiggle_is_the_variable_position_it_describes(tmp_path):
     swing = w[:, 1].max() - w[:, 1].min()
     print(f"\nwiggle vs variable floor: max |dz| {dz:.3g} m = {dz / amp:.3g} A; swing "
           f"{swing / amp:.4f} A")
-    assert dz <= 1e-3 * amp
-    assert swing == pytest.approx(2 * amp, rel=0.02)
+    w_floor, w0 = 2 * math.pi / period, math.sqrt(K1 / M)
+    assert dz <= 3e-4 * amp
+    assert swing == pytest.approx(2 * amp / (1 - (w_floor / w0) ** 2), rel=5e-3)
 
 
 def test_a_wall_that_follows_an_atom_has_that_atom_s_speed(tmp_path):

@@ -223,3 +223,104 @@ def test_grains_carried_around_a_turning_cylinder_are_rank_independent(tmp_path)
           f"{len(on_floor)}, the post {len(on_post)}")
     assert crossed >= 10 and len(on_floor) >= 3 and len(on_post) >= 2
     assert np.array_equal(one, two)
+
+
+RESIST_CAROUSEL = """\
+variable procs index "1 1 1"
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+processors ${{procs}}
+comm_modify vel yes
+read_data data.resist
+atom_modify sort 20 2e-3
+variable zf equal 2e-6*sin(2*PI*time/3e-3)
+region floor plane 0 0 0 0 0 1 side in move NULL NULL v_zf
+region post sphere {post} 0.0008 side out
+fix 1 all nve/sphere
+fix g all gravity 9.81 vector 0 0 -1
+fix cyl all wall/gran/luding {law} zcylinder 0.008 shear x -0.3 contacts
+fix fl all wall/gran/luding {law} region floor contacts
+fix po all wall/gran/luding {law} region post contacts
+timestep 5e-6
+dump d all custom 50 resist.${{tag}}.dump id x z f_cyl[4] f_fl[4] f_po[4]
+run 1500
+run 1500
+write_dump all custom final.${{tag}} id x y z vx vy vz omegax omegay omegaz f_cyl[*] &
+  f_fl[*] modify format float %.17g sort id
+"""
+
+
+ZMID = 3.75e-3     # m: the rank boundary of processors 1 1 2 (the box is -1 mm to 8.5 mm)
+
+
+@pytest.mark.mpi
+def test_rolling_and_twisting_at_walls_are_rank_grid_and_sort_independent(tmp_path):
+    """Rolling and twisting resistance at walls (docs/model.md sec. 12) under MPI:
+    24 spinning grains thrown at a turning ``zcylinder`` near x = 0 and
+    across z = 3.75 mm (vz = 0.3 m/s towards it), stuck to it by jump-in adhesion
+    and carried around, some sliding onto a moving ``region plane`` floor or
+    into a ``region sphere`` post, all three walls with friction, rolling and
+    twisting resistance, so every wall slot holds dmax,
+    touched, xi, xi_r and xi_o.  No pair style: each grain's force comes from
+    its own state, so one rank and two ranks split along x (``processors 2 1
+    1``) or z (``1 1 2``), with atom sorting every 20 steps and the run split
+    in two (the history crosses a run's setup), must agree bitwise.  The scene
+    does what it claims: grains cross x = 0 and z = 3.75 mm while on the
+    cylinder, touch the floor and the post, and the resistance matters (without
+    rolling and twisting the final spins differ by more than 1 rad/s)."""
+    law = (f"{LAW} damping 5e-3 adhesion jumpin 2e-4 4 tangential 80 0.4 1e-3 "
+           "rolling 40 0.2 1e-4 twisting 40 0.2 1e-4")
+    rng = np.random.default_rng(11)
+    n, R = 24, 0.008
+    ang = np.pi / 2 + np.pi * (np.arange(n) % 2) - rng.uniform(0.0, 0.2, n)
+    rad = R - A - 1e-5 - rng.uniform(0, 2e-4, n)
+    # every third grain just above the floor, falling; the others 1 mm about
+    # z = ZMID, moving towards it
+    low = np.arange(n) % 3 == 0
+    z = np.where(low, rng.uniform(1.15e-3, 1.6e-3, n), rng.uniform(ZMID - 1e-3, ZMID + 1e-3, n))
+    x = np.stack([rad * np.cos(ang), rad * np.sin(ang), z], 1)
+    v = 0.4 * np.stack([np.cos(ang), np.sin(ang), np.zeros(n)], 1)
+    v[:, 2] = 0.3 * np.where(low | (z > ZMID), -1.0, 1.0)
+    write_data(tmp_path / "data.resist", x, v, np.full(n, A), np.ones(n, int),
+               (-R, R, -R, R, -1e-3, 2 * ZMID + 1e-3), density=RHO)
+    omega = 200.0 * rng.standard_normal((n, 3))
+    with open(tmp_path / "data.resist") as fh:
+        data = fh.read()
+    # the data file's velocity lines end with the spin: "id vx vy vz wx wy wz"
+    head, vel = data.split("Velocities\n\n")
+    rows = [line.split() for line in vel.strip().splitlines()]
+    vel = "\n".join(" ".join(r[:4] + [repr(float(c)) for c in omega[k]])
+                    for k, r in enumerate(rows))
+    (tmp_path / "data.resist").write_text(head + "Velocities\n\n" + vel + "\n")
+    tp = np.pi / 2 + 0.3
+    post = f"{float((R - A) * np.cos(tp))!r} {float((R - A) * np.sin(tp))!r} 0.0025"
+    finals = {}
+    for tag, procs, nproc, words in (("one", "1 1 1", 1, law), ("x2", "2 1 1", 2, law),
+                                     ("z2", "1 1 2", 2, law),
+                                     ("plain", "1 1 1", 1, law.split(" rolling")[0])):
+        (tmp_path / "in.resist").write_text(RESIST_CAROUSEL.format(law=words, post=post))
+        out = run_lammps(["-in", "in.resist", "-var", "tag", tag, "-var", "procs", procs],
+                         tmp_path, nproc)
+        assert f"{procs.replace(' ', ' by ')} MPI processor grid" in out
+        finals[tag] = read_state(tmp_path / f"final.{tag}")
+    frames = read_dump_frames(tmp_path / "resist.one.dump")
+    steps = sorted(frames)
+    across = {"x": 0, "z": 0}
+    for s0, s1 in zip(steps[:-1], steps[1:]):
+        f0, f1 = (frames[s][np.argsort(frames[s][:, 0])] for s in (s0, s1))
+        on = (f0[:, 3] > 0) & (f1[:, 3] > 0)
+        across["x"] += np.count_nonzero((np.sign(f0[:, 1]) != np.sign(f1[:, 1])) & on)
+        across["z"] += np.count_nonzero((np.sign(f0[:, 2] - ZMID)
+                                         != np.sign(f1[:, 2] - ZMID)) & on)
+    on_floor = {int(i) for s in steps for i, b in zip(frames[s][:, 0], frames[s][:, 4]) if b > 0}
+    on_post = {int(i) for s in steps for i, b in zip(frames[s][:, 0], frames[s][:, 5]) if b > 0}
+    dw_plain = np.abs(finals["plain"][:, 7:10] - finals["one"][:, 7:10]).max()
+    print(f"\nrolling/twisting carousel: crossings on the cylinder x = 0: {across['x']}, "
+          f"z = {ZMID:.3g} m: {across['z']}; touched the floor {len(on_floor)}, the post "
+          f"{len(on_post)}; final spins without the resistance differ by {dw_plain:.3g} rad/s")
+    assert across["x"] >= 10 and across["z"] >= 10 and len(on_floor) >= 3 and len(on_post) >= 2
+    assert dw_plain > 1.0
+    for tag in ("x2", "z2"):
+        assert np.array_equal(finals[tag], finals["one"]), tag
