@@ -197,11 +197,12 @@ def lattice_packing(n_side, spacing, seed, radii=TYPE_RADII, spread=0.03, jitter
     return x, radius, types, n_side * spacing
 
 
-def write_data(path, x, v, radius, types, box, density=None):
+def write_data(path, x, v, radius, types, box, density=None, omega=None):
     """A LAMMPS data file (atom_style sphere) with velocities; every number exact (repr).
 
     ``box`` is the side of a cube from 0 or (xlo, xhi, ylo, yhi, zlo, zhi);
-    ``density`` per atom or one value (default: TYPE_DENSITY of each type).
+    ``density`` per atom or one value (default: TYPE_DENSITY of each type);
+    ``omega`` (N, 3) angular velocities (default 0).
     """
     types = np.asarray(types)
     dens = (np.array(TYPE_DENSITY)[types - 1] if density is None
@@ -216,7 +217,9 @@ def write_data(path, x, v, radius, types, box, density=None):
               f"{float(x[k, 0])!r} {float(x[k, 1])!r} {float(x[k, 2])!r} 0 0 0"
               for k in range(len(x))]
     lines += ["", "Velocities", ""]
-    lines += [f"{k + 1} {float(v[k, 0])!r} {float(v[k, 1])!r} {float(v[k, 2])!r} 0 0 0"
+    w = np.zeros((len(x), 3)) if omega is None else np.asarray(omega, float)
+    lines += [f"{k + 1} {float(v[k, 0])!r} {float(v[k, 1])!r} {float(v[k, 2])!r} "
+              f"{float(w[k, 0])!r} {float(w[k, 1])!r} {float(w[k, 2])!r}"
               for k in range(len(x))]
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")

@@ -151,14 +151,7 @@ def test_ranks_and_newton_agree_while_grains_cross_ranks_on_the_walls(tmp_path):
     assert crossed >= 15 and side_hits >= 500
 
 
-CAROUSEL = """\
-units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-processors * 1 1
-comm_modify vel yes
-read_data data.carousel
+CAROUSEL_WALLS = """\
 variable zf equal 2e-6*sin(2*PI*time/3e-3)
 region floor plane 0 0 0 0 0 1 side in move NULL NULL v_zf
 region post sphere {post} 0.0008 side out
@@ -168,11 +161,58 @@ fix cyl all wall/gran/luding {law} zcylinder 0.008 shear x -0.3 contacts
 fix fl all wall/gran/luding {law} region floor contacts
 fix po all wall/gran/luding {law} region post contacts
 timestep 5e-6
+"""
+
+
+CAROUSEL = """\
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+processors * 1 1
+comm_modify vel yes
+read_data data.carousel
+""" + CAROUSEL_WALLS + """\
 dump d all custom 50 carousel.dump id x f_cyl[4] f_fl[4] f_po[4]
 run 3000
 write_dump all custom final.${{tag}} id x y z vx vy vz omegax omegay omegaz f_cyl[*] &
   modify format float %.17g sort id
 """
+
+
+def carousel_grains(rng, n, radius, heights):
+    """n grains thrown at 0.4 m/s at the side of a cylinder of ``radius`` (1e-5 m
+    to 0.2 mm off it), half on each side of the rank boundary x = 0, at the
+    heights ``heights(rng)`` (grains may overlap: there is no pair style);
+    positions and velocities (n, 3)."""
+    ang = np.pi / 2 + np.pi * (np.arange(n) % 2) - rng.uniform(0.0, 0.2, n)
+    rad = radius - A - 1e-5 - rng.uniform(0, 2e-4, n)
+    x = np.stack([rad * np.cos(ang), rad * np.sin(ang), heights(rng)], 1)
+    v = 0.4 * np.stack([np.cos(ang), np.sin(ang), np.zeros(n)], 1)
+    return x, v
+
+
+def carousel_post(radius):
+    """Where the post sits: on the grains' path past the boundary, 2.5 mm up."""
+    tp = np.pi / 2 + 0.3
+    return f"{float((radius - A) * np.cos(tp))!r} {float((radius - A) * np.sin(tp))!r} 0.0025"
+
+
+def crossings_on_wall(frames, col, level, on_col):
+    """How often a grain's column ``col`` passed ``level`` between two dump frames
+    while it touched the wall of column ``on_col`` in both."""
+    steps = sorted(frames)
+    n = 0
+    for s0, s1 in zip(steps[:-1], steps[1:]):
+        f0, f1 = (frames[s][np.argsort(frames[s][:, 0])] for s in (s0, s1))
+        n += np.count_nonzero((np.sign(f0[:, col] - level) != np.sign(f1[:, col] - level))
+                              & (f0[:, on_col] > 0) & (f1[:, on_col] > 0))
+    return n
+
+
+def touched(frames, col):
+    """The IDs of the grains that touched the wall of column ``col`` in some frame."""
+    return {int(i) for f in frames.values() for i, b in zip(f[:, 0], f[:, col]) if b > 0}
 
 
 @pytest.mark.mpi
@@ -188,18 +228,12 @@ def test_grains_carried_around_a_turning_cylinder_are_rank_independent(tmp_path)
     crossing x = 0 while in contact with the cylinder, and touching the
     floor and the post."""
     law = f"{LAW} damping 5e-3 adhesion jumpin 2e-4 4 tangential 80 0.4 1e-3"
-    rng = np.random.default_rng(7)
     n, R = 24, 0.008
-    # near the rank boundary x = 0 (grains may overlap: there is no pair style)
-    ang = np.pi / 2 + np.pi * (np.arange(n) % 2) - rng.uniform(0.0, 0.2, n)
-    rad = R - A - 1e-5 - rng.uniform(0, 2e-4, n)
-    x = np.stack([rad * np.cos(ang), rad * np.sin(ang), rng.uniform(1.3e-3, 4e-3, n)], 1)
-    v = 0.4 * np.stack([np.cos(ang), np.sin(ang), np.zeros(n)], 1)
+    x, v = carousel_grains(np.random.default_rng(7), n, R,
+                           lambda rng: rng.uniform(1.3e-3, 4e-3, n))
     write_data(tmp_path / "data.carousel", x, v, np.full(n, A), np.ones(n, int),
                (-R, R, -R, R, -1e-3, 0.012), density=RHO)
-    tp = np.pi / 2 + 0.3            # the post sits on the path past the boundary
-    post = f"{float((R - A) * np.cos(tp))!r} {float((R - A) * np.sin(tp))!r} 0.0025"
-    (tmp_path / "in.carousel").write_text(CAROUSEL.format(law=law, post=post))
+    (tmp_path / "in.carousel").write_text(CAROUSEL.format(law=law, post=carousel_post(R)))
     for nproc in (1, 2):
         out = run_lammps(["-in", "in.carousel", "-var", "tag", str(nproc)], tmp_path, nproc)
         if nproc == 2:
@@ -208,15 +242,9 @@ def test_grains_carried_around_a_turning_cylinder_are_rank_independent(tmp_path)
             (tmp_path / "carousel.dump").rename(tmp_path / "carousel.1.dump")
     one, two = read_state(tmp_path / "final.1"), read_state(tmp_path / "final.2")
     frames = read_dump_frames(tmp_path / "carousel.1.dump")
-    steps = sorted(frames)
-    crossed = 0
-    for s0, s1 in zip(steps[:-1], steps[1:]):
-        f0, f1 = (frames[s][np.argsort(frames[s][:, 0])] for s in (s0, s1))
-        crossed += np.count_nonzero((np.sign(f0[:, 1]) != np.sign(f1[:, 1]))
-                                    & (f0[:, 2] > 0) & (f1[:, 2] > 0))
+    crossed = crossings_on_wall(frames, 1, 0.0, 2)
     diff = np.abs(one - two).max()
-    on_floor = {int(i) for s in steps for i, b in zip(frames[s][:, 0], frames[s][:, 3]) if b > 0}
-    on_post = {int(i) for s in steps for i, b in zip(frames[s][:, 0], frames[s][:, 4]) if b > 0}
+    on_floor, on_post = touched(frames, 3), touched(frames, 4)
     print(f"\nturning cylinder, 1 vs 2 ranks: max difference {diff:.3g}; crossings of x = 0 "
           f"on the cylinder wall: {crossed}; on the wall at the end: "
           f"{np.count_nonzero(one[:, 13] > 0)}; grains that touched the floor "
@@ -235,15 +263,7 @@ processors ${{procs}}
 comm_modify vel yes
 read_data data.resist
 atom_modify sort 20 2e-3
-variable zf equal 2e-6*sin(2*PI*time/3e-3)
-region floor plane 0 0 0 0 0 1 side in move NULL NULL v_zf
-region post sphere {post} 0.0008 side out
-fix 1 all nve/sphere
-fix g all gravity 9.81 vector 0 0 -1
-fix cyl all wall/gran/luding {law} zcylinder 0.008 shear x -0.3 contacts
-fix fl all wall/gran/luding {law} region floor contacts
-fix po all wall/gran/luding {law} region post contacts
-timestep 5e-6
+""" + CAROUSEL_WALLS + """\
 dump d all custom 50 resist.${{tag}}.dump id x z f_cyl[4] f_fl[4] f_po[4]
 run 1500
 run 1500
@@ -274,28 +294,16 @@ def test_rolling_and_twisting_at_walls_are_rank_grid_and_sort_independent(tmp_pa
            "rolling 40 0.2 1e-4 twisting 40 0.2 1e-4")
     rng = np.random.default_rng(11)
     n, R = 24, 0.008
-    ang = np.pi / 2 + np.pi * (np.arange(n) % 2) - rng.uniform(0.0, 0.2, n)
-    rad = R - A - 1e-5 - rng.uniform(0, 2e-4, n)
     # every third grain just above the floor, falling; the others 1 mm about
     # z = ZMID, moving towards it
     low = np.arange(n) % 3 == 0
-    z = np.where(low, rng.uniform(1.15e-3, 1.6e-3, n), rng.uniform(ZMID - 1e-3, ZMID + 1e-3, n))
-    x = np.stack([rad * np.cos(ang), rad * np.sin(ang), z], 1)
-    v = 0.4 * np.stack([np.cos(ang), np.sin(ang), np.zeros(n)], 1)
-    v[:, 2] = 0.3 * np.where(low | (z > ZMID), -1.0, 1.0)
+    x, v = carousel_grains(rng, n, R, lambda rng: np.where(
+        low, rng.uniform(1.15e-3, 1.6e-3, n), rng.uniform(ZMID - 1e-3, ZMID + 1e-3, n)))
+    v[:, 2] = 0.3 * np.where(low | (x[:, 2] > ZMID), -1.0, 1.0)
     write_data(tmp_path / "data.resist", x, v, np.full(n, A), np.ones(n, int),
-               (-R, R, -R, R, -1e-3, 2 * ZMID + 1e-3), density=RHO)
-    omega = 200.0 * rng.standard_normal((n, 3))
-    with open(tmp_path / "data.resist") as fh:
-        data = fh.read()
-    # the data file's velocity lines end with the spin: "id vx vy vz wx wy wz"
-    head, vel = data.split("Velocities\n\n")
-    rows = [line.split() for line in vel.strip().splitlines()]
-    vel = "\n".join(" ".join(r[:4] + [repr(float(c)) for c in omega[k]])
-                    for k, r in enumerate(rows))
-    (tmp_path / "data.resist").write_text(head + "Velocities\n\n" + vel + "\n")
-    tp = np.pi / 2 + 0.3
-    post = f"{float((R - A) * np.cos(tp))!r} {float((R - A) * np.sin(tp))!r} 0.0025"
+               (-R, R, -R, R, -1e-3, 2 * ZMID + 1e-3), density=RHO,
+               omega=200.0 * rng.standard_normal((n, 3)))
+    post = carousel_post(R)
     finals = {}
     for tag, procs, nproc, words in (("one", "1 1 1", 1, law), ("x2", "2 1 1", 2, law),
                                      ("z2", "1 1 2", 2, law),
@@ -306,16 +314,8 @@ def test_rolling_and_twisting_at_walls_are_rank_grid_and_sort_independent(tmp_pa
         assert f"{procs.replace(' ', ' by ')} MPI processor grid" in out
         finals[tag] = read_state(tmp_path / f"final.{tag}")
     frames = read_dump_frames(tmp_path / "resist.one.dump")
-    steps = sorted(frames)
-    across = {"x": 0, "z": 0}
-    for s0, s1 in zip(steps[:-1], steps[1:]):
-        f0, f1 = (frames[s][np.argsort(frames[s][:, 0])] for s in (s0, s1))
-        on = (f0[:, 3] > 0) & (f1[:, 3] > 0)
-        across["x"] += np.count_nonzero((np.sign(f0[:, 1]) != np.sign(f1[:, 1])) & on)
-        across["z"] += np.count_nonzero((np.sign(f0[:, 2] - ZMID)
-                                         != np.sign(f1[:, 2] - ZMID)) & on)
-    on_floor = {int(i) for s in steps for i, b in zip(frames[s][:, 0], frames[s][:, 4]) if b > 0}
-    on_post = {int(i) for s in steps for i, b in zip(frames[s][:, 0], frames[s][:, 5]) if b > 0}
+    across = {"x": crossings_on_wall(frames, 1, 0.0, 3), "z": crossings_on_wall(frames, 2, ZMID, 3)}
+    on_floor, on_post = touched(frames, 4), touched(frames, 5)
     dw_plain = np.abs(finals["plain"][:, 7:10] - finals["one"][:, 7:10]).max()
     print(f"\nrolling/twisting carousel: crossings on the cylinder x = 0: {across['x']}, "
           f"z = {ZMID:.3g} m: {across['z']}; touched the floor {len(on_floor)}, the post "
