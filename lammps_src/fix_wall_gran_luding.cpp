@@ -120,7 +120,8 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
     touched_slot(-1), xi_slot(-1), roll_slot(-1), twist_slot(-1), nslots(0), slot_size(0), history(nullptr), contacts_flag(0),
     tally_reduced(0), deep_seen(0), kernel(nullptr), overlap_warned(0),
     restart_layout_mismatch(0), region_motion_reset(0), region_changed(0),
-    sweep_outside_group(1), behind_warned(0), region_curved(1), curvature_warned_for(nullptr)
+    sweep_outside_group(1), behind_seen(0), behind_warned(0), region_curved(1),
+    curvature_warned_for(nullptr)
 {
   if (!atom->radius_flag || !atom->rmass_flag)
     error->all(FLERR, "{} requires per-atom radius and rmass (use atom_style sphere)", COMMAND);
@@ -362,8 +363,8 @@ void FixWallGranLuding::init()
 
   choose_kernel();
   overlap_warned = dt_warned = 0;
-  behind_warned = 0;
-  behind.clear();
+  behind_warned = behind_seen = 0;
+  behind_mark.assign(behind_mark.size(), 0);
   sweep_outside_group = 1;    // the group may have changed since the last run
   inserting = !modify->get_fix_by_style("^pour").empty() ||
       !modify->get_fix_by_style("^deposit").empty();
@@ -423,8 +424,14 @@ void FixWallGranLuding::post_run()
 void FixWallGranLuding::warn_behind()
 {
   if (behind_warned) return;
-  int mine = (int) behind.size(), all = 0;
-  behind.clear();
+  int mine = 0, all = 0;
+  if (behind_seen) {
+    for (char &marked : behind_mark) {
+      mine += marked;
+      marked = 0;
+    }
+    behind_seen = 0;
+  }
   MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_SUM, world);
   if (all == 0) return;
   behind_warned = 1;

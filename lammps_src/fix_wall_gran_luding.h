@@ -24,7 +24,6 @@ FixStyle(wall/gran/luding,FixWallGranLuding);
 
 #include "luding_contact.h"
 
-#include <set>
 #include <string>
 #include <vector>
 
@@ -107,6 +106,7 @@ class FixWallGranLuding : public Fix {
     double *f, *torque;
     int evflag;
     int deep_overlap;
+    int behind;    // a grain was found behind the wall (behind_wall)
     double energy;
     double force[2][3];    // force the grains exert on wall surface 0 (lo) and 1 (hi)
     int ncontact;
@@ -148,12 +148,13 @@ class FixWallGranLuding : public Fix {
   int sweep_outside_group;    // clear the history of grains outside the group (clear_grain)
 
   // grains whose centre lies behind a plane or outside the zcylinder feel
-  // no force; their local indices since the last check, counted once per
-  // run by warn_behind() (indices are stable between re-neighbourings)
+  // no force; each is marked by its local index (stable between
+  // re-neighbourings) and the marks are counted once per run by
+  // warn_behind() at the first re-neighbouring after one was set
   void behind_wall(int i, double *hist);
   void warn_behind();
-  std::set<int> behind;
-  int behind_warned;
+  std::vector<char> behind_mark;
+  int behind_seen, behind_warned;
 
   // a region whose style does not report the curvature of its contacts
   // (region ellipsoid) is taken flat (style_without_curvature() in

@@ -42,6 +42,7 @@ void FixWallGranLuding::post_force(int vflag)
   st.torque = flat(atom->torque);
   st.evflag = evflag;
   st.deep_overlap = 0;
+  st.behind = 0;
   st.energy = 0.0;
   for (auto &fw : st.force) fw[0] = fw[1] = fw[2] = 0.0;
   st.ncontact = 0;
@@ -53,8 +54,10 @@ void FixWallGranLuding::post_force(int vflag)
   // (before this step's contacts: the grains recorded since the last
   // re-neighbouring were all owned by this rank since then)
   if (neighbor->ago == 0) warn_behind();
+  if (!behind_warned && (int) behind_mark.size() < atom->nlocal) behind_mark.resize(atom->nmax, 0);
   set_wall_motion();
   (this->*kernel)();
+  behind_seen |= st.behind;
   // a static group changes only between runs: one sweep in the first real step
   if (st.update_history) sweep_outside_group = group->dynamic[igroup];
 
@@ -264,7 +267,10 @@ void FixWallGranLuding::clear_grain(int i)
 void FixWallGranLuding::behind_wall(int i, double *hist)
 {
   if (st.update_history) clear_slot(hist);
-  if (!behind_warned) behind.insert(i);
+  if (!behind_warned) {
+    behind_mark[i] = 1;
+    st.behind = 1;
+  }
 }
 
 /* ----------------------------------------------------------------------

@@ -189,5 +189,6 @@ double FixWallGranLuding::memory_usage()
 {
   double bytes = (double) atom->nmax * nslots * slot_size * sizeof(double);
   if (contacts_flag) bytes += (double) atom->nmax * NCONTACT_COLS * sizeof(double);
+  bytes += (double) behind_mark.capacity();
   return bytes;
 }

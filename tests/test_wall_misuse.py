@@ -42,19 +42,19 @@ R_CYL = 0.0074
 WRONG_SIDE = {
     "xplane lo": ("xplane 0 NULL", [(-5e-3, 0, 0), (-5e-4, 0.005, 0)]),
     "xplane hi": ("xplane NULL 0", [(5e-3, 0, 0), (5e-4, 0.005, 0)]),
-    "zcylinder": (f"zcylinder {R_CYL}", [(R_CYL + 5e-3, 0, 0), (0, R_CYL + 5e-4, 0)]),
+    "zcylinder": (f"zcylinder {R_CYL}", [(R_CYL + 5e-3, 0, 0), (-R_CYL - 5e-4, 0, 0)]),
 }
 
 
-def wrong_side_run(tmp_path, key, fix="luding", steps=200):
+def wrong_side_run(tmp_path, key, fix="luding", steps=200, nproc=1):
     """The two grains of WRONG_SIDE[key] drifting at 0.1 m/s along y (parallel to
     the surface, so they stay behind it) for ``steps`` steps; returns the
     records (step, fx1, fy1, fz1, fx2, fy2, fz2, y1, y2) and LAMMPS's screen.
     ``fix="gran"``: LAMMPS's own ``fix wall/gran hooke/history`` (the same kp)
     and only the first grain (the second overlaps the wall from behind, where
-    LAMMPS's wall acts from its back side)."""
+    LAMMPS's wall acts from its back side).  ``nproc = 2``: split at x = 0."""
     words, where = WRONG_SIDE[key]
-    text = header(BOX)
+    text = ("processors 2 1 1\n" if nproc == 2 else "") + header(BOX)
     for k, x in enumerate(where if fix == "luding" else where[:1], start=1):
         text += grain(k, x, (0.0, 0.1, 0.0))
     if fix == "luding":
@@ -67,7 +67,7 @@ def wrong_side_run(tmp_path, key, fix="luding", steps=200):
     text += ("fix 1 all nve/sphere\n" + f"timestep {TC_KP / 50!r}\n"
              + record(path, *quantities) + f"thermo 50\nrun {steps // 2}\nrun {steps // 2}\n")
     (tmp_path / "in.side").write_text(text)
-    screen = run_lammps(["-in", "in.side"], tmp_path)
+    screen = run_lammps(["-in", "in.side"], tmp_path, nproc)
     return load(path), screen
 
 
@@ -92,6 +92,18 @@ def test_grain_behind_a_wall_feels_no_force_and_one_warning_counts_them(tmp_path
 
     own, _ = wrong_side_run(tmp_path, key, fix="gran")
     assert np.all(own[:, 1:4] == 0.0)
+
+
+@pytest.mark.mpi
+def test_grains_behind_a_wall_are_counted_over_all_ranks(tmp_path):
+    """The two grains outside the zcylinder sit on either side of x = 0, so on two
+    ranks (2 by 1 by 1) each rank finds one: the warning counts both, once per
+    run, and their forces are 0 as on one rank."""
+    rows, screen = wrong_side_run(tmp_path, "zcylinder", nproc=2)
+    assert "2 by 1 by 1 MPI processor grid" in screen
+    assert np.all(rows[:, 1:7] == 0.0)
+    assert BEHIND.findall(screen) == [("2", "all", "outside the zcylinder", "100"),
+                                      ("2", "all", "outside the zcylinder", "200")]
 
 
 def test_grain_that_tunnels_through_a_plane_is_counted_when_it_is_found(tmp_path):
