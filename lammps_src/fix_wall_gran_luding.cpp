@@ -84,10 +84,11 @@ int parse_dim(Error *error, const char *keyword, const char *word)
 
 // the first region style, in a union or intersection of regions, that does
 // not set the curvature (Region::Contact::radius) of its contacts, nullptr
-// if all do.  Read from the region sources of LAMMPS 2 Aug 2023 to 4 Jul
-// 2026: block, plane and prism report 0 (flat), sphere, cylinder and cone
-// their curvature, ellipsoid nothing; a style not known here counts as
-// not reporting (docs/fix_wall_gran_luding.md lists them)
+// if all do.  Read from the region sources of LAMMPS 4 Feb 2025 and 4 Jul
+// 2026 (2 Aug 2023 and 29 Aug 2024 have the same nine styles): block, plane
+// and prism report 0 (flat), sphere, cylinder and cone their curvature,
+// ellipsoid nothing; a style not known here counts as not reporting
+// (docs/fix_wall_gran_luding.md lists them)
 const char *style_without_curvature(const Region *r)
 {
   const std::string style = std::string(r->style).substr(0, std::string(r->style).find('/'));

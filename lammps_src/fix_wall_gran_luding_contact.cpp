@@ -255,11 +255,10 @@ void FixWallGranLuding::clear_grain(int i)
 {
   double *h = history[i];
   const int n = nslots * slot_size;
-  for (int k = 0; k < n; k++)
-    if (h[k] != 0.0) {
-      for (k = 0; k < n; k++) h[k] = 0.0;
-      return;
-    }
+  bool used = false;
+  for (int k = 0; k < n && !used; k++) used = (h[k] != 0.0);
+  if (used)    // test before writing: most grains outside the group have none
+    for (int k = 0; k < n; k++) h[k] = 0.0;
 }
 
 // a grain on the wrong side of a plane or outside the zcylinder: no
