@@ -1,7 +1,8 @@
 """pair gran/luding and data files: write_data writes every pair_coeff line with all its
 keywords (Pair Coeffs / PairIJ Coeffs), read_data gives the same coefficients
 back, and write_data between runs leaves the run and its contact history
-(friction's spring included) unchanged.
+(friction's spring included) unchanged; a data file read back has no contact
+history, pair or wall.
 """
 
 import math
@@ -11,8 +12,9 @@ import numpy as np
 import pytest
 
 from lammps_helpers import (
-    LATTICE_STATE, TYPE_RADII, atoms, coeffs_line, copy_scene, k2_rule, lammps_session,
-    lattice_input, lmp_box, min_image, pair_rows, read_state, run_lammps, sticky_lattice)
+    A, K1, LATTICE_STATE, LAW, TYPE_RADII, atoms, coeffs_line, copy_scene, grain, header, k2_rule,
+    lammps_session, lattice_input, lmp_box, load, min_image, pair_rows, read_state, record,
+    run_in_process, run_lammps, sticky_lattice)
 
 
 EXPLICIT_12 = "120 700 50 0.03 damping 0.004 unloading sqrt adhesion reversible 9e-5 2.5"
@@ -133,3 +135,45 @@ def test_write_data_between_runs_keeps_the_run_and_friction_coefficients(tmp_pat
             f"read_data {tmp_path / 'written.data'}", "run 0"]))
         got = {name: lmp.extract_pair(name)[1][1] for name in ("kt", "mu", "gamma_t")}
     assert got == {"kt": 28.0, "mu": 0.5, "gamma_t": 0.0}
+
+
+def test_read_data_starts_every_pair_and_wall_contact_afresh(tmp_path):
+    """docs/model.md sec. 3.1: a data file keeps the coefficients, not the contact
+    history.  Two reference grains and a grain on ``xplane`` (no integrator:
+    positions set by hand) are pressed to the overlap D1 = 4e-5 m, then eased
+    to D2 = 3.5e-5 m: both contacts un/reload on k2 of dmax = D1 (branch 2,
+    f = k2 (D2 - delta0): 2.3e-3 N between the grains, 2.9e-3 N on the wall).
+    After write_data and read_data both are on first loading (branch 1,
+    f = k1 D2 = 3.5e-3 N, to round-off), as the docs say; a restart file
+    would keep dmax."""
+    d1, d2 = 4e-5, 3.5e-5
+    moves = "\n".join(f"set atom {k} x {x!r}" for k, x in
+                      ((1, -A + d1 / 2), (2, A - d1 / 2), (3, 0.005 + A - d1))) + "\nrun 2\n"
+    eased = "\n".join(f"set atom {k} x {x!r}" for k, x in
+                      ((1, -A + d2 / 2), (2, A - d2 / 2), (3, 0.005 + A - d2))) + "\n"
+    out = tmp_path / "state.txt"
+    styles = (f"pair_style gran/luding\npair_coeff * * {LAW}\n"
+              f"group walled id 3\nfix w walled wall/gran/luding {LAW} xplane 0.005 NULL "
+              "contacts\ncompute pl all pair/local p1 p2 p3 p4\n"
+              "compute br all reduce max c_pl[4] inputs local\n"
+              "compute ww all reduce sum f_w[4]\ntimestep 1e-6\n")
+    # the branches, the pair force on grain 2 and the wall force on grain 3
+    probe = record(out, "c_br", "fx[2]", "c_ww", "fx[3]")
+    text = header((-0.01, 0.01, -0.01, 0.01, -0.01, 0.01))
+    text += grain(1, (0.0, 0.0, 0.0)) + grain(2, (0.0, 0.0, 0.0)) + grain(3, (0.007, 0.0, 0.0))
+    text += "neighbor 1e-4 bin\n" + styles + moves + eased + probe + "run 1\n"
+    text += f"write_data {tmp_path / 'eased.data'}\n"
+    run_in_process(text)
+    before = load(out)[-1, 1:]
+    out.unlink()
+    run_in_process("\n".join(["units si", "atom_style sphere", "atom_modify map array",
+                              "boundary f f f", "comm_modify vel yes", "pair_style gran/luding",
+                              f"read_data {tmp_path / 'eased.data'}", "neighbor 1e-4 bin", ""])
+                   + styles + probe + "run 1\n")
+    after = load(out)[-1, 1:]
+    print(f"\nbefore write_data: branches {before[0]:g} (pair), {before[2]:g} (wall), pair force "
+          f"{before[1]:.3g} N; after read_data: {after[0]:g}, {after[2]:g}, {after[1]:.3g} N")
+    assert before[0] == 2 and before[2] == 2 and before[1] < 0.7 * K1 * d2
+    assert after[0] == 1 and after[2] == 1
+    assert after[1] == pytest.approx(K1 * d2, rel=1e-9)
+    assert after[3] == pytest.approx(K1 * d2, rel=1e-9)
