@@ -22,6 +22,14 @@ using namespace LAMMPS_NS;
 using namespace Luding;
 using namespace WallGranLuding;
 
+// a centre behind the wall surface (distance < 0): rare, so the branch is
+// laid out off the contact path (measured: BENCHMARKS.md, walls)
+#if defined(__GNUC__) || defined(__clang__)
+#define WRONG_SIDE(dist) __builtin_expect((dist) < 0.0, 0)
+#else
+#define WRONG_SIDE(dist) ((dist) < 0.0)
+#endif
+
 namespace {
 inline Vec3 row(const double *a) { return {a[0], a[1], a[2]}; }
 const Vec3 ZERO = {0.0, 0.0, 0.0};
@@ -113,18 +121,18 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
       const double dist_lo = xi - pos_lo, dist_hi = pos_hi - xi;
       // a centre behind the plane (dist < 0) is on the wrong side: no contact
       if (dist_lo < reach) {
-        if (dist_lo >= 0.0)
-          touch<UNLOAD, ADH, DAMP, TANG>(i, 0, slots, dist_lo, n_lo, INFINITY, v_lo, ZERO);
-        else
+        if (WRONG_SIDE(dist_lo))
           behind_wall(i, slots);
+        else
+          touch<UNLOAD, ADH, DAMP, TANG>(i, 0, slots, dist_lo, n_lo, INFINITY, v_lo, ZERO);
       } else if (lo) {
         forget(slots);
       }
       if (dist_hi < reach) {
-        if (dist_hi >= 0.0)
-          touch<UNLOAD, ADH, DAMP, TANG>(i, 1, slots + ss, dist_hi, n_hi, INFINITY, v_hi, ZERO);
-        else
+        if (WRONG_SIDE(dist_hi))
           behind_wall(i, slots + ss);
+        else
+          touch<UNLOAD, ADH, DAMP, TANG>(i, 1, slots + ss, dist_hi, n_hi, INFINITY, v_hi, ZERO);
       } else if (hi) {
         forget(slots + ss);
       }
@@ -143,7 +151,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
         forget(hist);
         continue;
       }
-      if (dist < 0.0) {    // centre outside the cylinder: the wrong side
+      if (WRONG_SIDE(dist)) {    // centre outside the cylinder
         behind_wall(i, hist);
         continue;
       }
