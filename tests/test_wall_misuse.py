@@ -75,11 +75,11 @@ def wrong_side_run(tmp_path, key, fix="luding", steps=200, nproc=1):
 def test_grain_behind_a_wall_feels_no_force_and_one_warning_counts_them(tmp_path, key):
     """docs/model.md sec. 11: a grain whose centre is behind a plane (or outside a
     zcylinder) feels nothing: every force record is exactly 0 (the landed plugin
-    gave +3 N to the grain 5 mm behind ``xplane 0 NULL``, 1.6 N inward outside
-    the cylinder), so each grain flies on at 0.1 m/s (y to 1e-15 of the
-    distance flown: the sum of the steps' round-off).  LAMMPS's own ``fix
-    wall/gran`` gives 0 to the grain 5 mm away as well.  Each run warns once,
-    counting the 2 grains."""
+    pushed both back through the wall, the grain 5 mm behind ``xplane 0 NULL``
+    with kp (a + 5 mm - delta_p0) = 2.995 N), so each grain flies on at 0.1 m/s
+    (y to 1e-13 of the distance flown: 200 steps of round-off, 200 eps = 4e-14).
+    LAMMPS's own ``fix wall/gran`` gives 0 to the grain 5 mm away as well.  Each
+    run warns once, counting the 2 grains."""
     rows, screen = wrong_side_run(tmp_path, key)
     assert np.all(rows[:, 1:7] == 0.0)
     t = rows[:, 0] * TC_KP / 50
