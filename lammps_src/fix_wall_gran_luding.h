@@ -89,8 +89,9 @@ class FixWallGranLuding : public Fix {
   bigint time_origin;    // wiggle phase origin, kept in restarts
 
   // per grain: one history slot per wall surface it can touch (lo and hi
-  // of planes; one for a cylinder; region->tmax for a region, each slot then
+  // of planes; one for a cylinder; region->cmax for a region, each slot then
   // led by its surface's ID + 1, 0 if free), each dmax [touched] [xi 3]
+  // [xi_r 3] [xi_o]
   int hsize, touched_slot, xi_slot, roll_slot, twist_slot;
   int nslots, slot_size;
   double **history;
@@ -105,6 +106,7 @@ class FixWallGranLuding : public Fix {
     double *f, *torque;
     int evflag;
     int deep_overlap;
+    int behind;    // a grain was found behind the wall (behind_wall)
     double energy;
     double force[2][3];    // force the grains exert on wall surface 0 (lo) and 1 (hi)
     int ncontact;
@@ -141,6 +143,24 @@ class FixWallGranLuding : public Fix {
   int region_changed;    // the restart's wall history is of another region (ID or style)
   bool same_region_as_stored(const char *entry) const;
   int dt_warned, inserting, timestep_pending;    // the time-step check (check_timestep)
+
+  void clear_grain(int i);
+  int sweep_outside_group;    // clear the history of grains outside the group (clear_grain)
+
+  // grains whose centre lies behind a plane or outside the zcylinder feel
+  // no force; each is marked by its local index (stable between
+  // re-neighbourings) and the marks are counted once per run by
+  // warn_behind() at the first re-neighbouring after one was set
+  void behind_wall(int i, double *hist);
+  void warn_behind();
+  std::vector<char> behind_mark;
+  int behind_seen, behind_warned;
+
+  // a region whose style does not report the curvature of its contacts
+  // (region ellipsoid) is taken flat (style_without_curvature() in
+  // fix_wall_gran_luding.cpp)
+  int region_curved;
+  const class Region *curvature_warned_for;
 };
 
 }    // namespace LAMMPS_NS
