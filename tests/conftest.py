@@ -47,6 +47,16 @@ def reduce_local():
     return " inputs local" if lammps_version() >= 20240207 else ""
 
 
+def child_env():
+    """The environment for a LAMMPS subprocess (``lmp``, ``mpirun -np N lmp``): this
+    process's own, without what an in-process LAMMPS on Open MPI added to it.
+    Open MPI's singleton MPI_Init sets OMPI_* and PMIX_* variables in the
+    process; an mpirun that inherits them exits at once, without a word."""
+    return {k: v for k, v in os.environ.items()
+            if not (k.startswith("PMIX_") or (k.startswith("OMPI_")
+                                              and not k.startswith("OMPI_ALLOW_RUN_AS_ROOT")))}
+
+
 def venv_command(name):
     """A console script of the environment running the tests (lmp, mpirun, mesocontact)."""
     path = os.path.join(os.path.dirname(sys.executable), name)

@@ -24,8 +24,8 @@ import numpy as np
 import pytest
 from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
-from conftest import (REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_RADIUS, reduce_local,
-                      venv_command)
+from conftest import (REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_RADIUS, child_env,
+                      reduce_local, venv_command)
 from mesocontact import Params
 from mesocontact.engines.lammps import open_lammps
 from mesocontact.params import sphere_mass
@@ -58,7 +58,8 @@ def run_lammps(args, cwd, nproc=1, timeout=240):
     cmd = [venv_command("lmp")] + list(args) + ["-log", "none", "-nocite"]
     if nproc > 1:
         cmd = [venv_command("mpirun"), "-np", str(nproc)] + cmd
-    out = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    out = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout,
+                         env=child_env())
     assert out.returncode == 0 and "ERROR" not in out.stdout, out.stdout[-3000:] + out.stderr
     return out.stdout
 

@@ -40,7 +40,7 @@ from mesocontact.scenes.crosscheck_scenes import _r, _read_dump, packing_params
 from mesocontact.params import Params
 from mesocontact.engines.reference import ReferenceEngine
 
-from conftest import venv_command
+from conftest import child_env, venv_command
 
 A = 1.1e-3                                  # reference radius, m (docs/model.md sec. 9)
 RHO = 2000.0                                # kg/m^3
@@ -799,7 +799,8 @@ def _lmp_subprocess(sc, tmp_path, steps, nproc, newton):
     cmd = [venv_command("lmp"), "-in", str(inp), "-log", "none", "-nocite", "-screen", "none"]
     if nproc > 1:
         cmd = [venv_command("mpirun"), "-np", str(nproc)] + cmd
-    out = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    out = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                         env=child_env())
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     snaps = _read_dump(dump, NCOL)
     assert [s for s, _ in snaps] == [0, steps]

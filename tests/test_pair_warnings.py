@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 from conftest import (REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_MR, REFERENCE_RADIUS,
-                      reduce_local, venv_command)
+                      child_env, reduce_local, venv_command)
 from lammps_helpers import frozen_floor
 from mesocontact import Params, impact
 
@@ -76,7 +76,8 @@ def run_lmp(tmp_path, dt, params=REF, radius2=REFERENCE_RADIUS, np_=1, extra="")
     cmd = [venv_command("lmp"), "-in", str(inp), "-log", str(log), "-nocite"]
     if np_ > 1:
         cmd = [venv_command("mpirun"), "-np", str(np_)] + cmd
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                         env=child_env())
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     return log.read_text(), out.stdout
 
@@ -322,7 +323,8 @@ def test_grains_poured_later_are_checked_when_they_arrive(tmp_path):
     t_min = math.pi * math.sqrt(m1 / 2.0 / 500.0)
     (tmp_path / "in.pour").write_text(POUR.format(dt=6e-6))
     cmd = [venv_command("lmp"), "-in", "in.pour", "-log", "log.pour", "-nocite"]
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                         env=child_env())
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     log = (tmp_path / "log.pour").read_text()
     inserted = int(re.search(r"Particle insertion: \d+ every \d+ steps, (\d+) by step", log)
@@ -369,7 +371,8 @@ def test_a_deep_overlap_on_rank_1_is_reported_once_from_rank_0(tmp_path, nproc):
     cmd = [venv_command("lmp"), "-in", "in.deep", "-log", "log.deep", "-nocite"]
     if nproc > 1:
         cmd = [venv_command("mpirun"), "-np", str(nproc)] + cmd
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                         env=child_env())
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     peak = np.loadtxt(tmp_path / "peak.txt")[:, 1].max()
     log = (tmp_path / "log.deep").read_text()

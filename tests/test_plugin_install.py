@@ -29,6 +29,15 @@ def clean_env():
     return env
 
 
+def _is_pypi_wheel():
+    """The environment's lammps is a PyPI wheel (it ships its headers), not the
+    Python module of a LAMMPS built from source."""
+    import importlib.util
+    spec = importlib.util.find_spec("lammps")
+    return spec is not None and os.path.exists(
+        os.path.join(os.path.dirname(spec.origin), "include", "lammps", "pair.h"))
+
+
 def run_python(code):
     return subprocess.run([sys.executable, "-c", code], env=clean_env(), capture_output=True,
                           text=True, timeout=120)
@@ -46,7 +55,7 @@ def test_import_lammps_alone_loads_the_plugin_in_wheels_from_2025():
     """From the 2025 wheel on, ``import lammps`` runs the ``lammps.plugins`` entry
     points: a bare ``lammps.lammps()`` has the styles, no mesocontact import."""
     built = _lammps_hook.built_for()
-    if built is None or built[0] < 20250722:
+    if built is None or built[0] < 20250722 or not _is_pypi_wheel():
         pytest.skip("the LAMMPS module of this environment runs no lammps.plugins entry point "
                     "on import (wheels before 2025, source builds); open_lammps covers it below")
     out = run_python("import lammps\n"

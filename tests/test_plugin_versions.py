@@ -20,6 +20,7 @@ import sys
 
 import pytest
 
+from conftest import child_env, venv_command
 from mesocontact import _lammps_hook
 
 #: part of the subset run on every supported LAMMPS (tools/check_wheels.py)
@@ -49,7 +50,9 @@ def this_lammps():
     would put this package's own plugin first."""
     import lammps
     binary = os.path.join(os.path.dirname(lammps.__file__), "lmp")
-    env = {k: v for k, v in os.environ.items() if k != "LAMMPS_PLUGIN_PATH"}
+    if not os.path.exists(binary):    # LAMMPS's own module of a source build
+        binary = venv_command("lmp")
+    env = {k: v for k, v in child_env().items() if k != "LAMMPS_PLUGIN_PATH"}
     try:
         libmpi = [f for f in importlib.metadata.files("mpich") or [] if f.name == "libmpi.so.12"]
     except importlib.metadata.PackageNotFoundError:
@@ -178,10 +181,16 @@ def test_open_lammps_names_both_versions_when_no_plugin_fits(tmp_path):
     code = f"""
 other = {other}
 open({str(tmp_path / "built_for.txt")!r}, "w").write(f"{{other}} pretend {{other}}")
+from conftest import child_env, venv_command
 from mesocontact import _lammps_hook
 _lammps_hook._BUILT_FOR = {str(tmp_path / "built_for.txt")!r}
+import lammps
+with lammps.lammps(cmdargs=["-log", "none", "-screen", "none"]) as bare:
+    builtin = bare.has_style("pair", "gran/luding")    # no plugin folder: compiled in?
 from mesocontact.engines.lammps import open_lammps
 try:
+    if builtin:
+        raise SystemExit(print("BUILTIN"))
     open_lammps()
     print("OPENED")
 except _lammps_hook.PluginMismatch as error:
@@ -194,6 +203,9 @@ except _lammps_hook.PluginMismatch as error:
                          timeout=120, env=env)
     assert out.returncode == 0, out.stdout + out.stderr
     words = out.stdout.split()
+    if words[0] == "BUILTIN":
+        pytest.skip("this LAMMPS has gran/luding compiled in (docs/install.md, route 4): "
+                    "no plugin can be missing")
     assert words[0] == "MISMATCH", out.stdout
     year, month, day = (int(x) for x in installed.split(".")[:3])
     version = year * 10000 + month * 100 + day

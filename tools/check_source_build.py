@@ -18,7 +18,8 @@ routes 3 and 4), as a cluster user would have it.
    - a virtual environment with that LAMMPS's own Python module and
      mesocontact built against the tree (``pip install --no-build-isolation
      -C cmake.define.LAMMPS_SOURCE_DIR=...``) runs ``pytest -m compat``, its
-     ``lmp`` and ``mpirun`` being that LAMMPS's and OpenMPI's.
+     ``lmp`` and ``mpirun`` being that LAMMPS's and OpenMPI's, and the plugins
+     tools/check_wheels.py built for the wheels (if it ran) to be refused.
 5. Route 4: the same tree with ``lammps_src/`` copied into ``src/``, built
    again: ``lmp -h`` lists both styles, and a virtual environment with its
    Python module and mesocontact without a plugin (``-C
@@ -149,8 +150,9 @@ def python_env(step, name, venv, tree, liblammps, workdir, install_args):
                                                 ".[test]"], env=env)[0])
 
 
-def compat_subset(step, name, venv, lmp_dir, plugin_dir):
+def compat_subset(step, name, venv, lmp_dir, plugin_dir, others):
     env = venv_env(venv)
+    env["MESOCONTACT_OTHER_PLUGINS"] = os.pathsep.join(others)
     env.update(OPENMPI_AS_ROOT)
     env["PATH"] = os.pathsep.join([env["PATH"].split(os.pathsep)[0], lmp_dir,
                                    *env["PATH"].split(os.pathsep)[1:]])
@@ -179,7 +181,8 @@ def refusals(step, tree, workdir, lmp):
         env = dict(os.environ, **OPENMPI_AS_ROOT, LAMMPS_PLUGIN_PATH=build)
         _, out = step.run(f"refuse-{label}", ["mpirun", "-np", "2", lmp, "-in",
                                               os.path.join(ROOT, "examples", "in.impact"),
-                                              "-log", "none"], env=env, cwd=workdir)
+                                              "-log", "none"], env=env, cwd=workdir,
+                          should_fail=True)
         good = "cannot run in this LAMMPS" in out and expected in out and "chi =" not in out
         if not good:
             step.failed.append(f"refuse-{label}")
@@ -193,7 +196,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--workdir", default=os.path.join(ROOT, "build", "source"))
     ap.add_argument("--lammps", default="20260704", choices=sorted(SUITES))
+    ap.add_argument("--wheels-workdir", default=os.path.join(ROOT, "build", "wheels"),
+                    help="tools/check_wheels.py's WORKDIR: the plugins it built for the wheels "
+                         "(if there) must be refused by this LAMMPS too")
     args = ap.parse_args()
+    args.other_plugins = sorted(glob.glob(os.path.join(
+        args.wheels_workdir, "venv-2*", "lib", "python*", "site-packages", "mesocontact",
+        "plugins")))
     workdir = os.path.abspath(args.workdir)
     step = Step(workdir)
     rows = []
@@ -222,7 +231,7 @@ def main():
         if python_env(step, "route3", venv, tree, os.path.join(host, "liblammps.so"), workdir,
                       ["-C", f"cmake.define.LAMMPS_SOURCE_DIR={tree}/src"]):
             rows.append(("route 3: pytest -m compat (its lmp, OpenMPI mpirun)",
-                         compat_subset(step, "route3", venv, host, plugin)))
+                         compat_subset(step, "route3", venv, host, plugin, args.other_plugins)))
         else:
             rows.append(("route 3: Python environment", "install failed"))
 
@@ -250,19 +259,11 @@ def main():
         if python_env(step, "route4", venv, intree, os.path.join(built, "liblammps.so"), workdir,
                       ["-C", "cmake.define.LUDING_BUILD_PLUGIN=OFF"]):
             rows.append(("route 4: pytest -m compat (its lmp, OpenMPI mpirun)",
-                         compat_subset(step, "route4", venv, built, None)))
+                         compat_subset(step, "route4", venv, built, None, args.other_plugins)))
         else:
             rows.append(("route 4: Python environment", "install failed"))
 
-    table = ["| check | result |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows]
-    text = "\n".join(table)
-    print(text)
-    with open(os.path.join(workdir, "summary.md"), "w") as fh:
-        fh.write(text + "\n")
-    if step.failed:
-        print("failed: " + ", ".join(step.failed))
-        return 1
-    return 0
+    return step.finish(("check", "result"), rows)
 
 
 if __name__ == "__main__":

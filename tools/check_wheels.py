@@ -52,11 +52,13 @@ class Step:
     """One command of the check, its output kept in WORKDIR/logs."""
 
     def __init__(self, workdir):
+        self.workdir = workdir
         self.logs = os.path.join(workdir, "logs")
         os.makedirs(self.logs, exist_ok=True)
         self.failed = []
 
-    def run(self, name, cmd, env=None, cwd=ROOT, timeout=3600):
+    def run(self, name, cmd, env=None, cwd=ROOT, timeout=3600, should_fail=False):
+        """Run ``cmd``; ok when it exits 0 (or, ``should_fail``, when it does not)."""
         log = os.path.join(self.logs, name + ".log")
         start = time.monotonic()
         with open(log, "w") as fh:
@@ -66,7 +68,7 @@ class Step:
                                  stderr=subprocess.STDOUT, text=True, timeout=timeout)
             fh.write(out.stdout)
         seconds = time.monotonic() - start
-        ok = out.returncode == 0
+        ok = (out.returncode == 0) != should_fail
         print(f"  {'ok  ' if ok else 'FAIL'} {name} ({seconds:.0f} s){'' if ok else ': see ' + log}",
               flush=True)
         if not ok:
@@ -74,6 +76,20 @@ class Step:
             tail = out.stdout[-3000:]
             print("    " + tail.replace("\n", "\n    "), flush=True)
         return ok, out.stdout
+
+
+    def finish(self, header, rows):
+        """Print the table of ``rows`` under ``header`` (also WORKDIR/summary.md);
+        the exit status: 1 if a step failed."""
+        lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+        text = "\n".join(lines)
+        print(text)
+        with open(os.path.join(self.workdir, "summary.md"), "w") as fh:
+            fh.write(text + "\n")
+        if self.failed:
+            print("failed: " + ", ".join(self.failed))
+        return 1 if self.failed else 0
 
 
 def venv_env(venv):
@@ -189,16 +205,8 @@ def main():
         rows.append((PLAIN_INSTALL_VERSION, "plain pip install .", "",
                      f"kept lammps {kept}, plugin built for {built}", "ok" if good else "FAILED"))
 
-    table = ["| lammps wheel | route | in.impact e | mc.impact e / result | compat subset |",
-             "|---|---|---|---|---|"] + ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    text = "\n".join(table)
-    print(text)
-    with open(os.path.join(workdir, "summary.md"), "w") as fh:
-        fh.write(text + "\n")
-    if step.failed:
-        print("failed: " + ", ".join(step.failed))
-        return 1
-    return 0
+    return step.finish(("lammps wheel", "route", "in.impact e", "mc.impact e / result",
+                        "compat subset"), rows)
 
 
 if __name__ == "__main__":
