@@ -71,7 +71,8 @@ def test_lammps_module_runs_in_process_with_the_pair_style():
     the plugin's recorded version is the LAMMPS's own."""
     built = _lammps_hook.built_for()
     if built is None:
-        pytest.skip("mesocontact runs from a source tree: it carries no plugin to check")
+        pytest.skip("mesocontact carries no plugin to check (installed with LUDING_BUILD_PLUGIN=OFF "
+                    "for a LAMMPS with the styles compiled in, or run from a source tree)")
     out = run_python("from mesocontact.engines.lammps import open_lammps\n"
                      "lmp = open_lammps()\n"
                      "print(lmp.version(), lmp.has_style('pair', 'gran/luding'),"

@@ -181,7 +181,6 @@ def test_open_lammps_names_both_versions_when_no_plugin_fits(tmp_path):
     code = f"""
 other = {other}
 open({str(tmp_path / "built_for.txt")!r}, "w").write(f"{{other}} pretend {{other}}")
-from conftest import child_env, venv_command
 from mesocontact import _lammps_hook
 _lammps_hook._BUILT_FOR = {str(tmp_path / "built_for.txt")!r}
 import lammps
