@@ -73,8 +73,7 @@ def lammps_tree(step, workdir, number):
     os.makedirs(downloads, exist_ok=True)
     # the .dsc may be gone from the mirror; the orig tarball comes anyway
     step.run("apt-source", ["apt-get", *apt_options(workdir), "source", "--download-only",
-                            "lammps"], cwd=downloads)
-    step.failed = [f for f in step.failed if f != "apt-source"]
+                            "lammps"], cwd=downloads, judge=False)
     tarballs = glob.glob(os.path.join(downloads, f"lammps_{number}*.orig.tar.*"))
     if not tarballs:
         raise SystemExit(f"no lammps_{number} orig tarball in {downloads} (see its logs)")

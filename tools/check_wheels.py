@@ -57,8 +57,9 @@ class Step:
         os.makedirs(self.logs, exist_ok=True)
         self.failed = []
 
-    def run(self, name, cmd, env=None, cwd=ROOT, timeout=3600, should_fail=False):
-        """Run ``cmd``; ok when it exits 0 (or, ``should_fail``, when it does not)."""
+    def run(self, name, cmd, env=None, cwd=ROOT, timeout=3600, should_fail=False, judge=True):
+        """Run ``cmd``; ok when it exits 0 (or, ``should_fail``, when it does not);
+        ``judge=False``: its exit status is not a verdict (the caller checks)."""
         log = os.path.join(self.logs, name + ".log")
         start = time.monotonic()
         with open(log, "w") as fh:
@@ -68,7 +69,7 @@ class Step:
                                  stderr=subprocess.STDOUT, text=True, timeout=timeout)
             fh.write(out.stdout)
         seconds = time.monotonic() - start
-        ok = (out.returncode == 0) != should_fail
+        ok = (out.returncode == 0) != should_fail or not judge
         print(f"  {'ok  ' if ok else 'FAIL'} {name} ({seconds:.0f} s){'' if ok else ': see ' + log}",
               flush=True)
         if not ok:
