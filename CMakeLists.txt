@@ -71,7 +71,10 @@ add_library(ludingplugin MODULE
   lammps_src/fix_luding_companion.cpp
   lammps_src/fix_wall_gran_luding.cpp
   lammps_src/fix_wall_gran_luding_contact.cpp
-  lammps_src/fix_wall_gran_luding_history.cpp)
+  lammps_src/fix_wall_gran_luding_history.cpp
+  lammps_src/fix_wall_gran_luding_mesh.cpp
+  lammps_src/luding_mesh.cpp
+  lammps_src/luding_stl.cpp)
 set_target_properties(ludingplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_compile_definitions(ludingplugin PRIVATE
   $<$<BOOL:${LUDING_NORMAL_ONLY}>:LUDING_NORMAL_ONLY>

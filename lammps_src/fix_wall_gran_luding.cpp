@@ -6,6 +6,9 @@
      WALLSTYLE: xplane|yplane|zplane lo hi  (each a number, NULL or v_name)
                 zcylinder R                 (grains inside, axis along z)
                 region ID                   (any region, moving or not)
+                mesh FILE [scale S] [move linear VX VY VZ |
+                           move rotate PX PY PZ AX AY AZ PERIOD]   (an STL file;
+                                            fix_wall_gran_luding_mesh.cpp)
      keywords:  wiggle dim A T | shear dim v | contacts
 
    Path of a force: the constructor reads the words with
@@ -23,6 +26,7 @@
 
 #include "fix_wall_gran_luding.h"
 #include "fix_wall_gran_luding_internal.h"
+#include "fix_wall_gran_luding_mesh.h"
 
 #include "luding_coeffs.h"
 #include "luding_warnings.h"
@@ -53,14 +57,14 @@ namespace {
 const double MY_PI = 3.14159265358979323846;
 const char *const USAGE =
     "fix ID group wall/gran/luding k1 kp kc phi_f [keywords of pair_coeff] "
-    "xplane|yplane|zplane lo hi | zcylinder R | region ID [wiggle dim A T] [shear dim v] "
-    "[contacts]";
+    "xplane|yplane|zplane lo hi | zcylinder R | region ID | mesh FILE [scale S] [move linear VX "
+    "VY VZ | move rotate PX PY PZ AX AY AZ PERIOD] [wiggle dim A T] [shear dim v] [contacts]";
 
 bool is_wall_style(const char *word)
 {
   return strcmp(word, "xplane") == 0 || strcmp(word, "yplane") == 0 ||
       strcmp(word, "zplane") == 0 || strcmp(word, "zcylinder") == 0 ||
-      strcmp(word, "region") == 0;
+      strcmp(word, "region") == 0 || strcmp(word, "mesh") == 0;
 }
 
 // the keywords and mode words of the coefficient list (luding_coeffs.h)
@@ -95,11 +99,12 @@ double parse_finite(Error *error, const char *name, const char *word)
 /* ---------------------------------------------------------------------- */
 
 FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), wallstyle(-1), cylradius(0.0), region(nullptr), wiggle(0), shear(0),
+    Fix(lmp, narg, arg), wallstyle(-1), cylradius(0.0), region(nullptr), mesh(nullptr), wiggle(0),
+    shear(0),
     axis(-1), amplitude(0.0), period(0.0), angular(0.0), vshear(0.0), hsize(1),
     touched_slot(-1), xi_slot(-1), roll_slot(-1), twist_slot(-1), nslots(0), slot_size(0), history(nullptr), contacts_flag(0),
     tally_reduced(0), deep_seen(0), kernel(nullptr), overlap_warned(0),
-    restart_layout_mismatch(0), region_motion_reset(0), region_changed(0)
+    restart_layout_mismatch(0), region_motion_reset(0), wall_changed(0), mesh_changed(0)
 {
   if (!atom->radius_flag || !atom->rmass_flag)
     error->all(FLERR, "{} requires per-atom radius and rmass (use atom_style sphere)", COMMAND);
@@ -113,10 +118,10 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
     for (int k = 7; k < narg && unknown.empty(); k++)
       if (!utils::is_double(arg[k]) && !is_coeff_word(arg[k])) unknown = arg[k];
     if (!unknown.empty())
-      error->all(FLERR, "{}: unknown wall style '{}' (use xplane, yplane, zplane, zcylinder or "
-                 "region); usage: {}", COMMAND, unknown, USAGE);
-    error->all(FLERR, "{}: no wall style (xplane, yplane, zplane, zcylinder or region) after "
-               "the coefficients; usage: {}", COMMAND, USAGE);
+      error->all(FLERR, "{}: unknown wall style '{}' (use xplane, yplane, zplane, zcylinder, "
+                 "region or mesh); usage: {}", COMMAND, unknown, USAGE);
+    error->all(FLERR, "{}: no wall style (xplane, yplane, zplane, zcylinder, region or mesh) "
+               "after the coefficients; usage: {}", COMMAND, USAGE);
   }
   coeffs = parse_coeffs(error, COMMAND, "before the wall style", iwall - 3, &arg[3]);
   derive(coeffs);
@@ -171,6 +176,9 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
       error->all(FLERR, "{}: cannot put a zcylinder wall in a box periodic in x or y", COMMAND);
     nslots = 1;
     iarg += 1;
+  } else if (style == "mesh") {
+    wallstyle = MESH;
+    iarg = parse_mesh(iarg, narg, arg);    // sets nslots
   } else {
     wallstyle = REGION;
     if (iarg + 1 > narg) error->all(FLERR, "{}: region needs a region ID", COMMAND);
@@ -211,6 +219,9 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
   if ((wiggle || shear) && wallstyle == REGION)
     error->all(FLERR, "{}: a region wall moves with the region (region ... move/rotate), not "
                "with wiggle or shear", COMMAND);
+  if ((wiggle || shear) && wallstyle == MESH)
+    error->all(FLERR, "{}: a mesh wall moves with 'move linear' or 'move rotate' after its "
+               "file, not with wiggle or shear", COMMAND);
   if (wiggle && wallstyle == ZCYLINDER && axis != 2)
     error->all(FLERR, "{}: a zcylinder wall can only wiggle along z", COMMAND);
   if (shear && wallstyle <= ZPLANE && axis == wallstyle)
@@ -229,7 +240,8 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
     hsize += 3;
   }
   if (coeffs.twisting) twist_slot = hsize++;
-  slot_size = hsize + (wallstyle == REGION ? 1 : 0);    // region slots lead with a surface ID
+  // region slots lead with a surface ID, mesh slots with a used flag and a normal
+  slot_size = hsize + (wallstyle == REGION ? 1 : 0) + (wallstyle == MESH ? 4 : 0);
   slot_of_contact.assign(nslots, -1);
 
   create_attribute = 1;
@@ -239,7 +251,7 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
   extscalar = 1;
   global_freq = 1;
   vector_flag = 1;
-  size_vector = (wallstyle <= ZPLANE) ? 7 : 4;
+  size_vector = (wallstyle <= ZPLANE || wallstyle == MESH) ? 7 : 4;
   extvector = 1;
   energy_global_flag = 1;
   virial_global_flag = virial_peratom_flag = 1;
@@ -271,6 +283,7 @@ FixWallGranLuding::~FixWallGranLuding()
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(history);
   memory->destroy(array_atom);
+  delete mesh;
 }
 
 int FixWallGranLuding::setmask()
@@ -308,7 +321,7 @@ void FixWallGranLuding::init()
   int mismatch = 0;
   MPI_Allreduce(&restart_layout_mismatch, &mismatch, 1, MPI_INT, MPI_MAX, world);
   restart_layout_mismatch = 0;
-  if (mismatch && comm->me == 0)
+  if (mismatch && comm->me == 0 && !mesh_changed)
     error->warning(FLERR, "{}: the restart file keeps another wall history than this fix "
                    "needs (another wall style or region, or jump-in, friction, rolling or "
                    "twisting switched); wall contact history was reset", COMMAND);
@@ -330,6 +343,7 @@ void FixWallGranLuding::init()
                  COMMAND, cylradius, any);
   }
 
+  if (wallstyle == MESH) init_mesh();
   choose_kernel();
   overlap_warned = dt_warned = 0;
   inserting = !modify->get_fix_by_style("^pour").empty() ||
@@ -381,6 +395,7 @@ void FixWallGranLuding::warn_deep_overlap()
 void FixWallGranLuding::post_run()
 {
   warn_deep_overlap();
+  if (mesh) warn_mesh_contacts_dropped();
 }
 
 /* ----------------------------------------------------------------------

@@ -6,9 +6,10 @@
    this class is the wall plumbing: geometry, wall motion, per-grain contact
    history, tallies, restarts.  Its members are defined by job:
    fix_wall_gran_luding.cpp (parsing, init, checks, wall motion),
-   fix_wall_gran_luding_contact.cpp (the contact path: post_force(), apply<>(),
-   touch<>()), fix_wall_gran_luding_history.cpp (per-grain history, restarts,
-   outputs).
+   fix_wall_gran_luding_contact.cpp (the contact path: post_force(), apply<>();
+   touch<>() is in fix_wall_gran_luding_touch.h), fix_wall_gran_luding_history.cpp
+   (per-grain history, restarts, outputs), fix_wall_gran_luding_mesh.cpp (the
+   mesh wall style: its file, motion, near-triangle lists and contacts).
 ------------------------------------------------------------------------- */
 
 #ifdef FIX_CLASS
@@ -28,6 +29,8 @@ FixStyle(wall/gran/luding,FixWallGranLuding);
 #include <vector>
 
 namespace LAMMPS_NS {
+
+struct MeshWall;    // the mesh wall style's state (fix_wall_gran_luding_mesh.h)
 
 class FixWallGranLuding : public Fix {
  public:
@@ -60,8 +63,8 @@ class FixWallGranLuding : public Fix {
  protected:
   Luding::Coeffs coeffs;    // parsed, validated and derived once
 
-  // the wall: planes xplane|yplane|zplane (dim 0, 1, 2), zcylinder, region
-  enum WallStyle { XPLANE = 0, YPLANE = 1, ZPLANE = 2, ZCYLINDER = 3, REGION = 4 };
+  // the wall: planes xplane|yplane|zplane (dim 0, 1, 2), zcylinder, region, mesh
+  enum WallStyle { XPLANE = 0, YPLANE = 1, ZPLANE = 2, ZCYLINDER = 3, REGION = 4, MESH = 5 };
   int wallstyle;
   // a plane's lo or hi side: absent (NULL), a number, or v_name
   enum BoundKind { ABSENT, CONSTANT, VARIABLE };
@@ -82,6 +85,7 @@ class FixWallGranLuding : public Fix {
   double cylradius;
   std::string region_id;
   class Region *region;
+  MeshWall *mesh;    // the mesh wall style (nullptr for the others)
 
   // wall motion: wiggle (amplitude A, angular frequency) or shear, along axis
   int wiggle, shear, axis;
@@ -90,7 +94,9 @@ class FixWallGranLuding : public Fix {
 
   // per grain: one history slot per wall surface it can touch (lo and hi
   // of planes; one for a cylinder; region->tmax for a region, each slot then
-  // led by its surface's ID + 1, 0 if free), each dmax [touched] [xi 3]
+  // led by its surface's ID + 1, 0 if free; a fixed number for a mesh, each
+  // led by 1 if used and the contact's normal in the mesh's frame), each
+  // dmax [touched] [xi 3]
   int hsize, touched_slot, xi_slot, roll_slot, twist_slot;
   int nslots, slot_size;
   double **history;
@@ -107,6 +113,7 @@ class FixWallGranLuding : public Fix {
     int deep_overlap;
     double energy;
     double force[2][3];    // force the grains exert on wall surface 0 (lo) and 1 (hi)
+    double wall_torque[3];    // torque the grains exert on a mesh about its pivot
     int ncontact;
   };
   Step st;
@@ -122,10 +129,27 @@ class FixWallGranLuding : public Fix {
   typedef void (FixWallGranLuding::*Kernel)();
   Kernel kernel;
   template <int UNLOAD, int ADH, int DAMP, int TANG> void apply();
+  // what one contact put on the grain: force and torque about its centre
+  struct Applied {
+    Luding::Vec3 force, torque;
+  };
   template <int UNLOAD, int ADH, int DAMP, int TANG>
-  void touch(int i, int surface, double *hist, double dist, const Luding::Vec3 &n,
-             double radius_w, const Luding::Vec3 &vwall, const Luding::Vec3 &wwall);
+  Applied touch(int i, int surface, double *hist, double dist, const Luding::Vec3 &n,
+                double radius_w, const Luding::Vec3 &vwall, const Luding::Vec3 &wwall);
   void choose_kernel();
+
+  // the mesh wall style (fix_wall_gran_luding_mesh.cpp)
+  friend struct MeshKernelChooser;
+  int parse_mesh(int iarg, int narg, char **arg);
+  void init_mesh();
+  void choose_mesh_kernel();
+  template <int UNLOAD, int ADH, int DAMP, int TANG> void mesh_apply();
+  void set_mesh_pose();
+  void refresh_near_lists();
+  void warn_mesh_contacts_dropped();
+  int mesh_restart_length() const;
+  void write_mesh_restart(FILE *fp) const;
+  void read_mesh_restart(const char *entry);
 
   void set_wall_motion();
   void set_region_velocity_at_setup();
@@ -138,7 +162,8 @@ class FixWallGranLuding : public Fix {
   void check_timestep();
   void warn_deep_overlap();
   int overlap_warned, restart_layout_mismatch, region_motion_reset;
-  int region_changed;    // the restart's wall history is of another region (ID or style)
+  int wall_changed;    // the restart's wall history is of another region (ID or style) or mesh
+  int mesh_changed;    // ... of another mesh
   bool same_region_as_stored(const char *entry) const;
   int dt_warned, inserting, timestep_pending;    // the time-step check (check_timestep)
 };

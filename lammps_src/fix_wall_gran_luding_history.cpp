@@ -6,6 +6,7 @@
 
 #include "fix_wall_gran_luding.h"
 #include "fix_wall_gran_luding_internal.h"
+#include "fix_wall_gran_luding_mesh.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -37,6 +38,8 @@ double FixWallGranLuding::compute_vector(int n)
     double local[7];
     const int nf = size_vector - 1;
     for (int k = 0; k < nf; k++) local[k] = st.force[k / 3][k % 3];
+    if (wallstyle == MESH)    // the force on the mesh, then the torque on it
+      for (int k = 0; k < 3; k++) local[3 + k] = st.wall_torque[k];
     local[nf] = st.ncontact;
     MPI_Allreduce(local, tally, size_vector, MPI_DOUBLE, MPI_SUM, world);
     tally_reduced = 1;
@@ -104,7 +107,7 @@ void FixWallGranLuding::unpack_restart(int nlocal, int nth)
   int m = 0;
   for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
   const double *stored = &extra[nlocal][m];
-  if (!region_changed && (int) stored[0] >= 4 && (int) stored[1] == nslots &&
+  if (!wall_changed && (int) stored[0] >= 4 && (int) stored[1] == nslots &&
       (int) stored[2] == slot_size && (int) stored[3] == layout_code()) {
     for (int k = 0; k < nslots * slot_size; k++) history[nlocal][k] = stored[4 + k];
   } else {
@@ -136,10 +139,12 @@ void FixWallGranLuding::write_restart(FILE *fp)
   // a mark, the wiggle origin and the wall style, then (a region) the region's motion
   int len = 3 * sizeof(double);
   if (region) region->length_restart_string(len);
+  if (mesh) len += mesh_restart_length();
   fwrite(&len, sizeof(int), 1, fp);
   const double head[3] = {RESTART_MARK, (double) time_origin, (double) wallstyle};
   fwrite(head, sizeof(double), 3, fp);
   if (region) region->write_restart(fp);
+  if (mesh) write_mesh_restart(fp);
 }
 
 void FixWallGranLuding::restart(char *buf)
@@ -151,7 +156,8 @@ void FixWallGranLuding::restart(char *buf)
     // plane, a region's state after it); reading no further is safe, and a
     // region wall then starts with a fresh history and motion
     time_origin = (bigint) first;
-    if (region) region_changed = region_motion_reset = 1;
+    if (region) wall_changed = region_motion_reset = 1;
+    if (mesh) wall_changed = mesh_changed = 1;
     return;
   }
   double head[2];
@@ -162,8 +168,13 @@ void FixWallGranLuding::restart(char *buf)
   if (region) {
     const int start = 3 * sizeof(double);
     int n = start;
-    if ((int) head[1] != REGION || !same_region_as_stored(buf + start)) region_changed = 1;
+    if ((int) head[1] != REGION || !same_region_as_stored(buf + start)) wall_changed = 1;
     if ((int) head[1] != REGION || !region->restart(buf, n)) region_motion_reset = 1;
+  }
+  // a mesh: the history only from an entry of the same mesh
+  if (mesh) {
+    if ((int) head[1] != MESH) wall_changed = mesh_changed = 1;
+    else read_mesh_restart(buf + 3 * sizeof(double));
   }
 }
 
@@ -189,5 +200,9 @@ double FixWallGranLuding::memory_usage()
 {
   double bytes = (double) atom->nmax * nslots * slot_size * sizeof(double);
   if (contacts_flag) bytes += (double) atom->nmax * NCONTACT_COLS * sizeof(double);
+  if (mesh)    // the whole mesh on every rank, and the grains' near-triangle lists
+    bytes += mesh->mesh.bytes() +
+        (double) (mesh->near_start.capacity() + mesh->near_tri.capacity() +
+                  mesh->stamp.capacity()) * sizeof(int);
   return bytes;
 }
