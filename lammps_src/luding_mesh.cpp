@@ -10,6 +10,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <unordered_map>
 
 using namespace LAMMPS_NS;
 using namespace Luding;
@@ -18,6 +19,9 @@ namespace {
 
 // triangles thinner than this (|e1 x e2| against |e1| |e2|) have no area
 const double DEGENERATE = 1.0e-12;
+
+// corners closer than this (times the mesh's bounding-box diagonal) are one vertex
+const double WELD = 1.0e-10;
 
 // contacts whose points are closer than this (times the reach) are one
 const double SAME_POINT = 1.0e-8;
@@ -58,6 +62,53 @@ void compress(int nkeys, const std::vector<std::pair<int, int>> &pairs, std::vec
 }    // namespace
 
 /* ----------------------------------------------------------------------
+   welding: each corner joins the first vertex within WELD of it (a grid of
+   cells of that size, searched in the 27 cells around the corner)
+------------------------------------------------------------------------- */
+
+void TriangleMesh::weld(const std::vector<double> &corners)
+{
+  const size_t n = corners.size() / 3;
+  Vec3 l = {INFINITY, INFINITY, INFINITY}, h = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t k = 0; k < n; k++) {
+    const double *c = &corners[3 * k];
+    l = {std::min(l.x, c[0]), std::min(l.y, c[1]), std::min(l.z, c[2])};
+    h = {std::max(h.x, c[0]), std::max(h.y, c[1]), std::max(h.z, c[2])};
+  }
+  const double diag = std::sqrt(dist2(h, l));
+  const double tol = WELD * (diag > 0.0 ? diag : 1.0);
+  auto cell = [&](double x, double lo) { return (long long) std::floor((x - lo) / tol); };
+  auto key = [](long long i, long long j, long long k) {
+    return (uint64_t) ((i * 73856093LL) ^ (j * 19349663LL) ^ (k * 83492791LL));
+  };
+  std::unordered_map<uint64_t, std::vector<int>> grid;
+  vertex.clear();
+  soup_vertex.assign(n, -1);
+  for (size_t k = 0; k < n; k++) {
+    const Vec3 p = {corners[3 * k], corners[3 * k + 1], corners[3 * k + 2]};
+    const long long i = cell(p.x, l.x), j = cell(p.y, l.y), m = cell(p.z, l.z);
+    int found = -1;
+    for (long long di = -1; di <= 1 && found < 0; di++)
+      for (long long dj = -1; dj <= 1 && found < 0; dj++)
+        for (long long dm = -1; dm <= 1 && found < 0; dm++) {
+          auto it = grid.find(key(i + di, j + dj, m + dm));
+          if (it == grid.end()) continue;
+          for (int v : it->second)
+            if (dist2(vertex[v], p) <= tol * tol) {
+              found = v;
+              break;
+            }
+        }
+    if (found < 0) {
+      found = (int) vertex.size();
+      vertex.push_back(p);
+      grid[key(i, j, m)].push_back(found);
+    }
+    soup_vertex[k] = found;
+  }
+}
+
+/* ----------------------------------------------------------------------
    the mesh from a soup of corners: triangles, welded vertices, edges and
    which of them are flat
 ------------------------------------------------------------------------- */
@@ -68,33 +119,25 @@ int TriangleMesh::build(const std::vector<double> &corners)
   print = 14695981039346656037ULL;
   print = fnv1a(print, corners.data(), corners.size() * sizeof(double));
 
-  // weld: equal coordinates are one vertex
-  std::vector<std::array<double, 3>> pts;
-  std::vector<int> kept;    // soup index of each triangle kept
+  // weld: corners closer than WELD (times the size of the mesh) are one vertex,
+  // so that triangles that share an edge share it even where their corners were
+  // computed apart by round-off; the triangles are made from the welded corners
+  weld(corners);
   tri.clear();
+  std::vector<int> tv;
   for (int s = 0; s < nsoup; s++) {
-    const double *c = &corners[9 * s];
+    const int *v = &soup_vertex[3 * s];
     TriangleGeom g;
-    if (!make_triangle({c[0], c[1], c[2]}, {c[3], c[4], c[5]}, {c[6], c[7], c[8]}, DEGENERATE,
-                       g))
+    if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0] ||
+        !make_triangle(vertex[v[0]], vertex[v[1]], vertex[v[2]], DEGENERATE, g))
       continue;
     tri.push_back(g);
-    kept.push_back(s);
-    for (int k = 0; k < 3; k++) pts.push_back({c[3 * k], c[3 * k + 1], c[3 * k + 2]});
+    tv.insert(tv.end(), v, v + 3);
   }
   const int ntri = (int) tri.size();
-  std::vector<int> order(pts.size());
-  for (size_t k = 0; k < order.size(); k++) order[k] = (int) k;
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return pts[a] < pts[b]; });
-  tri_vertex.assign(3 * ntri, -1);
-  vertex.clear();
-  for (size_t k = 0; k < order.size(); k++) {
-    if (k == 0 || pts[order[k]] != pts[order[k - 1]]) {
-      const auto &q = pts[order[k]];
-      vertex.push_back({q[0], q[1], q[2]});
-    }
-    tri_vertex[order[k]] = (int) vertex.size() - 1;
-  }
+  tri_vertex = tv;
+  soup_vertex.clear();
+  soup_vertex.shrink_to_fit();
   const int nvert = (int) vertex.size();
 
   // edges: corners k, k+1 of each triangle, keyed by the sorted vertex pair

@@ -3,7 +3,7 @@
    geometry alone: no LAMMPS in here.
 
    TriangleMesh holds the triangles of a mesh (its vertices welded where
-   their coordinates are equal), which triangles share each edge and each
+   their coordinates agree to 1e-10 of the mesh's size), which triangles share each edge and each
    vertex, which parts of the mesh are flat, and a grid of bins over it.
    It answers two questions:
 
@@ -87,6 +87,8 @@ namespace Luding {
     std::vector<int> bin_start, bin_tris;
     uint64_t print = 0;
 
+    std::vector<int> soup_vertex;        // while building: the vertex of each corner
+    void weld(const std::vector<double> &corners);
     bool is_local_minimum(const Vec3 &p, const Closest &c, int t, double tol2) const;
   };
 

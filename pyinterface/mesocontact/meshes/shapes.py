@@ -11,6 +11,17 @@ import numpy as np
 __all__ = ["grid_square", "box", "disk", "drum", "cone"]
 
 
+def _angles(n):
+    """n + 1 angles around a circle; the last point is the first one again exactly
+    (cos and sin of 2 pi are not those of 0), so the closing edge is shared."""
+    return np.linspace(0.0, 2.0 * np.pi, n + 1)
+
+
+def _close(points):
+    points[-1] = points[0]
+    return points
+
+
 def grid_square(x0, x1, y0, y1, n, z=0.0, up=True):
     """A flat rectangle at height z split into n x n squares of two triangles each
     (2 n^2 triangles), facing +z (``up``) or -z."""
@@ -47,9 +58,10 @@ def box(lo, hi):
 
 def disk(radius, n, z=0.0, centre=(0.0, 0.0)):
     """A flat disk of n triangles around its centre at height z, facing +z."""
-    phi = np.linspace(0.0, 2.0 * np.pi, n + 1)
+    phi = _angles(n)
     cx, cy = centre
-    rim = np.stack([cx + radius * np.cos(phi), cy + radius * np.sin(phi), np.full(n + 1, z)], 1)
+    rim = _close(np.stack([cx + radius * np.cos(phi), cy + radius * np.sin(phi),
+                           np.full(n + 1, z)], 1))
     c = np.array([cx, cy, z])
     return np.array([(c, rim[k], rim[k + 1]) for k in range(n)], dtype=float)
 
@@ -61,8 +73,9 @@ def drum(radius, length, n, lifters=0, lifter_height=0.0, lifter_width=0.0):
 
     A lifter is a box sitting on the wall (its outer face at the cylinder's inscribed
     radius), faced outwards, between angles chosen evenly around the drum."""
-    phi = np.linspace(0.0, 2.0 * np.pi, n + 1)
-    ring = lambda y: np.stack([radius * np.cos(phi), np.full(n + 1, y), radius * np.sin(phi)], 1)
+    phi = _angles(n)
+    ring = lambda y: _close(np.stack([radius * np.cos(phi), np.full(n + 1, y),
+                                      radius * np.sin(phi)], 1))
     r0, r1 = ring(0.0), ring(length)
     tris = []
     for k in range(n):
@@ -107,9 +120,10 @@ def _lifter(theta, inner, height, width, length):
 def cone(r_top, r_bottom, z_bottom, z_top, n):
     """The inside of a conical hopper about z (radius r_bottom at z_bottom, r_top at
     z_top), n facets of two triangles, open at both ends, facing the axis."""
-    phi = np.linspace(0.0, 2.0 * np.pi, n + 1)
-    lo = np.stack([r_bottom * np.cos(phi), r_bottom * np.sin(phi), np.full(n + 1, z_bottom)], 1)
-    hi = np.stack([r_top * np.cos(phi), r_top * np.sin(phi), np.full(n + 1, z_top)], 1)
+    phi = _angles(n)
+    lo = _close(np.stack([r_bottom * np.cos(phi), r_bottom * np.sin(phi),
+                          np.full(n + 1, z_bottom)], 1))
+    hi = _close(np.stack([r_top * np.cos(phi), r_top * np.sin(phi), np.full(n + 1, z_top)], 1))
     tris = []
     for k in range(n):
         tris += [(lo[k], hi[k + 1], hi[k]), (lo[k], lo[k + 1], hi[k + 1])]
