@@ -10,8 +10,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <iterator>
+#include <cstdio>
 #include <sstream>
 
 using namespace LAMMPS_NS;
@@ -124,14 +123,19 @@ void read_ascii(const std::string &path, const std::string &bytes, double scale,
 StlFile Luding::read_stl(const std::string &path, double scale)
 {
   StlFile stl;
-  std::ifstream file(path, std::ios::binary);
+  FILE *file = fopen(path.c_str(), "rb");
   if (!file) {
     stl.error = describe(path, std::string("cannot be opened (") + std::strerror(errno) + ")");
     return stl;
   }
-  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  if (file.bad()) {
-    stl.error = describe(path, "cannot be read");
+  std::string bytes;
+  char chunk[65536];
+  size_t got;
+  while ((got = fread(chunk, 1, sizeof(chunk), file)) > 0) bytes.append(chunk, got);
+  const int failed = ferror(file), why = errno;
+  fclose(file);
+  if (failed) {
+    stl.error = describe(path, std::string("cannot be read (") + std::strerror(why) + ")");
     return stl;
   }
   uint32_t n = 0;

@@ -15,7 +15,7 @@ from mesocontact.engines.lammps import open_lammps
 WALL = f"fix w all wall/gran/luding {LAW}"
 
 
-STYLES = "xplane, yplane, zplane, zcylinder or region"
+STYLES = "xplane, yplane, zplane, zcylinder, region or mesh"
 
 
 PLANE_R = "region r plane 0 0 0 0 0 1\n"
