@@ -25,6 +25,8 @@ def register(subparsers) -> None:
 
 # ------------------------------------------------------------ crosscheck
 def _crosscheck_main(args) -> int:
+    if args.scene == "mesh":
+        return _mesh_crosscheck_main(args)
     kw = dict(friction=True) if args.friction else {}
     if args.rolling:
         kw["rolling"] = True
@@ -48,16 +50,31 @@ def _crosscheck_main(args) -> int:
     return 0 if rep.passed else 1
 
 
+def _mesh_crosscheck_main(args) -> int:
+    from ..scenes import crosscheck_mesh
+    if args.keep:
+        writable_dir("--keep", args.keep)
+    # the mesh scene's own bound (1e-12) unless --tol was given
+    tol = 1e-12 if args.tol == crosscheck.DEFAULT_TOL else args.tol
+    rep = crosscheck_mesh.mesh_crosscheck(n=args.n or 12, steps=args.steps or 1500,
+                                          seed=args.seed, tol=tol, keep=args.keep)
+    print(crosscheck_mesh.format_mesh_report(rep))
+    if args.json:
+        emit_json(rep.to_dict())
+    return 0 if rep.passed else 1
+
+
 def _register_crosscheck(subparsers) -> None:
     p = subparsers.add_parser(
         "crosscheck", help="LAMMPS against the reference engine, synchronised and free-running",
         description=crosscheck.__doc__.split("\n\n")[0] + " Prints a table; the last line is "
         "'max relative force difference: X' (or one JSON object with --json). Exits non-zero "
         "when a check fails.")
-    p.add_argument("--scene", choices=crosscheck.SCENES, default="packing",
-                   help="packing (periodic, two species), impact (two grains head-on) or box "
+    p.add_argument("--scene", choices=crosscheck.SCENES + ("mesh",), default="packing",
+                   help="packing (periodic, two species), impact (two grains head-on), box "
                         "(grains between plane walls, fix wall/gran/luding, under a moving "
-                        "lid); default packing")
+                        "lid) or mesh (grains in a turning drum of triangles, fix "
+                        "wall/gran/luding ... mesh, forces and torques); default packing")
     p.add_argument("--n", type=count, default=None,
                    help="grains in the packing or box (default 300)")
     p.add_argument("--steps", type=count, default=None,
