@@ -235,6 +235,7 @@ void FixWallGranLuding::refresh_near_lists()
   const int *mask = atom->mask;
   m.near_start.assign(nlocal + 1, 0);
   m.near_tri.clear();
+  m.active.clear();
   for (int i = 0; i < nlocal; i++) {
     if (mask[i] & groupbit) {
       if (++m.mark == 0) {    // the stamps wrapped around: start them again
@@ -243,6 +244,10 @@ void FixWallGranLuding::refresh_near_lists()
       }
       const Vec3 p = (m.motion == MeshWall::STILL) ? row(x[i]) : m.to_mesh(x[i]);
       m.mesh.near_triangles(p, atom->radius[i] + range, skin, m.near_tri, m.stamp, m.mark);
+      // a grain far from the mesh is skipped until the next build, unless its
+      // slots still hold history (cleared at its next real step)
+      if ((int) m.near_tri.size() > m.near_start[i] || history[i][0] != 0.0)
+        m.active.push_back(i);
     }
     m.near_start[i + 1] = (int) m.near_tri.size();
   }
@@ -254,7 +259,7 @@ void FixWallGranLuding::refresh_near_lists()
 }
 
 /* ----------------------------------------------------------------------
-   the loop over grains: contacts from the grain's near list, each matched
+   the loop over the grains near the mesh: contacts from the grain's near list, each matched
    to the slot whose stored normal is closest (within MATCH_COS), then the
    law through touch<>()
 ------------------------------------------------------------------------- */
@@ -265,9 +270,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::mesh_
   refresh_near_lists();
   MeshWall &m = *mesh;
   double **x = atom->x;
-  const int *mask = atom->mask;
   const double *radius = atom->radius;
-  const int nlocal = atom->nlocal;
   const double range = (ADH != NONE) ? coeffs.range : 0.0;
   const bool update = st.update_history;
   const bool still = (m.motion == MeshWall::STILL);
@@ -278,8 +281,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::mesh_
   MeshContact found[MESH_SLOTS];
   int slot_of[MESH_SLOTS];
   double scratch[MESH_SLOT_HEAD + 16];
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
+  for (const int i : m.active) {
     double *slots = history[i];
     const int b = m.near_start[i], e = m.near_start[i + 1];
     int nused = 0;

@@ -40,8 +40,9 @@ struct MeshWall {
   double rot[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   Luding::Vec3 shift = {0.0, 0.0, 0.0};
 
-  // near-triangle lists of the local grains (compressed rows)
-  std::vector<int> near_start, near_tri;
+  // near-triangle lists of the local grains (compressed rows), and the grains
+  // the step visits: those with a list or with history still to clear
+  std::vector<int> near_start, near_tri, active;
   std::vector<unsigned> stamp;
   unsigned mark = 0;
   bool built = false;

@@ -10,6 +10,7 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from conftest import last_crossing, venv_command
@@ -33,6 +34,8 @@ def _env():
 def run_lammps(path, cwd, **variables):
     """``lmp -in path -var quick 1`` (and ``-var NAME VALUE`` for each of ``variables``)."""
     extra = [w for name, value in variables.items() for w in ("-var", name, str(value))]
+    # inputs with a mesh find their STL files in examples/ (-var meshdir)
+    extra += ["-var", "meshdir", EXAMPLES]
     out = subprocess.run([venv_command("lmp"), "-in", path, "-var", "quick", "1", *extra],
                          cwd=cwd, env=_env(), capture_output=True, text=True, timeout=120)
     text = out.stdout + out.stderr
@@ -57,7 +60,7 @@ def quick_output(tmp_path_factory):
 def test_there_are_examples():
     names = [os.path.basename(p) for p in LAMMPS_INPUTS + PY_SCRIPTS]
     for name in ("in.impact", "in.substrate", "in.substrate_wall", "in.die", "in.pour_box",
-                 "in.hopper", "impact_api.py", "sweep_api.py"):
+                 "in.hopper", "in.drum", "impact_api.py", "sweep_api.py"):
         assert name in names
 
 
@@ -155,6 +158,26 @@ def test_in_hopper_discharge_balances_and_stays_inside_the_cone(quick_output):
     overlap, excess = (float(v) for v in re.search(
         r"HOPPER max wall overlap (\S+) a, max radial excess (\S+) a", out).groups())
     assert 0.0 < overlap < 0.1 and excess < 0.0
+
+
+def test_in_drum_turns_the_bed_and_the_drum_feels_the_bed(quick_output):
+    """in.drum quick: 150 grains in a drum of 222 triangles turning about +y.  The
+    drum drags the bed round with it: the bed's centre of mass turns away from
+    straight down (the angle grows in magnitude past 20 degrees within 0.15 s), many
+    grains touch the drum at once, and the torque the bed exerts on the drum about
+    its axis has the sign of the weight's: the weight M g at x_cm < 0 has the torque
+    (r x F)_y = M g x_cm < 0 about +y; the drum holds the bed against it with the
+    opposite torque, so the bed's torque on the drum, f_drum[5], is M g x_cm < 0.
+    Checked against the directions of rotation and gravity, not against numbers the
+    code printed before: about +y a point below the axis moves towards -x.  (After
+    the first 20 ms, when the bed has landed, the angle grows monotonically.)"""
+    out = quick_output("in.drum")
+    rows = [line.split() for line in out.splitlines() if line.startswith("DRUM 0")]
+    t, angle, torque, contacts = (np.array([float(r[k]) for r in rows]) for k in (1, 2, 3, 4))
+    assert t[-1] == pytest.approx(0.15, abs=1e-9)
+    assert angle[-1] < -20.0 and np.all(np.diff(angle[4:]) < 0.0)
+    assert contacts[-1] >= 40
+    assert torque[-1] < 0.0
 
 
 def test_in_substrate_outcomes(tmp_path):

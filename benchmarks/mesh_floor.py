@@ -1,0 +1,132 @@
+"""Cost per wall contact of a triangle-mesh floor (fix wall/gran/luding ... mesh)
+against ``zplane``, for meshes of 2 and of ~200,000 triangles.
+
+The box scene of benchmarks/walls.py (a jittered simple-cubic stack of unit
+grains, 1.5 % overlap with the floor, pair gran/luding normal only) on a floor
+alone: ``zplane 0 NULL``, or an STL floor of
+
+- ``mesh 2``: two triangles covering the stack's footprint;
+- ``mesh 200k fine``: 316 x 316 squares (199,712 triangles) on the same footprint,
+  triangles a tenth of a grain across (a grain's near list then holds the
+  triangles within the skin of its foot);
+- ``mesh 200k wide``: 316 x 316 squares of two grain diameters (199,712
+  triangles), the stack on a corner of it (the same grains and contacts; the
+  rest of the mesh is never visited).
+
+Static: no integration, every floor evaluates the same 900 contacts each step
+(the lists are built once, at setup).  (With integration this stack springs
+apart off every floor alike, leaving no contacts to divide by.)  The LAMMPS
+``Modify`` time per step and contact, runs alternating, medians, ratios
+against ``zplane`` of the same session.
+
+    python benchmarks/mesh_floor.py [--steps 1000] [--repeats 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+import lammps  # noqa: F401  (the mesocontact entry point: plugin path, libmpi)
+from alternate import alternate, medians
+
+from mesocontact.meshes import grid_square, write_stl
+
+LMP = os.path.join(os.path.dirname(sys.executable), "lmp")
+LAW = "200000 1000000 50000 0.05"
+
+
+def floors(side, workdir):
+    """{name: wall-style words}; writes the STL files."""
+    out = {"zplane": "zplane 0 NULL"}
+    lo, hi = -1.0, side + 1.0
+    for name, tris in (("mesh 2", grid_square(lo, hi, lo, hi, 1)),
+                       ("mesh 200k fine", grid_square(lo, hi, lo, hi, 316)),
+                       ("mesh 200k wide", grid_square(lo, lo + 632.0, lo, lo + 632.0, 316))):
+        path = os.path.join(workdir, name.replace(" ", "_") + ".stl")
+        write_stl(path, tris, binary=True)
+        out[name] = f"mesh {path}"
+    return out
+
+
+def box_input(floor, steps, side, height, static):
+    motion = "" if static else "fix g all gravity 1.0 vector 0 0 -1\nfix nve all nve/sphere\n"
+    return f"""units lj
+atom_style sphere
+boundary f f f
+newton off
+comm_modify vel yes
+lattice sc 1.0
+region box block -1 {side + 1.0!r} -1 {side + 1.0!r} 0 {height + 2.0!r} units box
+create_box 1 box
+region stack block 0 {side - 0.5!r} 0 {side - 0.5!r} 0 {height - 0.5!r} units box
+create_atoms 1 region stack
+displace_atoms all move 0.5 0.5 0.5 units box
+set group all diameter 1.015
+set group all density 1.0
+displace_atoms all random 0.004 0.004 0.004 4187 units box
+pair_style gran/luding
+pair_coeff * * {LAW}
+neighbor 0.1 bin
+neigh_modify every 1 delay 0
+timestep 0.0001
+fix floor all wall/gran/luding {LAW} {floor}
+{motion}thermo_style custom step f_floor[3] f_floor[7]
+thermo_modify norm no
+thermo {steps}
+run {steps}
+"""
+
+
+def run_once(floor, steps, side, height, workdir, static):
+    path = os.path.join(workdir, "in.floor")
+    with open(path, "w") as fh:
+        fh.write(box_input(floor, steps, side, height, static))
+    log = os.path.join(workdir, "log.floor")
+    subprocess.run([LMP, "-in", path, "-log", log, "-screen", "none"], check=True, cwd=workdir)
+    text = open(log).read()
+    modify = float(re.search(r"^Modify\s*\|\s*([0-9.eE+-]+)", text, re.M).group(1))
+    rows = re.findall(r"^\s*(\d+)\s+([-0-9.eE+]+)\s+([0-9.eE+]+)\s*$", text, re.M)
+    contacts = float(rows[-1][2])
+    return modify, contacts
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--steps", type=int, default=500)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--side", type=int, default=30)
+    ap.add_argument("--height", type=int, default=30)
+    ap.add_argument("--mode", choices=("static",), default="static")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args(argv)
+    modes = (args.mode,)
+    report = {}
+    with tempfile.TemporaryDirectory() as workdir:
+        walls = floors(args.side, workdir)
+        for mode in modes:
+            def run(name):
+                return run_once(walls[name], args.steps, args.side, args.height, workdir,
+                                mode == "static")
+            times, info = alternate(list(walls), args.repeats, run)
+            print(f"mesh floor, {mode}, {args.steps} steps, {args.repeats} alternating repeats")
+            rows = []
+            for name, (med, ratio) in medians(times, "zplane").items():
+                per = med / (args.steps * info[name]) * 1e9
+                rows.append(dict(floor=name, modify_s=med, contacts=info[name], ns_per_contact=per,
+                                 ratio=ratio, runs=times[name]))
+                print(f"  {name:16s} Modify {med:8.4f} s  contacts {info[name]:6.0f}  "
+                      f"{per:7.1f} ns/contact-step  ratio to zplane {ratio:5.2f}")
+            report[mode] = rows
+    if args.json:
+        print(json.dumps(report))
+
+
+if __name__ == "__main__":
+    main()
