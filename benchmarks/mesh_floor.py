@@ -33,6 +33,7 @@ import sys
 import tempfile
 
 import lammps  # noqa: F401  (the mesocontact entry point: plugin path, libmpi)
+import walls
 from alternate import alternate, medians
 
 from mesocontact.meshes import grid_square, write_stl
@@ -55,32 +56,14 @@ def floors(side, workdir):
 
 
 def box_input(floor, steps, side, height, static):
-    motion = "" if static else "fix g all gravity 1.0 vector 0 0 -1\nfix nve all nve/sphere\n"
-    return f"""units lj
-atom_style sphere
-boundary f f f
-newton off
-comm_modify vel yes
-lattice sc 1.0
-region box block -1 {side + 1.0!r} -1 {side + 1.0!r} 0 {height + 2.0!r} units box
-create_box 1 box
-region stack block 0 {side - 0.5!r} 0 {side - 0.5!r} 0 {height - 0.5!r} units box
-create_atoms 1 region stack
-displace_atoms all move 0.5 0.5 0.5 units box
-set group all diameter 1.015
-set group all density 1.0
-displace_atoms all random 0.004 0.004 0.004 4187 units box
-pair_style gran/luding
-pair_coeff * * {LAW}
-neighbor 0.1 bin
-neigh_modify every 1 delay 0
-timestep 0.0001
-fix floor all wall/gran/luding {LAW} {floor}
-{motion}thermo_style custom step f_floor[3] f_floor[7]
-thermo_modify norm no
-thermo {steps}
-run {steps}
-"""
+    """walls.py's box scene with the floor alone, given by its wall-style words."""
+    text = walls.box_input(f"wall/gran/luding {LAW}", steps, side, height, static)
+    lines = [line for line in text.splitlines() if not line.startswith(("fix sidex",
+                                                                        "fix sidey",
+                                                                        "thermo "))]
+    text = "\n".join(lines).replace("zplane 0 NULL", floor)
+    return text.replace(f"run {steps}", "thermo_style custom step f_floor[3] f_floor[7]\n"
+                        f"thermo_modify norm no\nthermo {max(steps, 1)}\nrun {steps}") + "\n"
 
 
 def run_once(floor, steps, side, height, workdir, static):

@@ -85,15 +85,6 @@ int parse_dim(Error *error, const char *keyword, const char *word)
   return -1;
 }
 
-double parse_finite(Error *error, const char *name, const char *word)
-{
-  if (!utils::is_double(word))
-    error->all(FLERR, "{}: {} must be a number, got '{}'", COMMAND, name, word);
-  const double value = std::strtod(word, nullptr);
-  if (!std::isfinite(value))
-    error->all(FLERR, "{}: {} must be finite, got '{}'", COMMAND, name, word);
-  return value;
-}
 }    // namespace
 
 /* ---------------------------------------------------------------------- */

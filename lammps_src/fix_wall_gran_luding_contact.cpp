@@ -165,23 +165,7 @@ void FixWallGranLuding::region_contacts(int i, double reach)
   }
   // a slot whose surface is out of reach is freed (real steps only): the
   // last used slot moves into its place
-  if (st.update_history) {
-    for (int s = 0; s < nused;) {
-      bool reported = false;
-      for (int ic = 0; ic < nc; ic++) reported |= (slot_of_contact[ic] == s);
-      if (reported) {
-        s++;
-        continue;
-      }
-      const int last = --nused;
-      for (int k = 0; k < slot_size; k++) {
-        slots[s * slot_size + k] = slots[last * slot_size + k];
-        slots[last * slot_size + k] = 0.0;
-      }
-      for (int ic = 0; ic < nc; ic++)
-        if (slot_of_contact[ic] == last) slot_of_contact[ic] = s;
-    }
-  }
+  if (st.update_history) free_untaken_slots(slots, slot_size, nused, slot_of_contact.data(), nc);
 
   double scratch[16];
   const Vec3 wregion = (region->dynamic_check() && region->rotateflag) ? row(region->omega) : ZERO;

@@ -51,14 +51,8 @@ const double MATCH_COS = 0.8660254037844386;
 
 double mesh_number(Error *error, const char *what, const char *word)
 {
-  if (!utils::is_double(word))
-    error->all(FLERR, "{}: mesh {} must be a number, got '{}'", COMMAND, what, word);
-  const double value = std::strtod(word, nullptr);
-  if (!std::isfinite(value))
-    error->all(FLERR, "{}: mesh {} must be finite, got '{}'", COMMAND, what, word);
-  return value;
+  return parse_finite(error, (std::string("mesh ") + what).c_str(), word);
 }
-
 }    // namespace
 
 /* ----------------------------------------------------------------------
@@ -312,25 +306,8 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::mesh_
       slot_of[bc] = bs;
       taken |= 1 << bs;
     }
-    // slots no contact took are freed (real steps only): the last used
-    // slot moves into the gap
-    if (update) {
-      for (int s = 0; s < nused;) {
-        bool kept = false;
-        for (int ic = 0; ic < nc; ic++) kept |= (slot_of[ic] == s);
-        if (kept) {
-          s++;
-          continue;
-        }
-        const int last = --nused;
-        for (int k = 0; k < ss; k++) {
-          slots[s * ss + k] = slots[last * ss + k];
-          slots[last * ss + k] = 0.0;
-        }
-        for (int ic = 0; ic < nc; ic++)
-          if (slot_of[ic] == last) slot_of[ic] = s;
-      }
-    }
+    // slots no contact took are freed (real steps only)
+    if (update) free_untaken_slots(slots, ss, nused, slot_of, nc);
 
     for (int ic = 0; ic < nc; ic++) {
       const MeshContact &c = found[ic];
