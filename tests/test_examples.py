@@ -161,23 +161,44 @@ def test_in_hopper_discharge_balances_and_stays_inside_the_cone(quick_output):
 
 
 def test_in_drum_turns_the_bed_and_the_drum_feels_the_bed(quick_output):
-    """in.drum quick: 150 grains in a drum of 222 triangles turning about +y.  The
+    """in.drum quick: 150 grains in a drum of 280 triangles turning about +y.  The
     drum drags the bed round with it: the bed's centre of mass turns away from
-    straight down (the angle grows in magnitude past 20 degrees within 0.15 s), many
+    straight down (once the drag is off, t > 0.1 s, the angle grows in magnitude,
+    past 15 degrees by 0.2 s), many
     grains touch the drum at once, and the torque the bed exerts on the drum about
     its axis has the sign of the weight's: the weight M g at x_cm < 0 has the torque
     (r x F)_y = M g x_cm < 0 about +y; the drum holds the bed against it with the
     opposite torque, so the bed's torque on the drum, f_drum[5], is M g x_cm < 0.
     Checked against the directions of rotation and gravity, not against numbers the
-    code printed before: about +y a point below the axis moves towards -x.  (After
-    the first 20 ms, when the bed has landed, the angle grows monotonically.)"""
+    code printed before: about +y a point below the axis moves towards -x."""
     out = quick_output("in.drum")
     rows = [line.split() for line in out.splitlines() if line.startswith("DRUM 0")]
     t, angle, torque, contacts = (np.array([float(r[k]) for r in rows]) for k in (1, 2, 3, 4))
-    assert t[-1] == pytest.approx(0.15, abs=1e-9)
-    assert angle[-1] < -20.0 and np.all(np.diff(angle[4:]) < 0.0)
+    assert t[-1] == pytest.approx(0.2, abs=1e-9)
+    late = t > 0.105
+    assert angle[-1] < -15.0 and np.all(np.diff(angle[late]) < 0.0)
     assert contacts[-1] >= 40
     assert torque[-1] < 0.0
+
+
+def test_in_hopper_from_an_stl_discharges_like_the_region_hopper(tmp_path, quick_output):
+    """in.hopper quick with ``-var mesh 1``: the same cone as 96 flat facets
+    (examples/hopper.stl, fix wall/gran/luding ... mesh).  The count balance is exact
+    (no grain through the mesh), the overlap with the ideal cone stays small (the
+    facets lie inside it by their sagitta, 0.015 a at the top), and the steady
+    discharge rate is within 15 % of the region hopper's.  Measured for seeds 1, 2,
+    3: mesh / region = 0.974, 1.028, 1.049 (seed to seed the rate varies by 15 %),
+    so 15 % is three times the largest difference."""
+    region = quick_output("in.hopper")
+    mesh = run_lammps(os.path.join(EXAMPLES, "in.hopper"), tmp_path, mesh=1)
+    rates = [float(re.search(r"steady rate ([0-9.]+)", out).group(1)) for out in (region, mesh)]
+    poured, d, fl, inh, total, atoms = map(int, re.search(
+        r"poured (\d+) = discharged (\d+) \+ in flight (\d+) \+ in hopper (\d+) = (\d+) "
+        r"\(atoms (\d+)\)", mesh).groups())
+    assert poured == total == d + fl + inh and atoms == fl + inh
+    overlap = float(re.search(r"max wall overlap ([-0-9.]+) a", mesh).group(1))
+    assert overlap < 0.1
+    assert abs(rates[1] / rates[0] - 1.0) <= 0.15
 
 
 def test_in_substrate_outcomes(tmp_path):

@@ -3,7 +3,7 @@
 Each subcommand module exposes ``register(subparsers)``, which adds its parsers
 and sets ``func`` (called with the parsed arguments, returns the exit code):
 :mod:`~mesocontact.cli.impacts` (demo, impact, sweep, figures, substrate),
-:mod:`~mesocontact.cli.packing` (pack, compact), :mod:`~mesocontact.cli.die` (die),
+:mod:`~mesocontact.cli.packing` (pack, compact), :mod:`~mesocontact.cli.die` (die), :mod:`~mesocontact.cli.drum` (drum),
 :mod:`~mesocontact.cli.checks` (crosscheck, convergence),
 :mod:`~mesocontact.cli.calibration` (calibrate); :mod:`~mesocontact.cli.common`
 holds what they share.
@@ -24,9 +24,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "(pair_style gran/luding), checked against theory and a NumPy reference.")
     sub = parser.add_subparsers(dest="command", metavar="<subcommand>")
     # subcommand modules load here, on use, in the order --help lists them
-    from . import calibration, checks, die, impacts, packing  # noqa: PLC0415
+    from . import calibration, checks, die, drum, impacts, packing  # noqa: PLC0415
 
-    for module in (impacts, packing, die, checks, calibration):
+    for module in (impacts, packing, die, drum, checks, calibration):
         module.register(sub)
     return parser
 

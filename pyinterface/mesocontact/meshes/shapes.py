@@ -107,14 +107,21 @@ def _lifter(theta, inner, height, width, length):
     et = np.array([-np.sin(theta), 0.0, np.cos(theta)])     # tangential
     ey = np.array([0.0, 1.0, 0.0])
     base = (inner - 1e-9) * er
-    b = box((-width / 2, 0.0, 0.0), (width / 2, length, height))[:, ::-1]   # faced outwards
-    # local (t, y, -r) frame: x along et, y along ey, z inward from the wall
+    b = box((-width / 2, 0.0, 0.0), (width / 2, length, height))
+    # local (t, y, h) frame: h measured inward from the wall
     world = base + b[..., 0:1] * et + b[..., 1:2] * ey - b[..., 2:3] * er
-    # drop the face lying on the wall (local z = 0) and flip handedness of the frame
-    keep = ~np.all(np.isclose(b[..., 2], 0.0), axis=1)
-    w = world[keep]
-    # (et, ey, -er) is left-handed: reverse the corners to keep faces outwards
-    return w[:, ::-1]
+    keep = ~np.all(np.isclose(b[..., 2], 0.0), axis=1)     # no face on the wall
+    return _face_away(world[keep], base + 0.5 * length * ey - 0.5 * height * er)
+
+
+def _face_away(t, centre):
+    """The triangles t with their corners ordered so that each normal points away
+    from ``centre`` (the inside of a convex body)."""
+    t = np.array(t, dtype=float)
+    n_hat = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    inward = np.einsum("ij,ij->i", n_hat, t.mean(axis=1) - centre) < 0
+    t[inward] = t[inward][:, ::-1]
+    return t
 
 
 def cone(r_top, r_bottom, z_bottom, z_top, n):
