@@ -15,8 +15,8 @@ import numpy as np
 import mesocontact as mc
 from mesocontact import theory
 from mesocontact.plots.calibration import plot_calibration
-from mesocontact.scenes import calibration
-from mesocontact.scenes.restitution_data import read_csv, relative_sigma
+from mesocontact.scenes.calibrations import calibration
+from mesocontact.scenes.calibrations.restitution_data import read_csv, relative_sigma
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TRUE = dict(eta=6.0, beta=0.5, v_p=0.271754)            # what the data file was made from

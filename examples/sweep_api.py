@@ -1,6 +1,6 @@
 """Restitution against chi through the Python API: LAMMPS impacts vs eqs. 27/28.
 
-Uses mesocontact.scenes.sweeps (impacts returning arrays) and
+Uses mesocontact.scenes.collisions.sweeps (impacts returning arrays) and
 mesocontact.plots.impacts (plots from data) and writes sweep_api.png in the working directory.
 
     python examples/sweep_api.py
@@ -10,7 +10,7 @@ import numpy as np
 
 from mesocontact import Params, theory
 from mesocontact.plots.impacts import plot_sweep
-from mesocontact.scenes import sweeps
+from mesocontact.scenes.collisions import sweeps
 
 p = Params.reference()
 grains = sweeps.Grains(radius=1.1e-3, density=2000.0)

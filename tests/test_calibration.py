@@ -29,9 +29,9 @@ import pytest
 
 import mesocontact as mc
 from mesocontact import cli
-from mesocontact.scenes import calibration
-from mesocontact.scenes.calibration import CalibrationWarning, verify
-from mesocontact.scenes.restitution_data import read_csv, relative_sigma
+from mesocontact.scenes.calibrations import calibration
+from mesocontact.scenes.calibrations.calibration import CalibrationWarning, verify
+from mesocontact.scenes.calibrations.restitution_data import read_csv, relative_sigma
 
 from conftest import REFERENCE_DENSITY, REFERENCE_MR, REFERENCE_RADIUS, closed_form_en
 

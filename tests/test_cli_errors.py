@@ -181,8 +181,8 @@ def test_figure_output_in_a_new_subdirectory_is_written(tmp_path, capsys):
 def test_crosscheck_with_nothing_compared_does_not_pass():
     """Two grains moving apart never interact: every force difference is 0 - 0, so
     the check proves nothing and must fail; the same pair approaching passes."""
-    from mesocontact.scenes import crosscheck as cc
-    from mesocontact.scenes.crosscheck_scenes import impact_scene
+    from mesocontact.scenes.crosschecks import crosscheck as cc
+    from mesocontact.scenes.crosschecks.crosscheck_scenes import impact_scene
 
     toward = impact_scene(2.0, adhesion="none")
     apart = dataclasses.replace(toward, v=-toward.v)

@@ -1,4 +1,4 @@
-"""Time-step convergence of e against the exact solver (mesocontact.scenes.convergence).
+"""Time-step convergence of e against the exact solver (mesocontact.scenes.crosschecks.convergence).
 
 Velocity Verlet (docs/model.md sec. 8) is second order for smooth forces. The law
 has kinks (contact on/off, k1 -> kp, k2 -> -kc: force continuous, slope
@@ -24,7 +24,7 @@ import pytest
 import mesocontact
 from mesocontact.engines.lammps import LammpsWarning
 from mesocontact.timestep import TimestepWarning
-from mesocontact.scenes import convergence as cv
+from mesocontact.scenes.crosschecks import convergence as cv
 
 N_FINEST = 1e4
 

@@ -1,5 +1,5 @@
 """LAMMPS ``pair_style gran/luding`` against the NumPy reference engine, step by step
-(mesocontact.scenes.crosscheck; docs/model.md secs. 3, 4, 8).
+(mesocontact.scenes.crosschecks.crosscheck; docs/model.md secs. 3, 4, 8).
 
 Mode (a), synchronised: at every step the reference evaluates the state LAMMPS's
 force evaluation saw (x_{n+1}, v_{n+1/2} = v_n + dt/2 f_n/m, LAMMPS's history
@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from mesocontact import cli, law
-from mesocontact.scenes.crosscheck import BRANCH_NAMES, crosscheck, format_report
+from mesocontact.scenes.crosschecks.crosscheck import BRANCH_NAMES, crosscheck, format_report
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Die compaction (mesocontact.scenes.die): uniaxial confined compaction of sticky grains.
+"""Die compaction (mesocontact.scenes.packings.die): uniaxial confined compaction of sticky grains.
 
 200 sticky grains (Bo = 5, beta = 1, mu = 0.5) poured into a die of radius 5 a0 make
 a loose bed about 14 d high (solid fraction ~0.38); the piston comes down at
@@ -30,7 +30,7 @@ import pytest
 
 from mesocontact import cli
 from mesocontact.engines.lammps import LammpsWarning
-from mesocontact.scenes.die import DieConfig, die
+from mesocontact.scenes.packings.die import DieConfig, die
 
 N = 200
 

@@ -6,7 +6,7 @@ of repose (Bo = 2 against Bo = 0)."""
 
 import pytest
 
-from mesocontact.scenes.drum import DrumConfig, drum
+from mesocontact.scenes.packings.drum import DrumConfig, drum
 
 
 @pytest.mark.slow

@@ -36,7 +36,7 @@ import numpy as np
 import pytest
 
 from mesocontact import law, theory
-from mesocontact.scenes.crosscheck_scenes import _r, _read_dump, packing_params
+from mesocontact.scenes.crosschecks.crosscheck_scenes import _r, _read_dump, packing_params
 from mesocontact.params import Params
 from mesocontact.engines.reference import ReferenceEngine
 

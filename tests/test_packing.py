@@ -1,4 +1,4 @@
-"""Many-grain scenes (mesocontact.scenes.packing, .compaction): a bed poured under gravity
+"""Many-grain scenes (mesocontact.scenes.packings.packing, .compaction): a bed poured under gravity
 and a compaction.
 
 Small beds keep the file under a minute: 200 grains on a 5 x 5 rough floor make a
@@ -23,8 +23,8 @@ import pytest
 
 from conftest import last_crossing
 from mesocontact import cli
-from mesocontact.scenes import packing
-from mesocontact.scenes.compaction import compact
+from mesocontact.scenes.packings import packing
+from mesocontact.scenes.packings.compaction import compact
 
 SMALL = dict(n=200, floor_cells=5)
 DRY_SEEDS = (1, 2, 3)

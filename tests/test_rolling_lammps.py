@@ -33,9 +33,9 @@ import lammps_helpers as walls_lammps
 from mesocontact import cli, law
 from mesocontact.engines.lammps import open_lammps
 from mesocontact.params import Params
-from mesocontact.scenes import crosscheck_scenes as cc_scenes
-from mesocontact.scenes.crosscheck import crosscheck
-from mesocontact.scenes.crosscheck_scenes import box_scene, packing_params
+from mesocontact.scenes.crosschecks import crosscheck_scenes as cc_scenes
+from mesocontact.scenes.crosschecks.crosscheck import crosscheck
+from mesocontact.scenes.crosschecks.crosscheck_scenes import box_scene, packing_params
 
 M = friction.M                              # the reference grain's mass, 1.115e-5 kg
 

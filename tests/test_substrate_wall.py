@@ -1,4 +1,4 @@
-"""Cold spray on a flat substrate (mesocontact.scenes.substrate.substrate(wall=True)):
+"""Cold spray on a flat substrate (mesocontact.scenes.collisions.substrate.substrate(wall=True)):
 a grain hits fix wall/gran/luding at a range of speeds, in LAMMPS.
 
 On a wall mr = m and a12 = 2a (docs/model.md sec. 11), so the closed forms of
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from mesocontact import theory
-from mesocontact.scenes.substrate import substrate
+from mesocontact.scenes.collisions.substrate import substrate
 
 A, RHO = 1.1e-3, 2000.0
 M = 4.0 / 3.0 * math.pi * A ** 3 * RHO

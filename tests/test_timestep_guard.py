@@ -199,7 +199,7 @@ def test_stiff_tensile_and_adhesive_ramps_do_not_blow_up_below_the_kp_limit(
     1.000 otherwise) plus
     (w_p dt)^2 / 4 = 0.98 of it, the energy error velocity Verlet allows on a
     stable branch (test_stability.py): the negative slopes set no stability limit."""
-    from mesocontact.scenes.sweeps import Grains, trajectory
+    from mesocontact.scenes.collisions.sweeps import Grains, trajectory
 
     p = Params(k1=100.0, kp=500.0, kc=1e4, phi_f=0.05, **(adhesion or {}))
     dt = 0.99 * p.stable_dt(MR)
@@ -294,7 +294,7 @@ def test_a_safe_step_is_silent_everywhere():
 def test_a_sweep_warns_once_and_refuses_before_its_first_impact():
     """Five impacts at 1.2 t_min/20: one warning for the call; beyond the limit the
     sweep stops with the ValueError."""
-    from mesocontact.scenes.sweeps import Grains, restitution_sweep, trajectory
+    from mesocontact.scenes.collisions.sweeps import Grains, restitution_sweep, trajectory
 
     with pytest.warns(TimestepWarning) as rec:
         s = restitution_sweep(REF, Grains(), chi=[0.1, 0.2, 0.34, 2.0, 4.0], engine="lammps",
@@ -318,8 +318,8 @@ def test_crosscheck_checks_before_lammps_and_forwards_lammps_warnings():
     overlap: that warning reaches Python (it was dropped before)."""
     from dataclasses import replace
 
-    from mesocontact.scenes.crosscheck import crosscheck
-    from mesocontact.scenes.crosscheck_scenes import impact_scene
+    from mesocontact.scenes.crosschecks.crosscheck import crosscheck
+    from mesocontact.scenes.crosschecks.crosscheck_scenes import impact_scene
 
     with pytest.warns(TimestepWarning) as rec:
         crosscheck("impact", steps=20, dt_factor=3.0, damping=0.0)

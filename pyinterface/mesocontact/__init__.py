@@ -55,10 +55,10 @@ _SUBMODULES = {"params", "law", "theory", "timestep", "engines", "scenes", "plot
 _ALIASES = {"exact": "engines.exact", "reference": "engines.reference"}
 _NAMES = {
     "Params": "params",
-    "impact": "scenes.impacts",
-    "ImpactResult": "scenes.impacts",
-    "calibrate": "scenes.calibration",
-    "Calibration": "scenes.calibration",
+    "impact": "scenes.collisions.impacts",
+    "ImpactResult": "scenes.collisions.impacts",
+    "calibrate": "scenes.calibrations.calibration",
+    "Calibration": "scenes.calibrations.calibration",
 }
 
 __all__ = sorted(_SUBMODULES | set(_ALIASES) | set(_NAMES))

@@ -1,7 +1,7 @@
 """``mesocontact calibrate FILE.csv``: contact parameters from a measured restitution curve.
 
-Thin command-line layer over :mod:`mesocontact.scenes.calibration` (the fit and
-the LAMMPS check), :mod:`mesocontact.scenes.restitution_data` (the CSV file) and
+Thin command-line layer over :mod:`mesocontact.scenes.calibrations.calibration` (the fit and
+the LAMMPS check), :mod:`mesocontact.scenes.calibrations.restitution_data` (the CSV file) and
 :mod:`mesocontact.plots.calibration` (the figure). Exit codes: 0 a determined
 fit, 1 a fit the data do not determine (printed with the reasons), 2 bad input
 (the CSV, the options, a fit that needs phi_f > 1 with this k1).
@@ -86,7 +86,7 @@ def register(subparsers) -> None:
 
 
 def _sigma(args, data):
-    from ..scenes.restitution_data import relative_sigma  # noqa: PLC0415
+    from ..scenes.calibrations.restitution_data import relative_sigma  # noqa: PLC0415
 
     if args.sigma is not None:
         return args.sigma
@@ -112,8 +112,8 @@ def _adhesion(args):
 
 def cmd_calibrate(args) -> int:
     """Read, fit, print; optionally check in LAMMPS and plot."""
-    from ..scenes import calibration  # noqa: PLC0415
-    from ..scenes.restitution_data import read_csv  # noqa: PLC0415
+    from ..scenes.calibrations import calibration  # noqa: PLC0415
+    from ..scenes.calibrations.restitution_data import read_csv  # noqa: PLC0415
 
     data = read_csv(args.csv)
     if args.plot:

@@ -1,7 +1,7 @@
 """``mesocontact crosscheck | convergence``: the engines checked against each other.
 
-Thin command-line layer over :mod:`mesocontact.scenes.crosscheck` (LAMMPS against
-the reference engine, step by step) and :mod:`mesocontact.scenes.convergence`
+Thin command-line layer over :mod:`mesocontact.scenes.crosschecks.crosscheck` (LAMMPS against
+the reference engine, step by step) and :mod:`mesocontact.scenes.crosschecks.convergence`
 (accuracy against time step and run time; its plot is
 :mod:`mesocontact.plots.convergence`). ``crosscheck`` exits 1 when a check fails.
 """
@@ -12,7 +12,7 @@ import argparse
 import sys
 import time
 
-from ..scenes import convergence, crosscheck
+from ..scenes.crosschecks import convergence, crosscheck
 from .common import (count, emit_json, guarded, nonnegative_int, nonnegative_number,
                      positive_number, writable_dir, writable_file)
 
@@ -51,7 +51,7 @@ def _crosscheck_main(args) -> int:
 
 
 def _mesh_crosscheck_main(args) -> int:
-    from ..scenes import crosscheck_mesh
+    from ..scenes.crosschecks import crosscheck_mesh
     if args.keep:
         writable_dir("--keep", args.keep)
     # the mesh scene's own bound (1e-12) unless --tol was given

@@ -1,6 +1,6 @@
 """``mesocontact die``: confined compaction of sticky grains in a cylindrical die.
 
-Thin command-line layer over :mod:`mesocontact.scenes.die` (which builds and
+Thin command-line layer over :mod:`mesocontact.scenes.packings.die` (which builds and
 runs the LAMMPS scene) and :func:`mesocontact.plots.packing.plot_die`. Prints
 a readable report; ``--plot`` writes a PNG; ``--json`` prints one JSON object
 as the last line.
@@ -25,7 +25,7 @@ def _check_speed(cfg):
 def cmd_die(args):
     """Pour, load with the piston to the target stress, unload; --plot writes die.png."""
     from ..plots.packing import plot_die  # noqa: PLC0415
-    from ..scenes import die  # noqa: PLC0415
+    from ..scenes.packings import die  # noqa: PLC0415
 
     cfg = die.DieConfig(
         n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
@@ -80,7 +80,7 @@ def cmd_die(args):
 
 def register(subparsers):
     """Add die to the ``mesocontact`` parser."""
-    from ..scenes.die import DieConfig  # noqa: PLC0415
+    from ..scenes.packings.die import DieConfig  # noqa: PLC0415
 
     dc = DieConfig()
     p = subparsers.add_parser(

@@ -1,7 +1,7 @@
 """``mesocontact drum``: the dynamic angle of repose of sticky grains in a rotating drum
 of triangles (fix wall/gran/luding ... mesh ... move rotate).
 
-Thin command-line layer over :mod:`mesocontact.scenes.drum` and
+Thin command-line layer over :mod:`mesocontact.scenes.packings.drum` and
 :func:`mesocontact.plots.drum.plot_drum`.
 """
 
@@ -14,7 +14,7 @@ from .packing import _common, _finish, check_outputs
 def cmd_drum(args):
     """One drum per Bond number; a table; --plot writes drum.png."""
     from ..plots.drum import plot_drum  # noqa: PLC0415
-    from ..scenes import drum  # noqa: PLC0415
+    from ..scenes.packings import drum  # noqa: PLC0415
 
     cfg = drum.DrumConfig(n=args.n, seed=args.seed, beta=args.beta, mu=args.mu,
                           period=args.period, spin_up=args.spin_up, measure=args.measure,
@@ -41,7 +41,7 @@ def cmd_drum(args):
 
 def register(subparsers):
     """Add drum to the ``mesocontact`` parser."""
-    from ..scenes.drum import DrumConfig  # noqa: PLC0415
+    from ..scenes.packings.drum import DrumConfig  # noqa: PLC0415
 
     dc = DrumConfig()
     p = subparsers.add_parser(

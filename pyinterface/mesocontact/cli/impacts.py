@@ -1,8 +1,8 @@
 """``mesocontact demo | impact | sweep | figures | substrate``: two-grain impacts.
 
 Thin command-line layer: argument parsing, printing and file names. The work
-is done by :mod:`mesocontact.scenes.sweeps` (impacts, returning arrays),
-:mod:`~mesocontact.scenes.paper` and :mod:`~mesocontact.scenes.substrate`, the
+is done by :mod:`mesocontact.scenes.collisions.sweeps` (impacts, returning arrays),
+:mod:`~mesocontact.scenes.collisions.paper` and :mod:`~mesocontact.scenes.collisions.substrate`, the
 drawing by :mod:`mesocontact.plots.impacts`. Every subcommand prints a readable
 report, writes its PNG figures into the working directory (or ``--outdir``)
 and prints their paths; with ``--json`` the last line of output is one JSON
@@ -18,7 +18,7 @@ import numpy as np
 
 from .common import (DefaultsHelp, adhesion_values, count, emit_json, figure_path, guarded,
                      increasing_range, positive_number)
-from ..scenes.impacts import ENGINES
+from ..scenes.collisions.impacts import ENGINES
 
 ENGINE_HELP = ("lammps: pair_style gran/luding; reference: the NumPy engine replicating "
                "LAMMPS; exact: the event-driven exact solver (no time step)")
@@ -100,7 +100,7 @@ def _params(args):
 
 
 def _grains(args):
-    from ..scenes.sweeps import Grains  # noqa: PLC0415
+    from ..scenes.collisions.sweeps import Grains  # noqa: PLC0415
 
     return Grains(args.radius, args.density, args.radius2, args.density2,
                   getattr(args, "frozen", False), getattr(args, "wall", False))
@@ -125,7 +125,7 @@ def _fmt(x, spec=".6f"):
 def cmd_demo(args):
     """Reference-set impacts across chi in LAMMPS vs eqs. 27/28 -> restitution.png."""
     from ..plots.impacts import plot_restitution  # noqa: PLC0415
-    from ..scenes import sweeps  # noqa: PLC0415
+    from ..scenes.collisions import sweeps  # noqa: PLC0415
 
     increasing_range(args.chi_min, args.chi_max, "--chi-min, --chi-max")
     figure_path(args)
@@ -165,8 +165,8 @@ def cmd_demo(args):
 def cmd_impact(args):
     """One impact with user parameters; --plot writes the loop and the energies."""
     from ..plots.impacts import plot_impact  # noqa: PLC0415
-    from ..scenes import sweeps  # noqa: PLC0415
-    from ..scenes.impacts import impact  # noqa: PLC0415
+    from ..scenes.collisions import sweeps  # noqa: PLC0415
+    from ..scenes.collisions.impacts import impact  # noqa: PLC0415
 
     p = _params(args)
     g = _grains(args)
@@ -218,7 +218,7 @@ def cmd_impact(args):
 def cmd_sweep(args):
     """Restitution vs chi or velocity for user parameters: lines + engine points."""
     from ..plots.impacts import plot_sweep  # noqa: PLC0415
-    from ..scenes import sweeps  # noqa: PLC0415
+    from ..scenes.collisions import sweeps  # noqa: PLC0415
 
     p = _params(args)
     g = _grains(args)
@@ -292,7 +292,7 @@ def cmd_sweep(args):
 def _parse_only(text):
     """--only LIST: figure numbers and ranges A-B, comma-separated; an empty or
     malformed selection is an error naming --only (not zero figures)."""
-    from ..scenes.paper import FIGURES  # noqa: PLC0415
+    from ..scenes.collisions.paper import FIGURES  # noqa: PLC0415
 
     if text is None:
         return sorted(FIGURES)
@@ -323,7 +323,7 @@ def _only_part(text, part):
 def cmd_figures(args):
     """The paper's figures 5-16, one PNG each (figN.png)."""
     from ..plots.impacts import PLOTS  # noqa: PLC0415
-    from ..scenes import paper  # noqa: PLC0415
+    from ..scenes.collisions import paper  # noqa: PLC0415
 
     nums = _parse_only(args.only)
     figure_path(args, f"fig{nums[0]}.png")
@@ -354,7 +354,7 @@ def cmd_substrate(args):
     """A grain hitting a large frozen grain: deposition vs impact velocity."""
     from ..params import Params  # noqa: PLC0415
     from ..plots.impacts import plot_substrate  # noqa: PLC0415
-    from ..scenes.substrate import substrate  # noqa: PLC0415
+    from ..scenes.collisions.substrate import substrate  # noqa: PLC0415
 
     p = Params(k1=args.k1, kp=args.kp, kc=args.kc, phi_f=args.phi_f, damping=args.damping,
                unloading=args.unloading, adhesion=args.mode, fa=args.fa,

@@ -1,7 +1,7 @@
 """``mesocontact pack | compact``: many-grain scenes (the die: :mod:`mesocontact.cli.die`).
 
-Thin command-line layer over :mod:`mesocontact.scenes.packing` and
-:mod:`mesocontact.scenes.compaction` (which build and run the LAMMPS scenes) and
+Thin command-line layer over :mod:`mesocontact.scenes.packings.packing` and
+:mod:`mesocontact.scenes.packings.compaction` (which build and run the LAMMPS scenes) and
 :mod:`mesocontact.plots.packing` (the plots). Each
 subcommand prints a readable report; ``--plot`` writes a PNG; ``--json``
 prints one JSON object as the last line.
@@ -61,7 +61,7 @@ def cmd_pack(args):
     rolling coefficients or seeds: every combination, a table, --plot writes the
     sweep figure instead."""
     from ..plots.packing import plot_pack  # noqa: PLC0415
-    from ..scenes import packing  # noqa: PLC0415
+    from ..scenes.packings import packing  # noqa: PLC0415
 
     cfg = packing.PackConfig(
         n=args.n, bond=args.bond[0], mu=args.mu, seed=args.seed[0], beta=args.beta,
@@ -128,7 +128,7 @@ def _print_resistance(c):
 def _pack_sweep(args, cfg):
     """mesocontact pack with several --bond, --rolling or --seed values."""
     from ..plots.packing import plot_pack_sweep  # noqa: PLC0415
-    from ..scenes.packing_sweep import pack_sweep  # noqa: PLC0415
+    from ..scenes.packings.packing_sweep import pack_sweep  # noqa: PLC0415
 
     total = len(args.bond) * len(args.rolling) * len(args.seed)
     print(f"pour {total} beds of {cfg.n} grains onto a rough floor of {cfg.floor_cells}x"
@@ -162,7 +162,7 @@ def _pack_sweep(args, cfg):
 def cmd_compact(args):
     """Compress and unload a sticky packing; --plot writes compaction.png."""
     from ..plots.packing import plot_compaction  # noqa: PLC0415
-    from ..scenes import compaction  # noqa: PLC0415
+    from ..scenes.packings import compaction  # noqa: PLC0415
 
     cfg = compaction.CompactConfig(
         n=args.n, bond=args.bond, mu=args.mu, seed=args.seed, beta=args.beta,
@@ -203,8 +203,8 @@ def cmd_compact(args):
 # -------------------------------------------------------------- register
 def register(subparsers):
     """Add pack and compact to the ``mesocontact`` parser."""
-    from ..scenes.compaction import CompactConfig  # noqa: PLC0415
-    from ..scenes.packing import PackConfig  # noqa: PLC0415
+    from ..scenes.packings.compaction import CompactConfig  # noqa: PLC0415
+    from ..scenes.packings.packing import PackConfig  # noqa: PLC0415
 
     fmt = DefaultsHelp
     pk = PackConfig()

@@ -1,6 +1,6 @@
 """The calibration figure: measured restitution, the fitted curve and the LAMMPS check.
 
-Takes the dict of :func:`mesocontact.scenes.calibration.figure_data` and a file
+Takes the dict of :func:`mesocontact.scenes.calibrations.calibration.figure_data` and a file
 path, draws with matplotlib's object API and returns the path. Top panel: e
 against approach speed (log axis, chi = v_i/v_p on the top axis), the data as
 filled dots (sticking points at e = 0 as crosses), the fitted curve as a line,

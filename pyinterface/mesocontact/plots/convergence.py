@@ -1,6 +1,6 @@
 """Plot of the time-step convergence: error against run time and against dt (PNG).
 
-Takes the results of :func:`mesocontact.scenes.convergence.run_case`; like the
+Takes the results of :func:`mesocontact.scenes.crosschecks.convergence.run_case`; like the
 other plots, matplotlib's object API on the Agg canvas, data in, path out.
 """
 

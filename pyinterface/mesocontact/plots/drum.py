@@ -11,7 +11,7 @@ __all__ = ["plot_drum"]
 
 
 def plot_drum(results, path):
-    """``results``: DrumResult per Bond number (:func:`mesocontact.scenes.drum.drum_sweep`)."""
+    """``results``: DrumResult per Bond number (:func:`mesocontact.scenes.packings.drum.drum_sweep`)."""
     fig = Figure(figsize=(10, 4), layout="constrained")
     FigureCanvasAgg(fig)
     ax1, ax2 = fig.subplots(1, 2)

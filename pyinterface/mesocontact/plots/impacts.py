@@ -1,7 +1,7 @@
 """Plots of impacts and of the paper's figures 5-16 (PNG files).
 
-Every function takes data (the dicts of :mod:`mesocontact.scenes.sweeps`,
-:mod:`~mesocontact.scenes.paper`, :mod:`~mesocontact.scenes.substrate`) and a
+Every function takes data (the dicts of :mod:`mesocontact.scenes.collisions.sweeps`,
+:mod:`~mesocontact.scenes.collisions.paper`, :mod:`~mesocontact.scenes.collisions.substrate`) and a
 file path, draws with matplotlib's object API (``matplotlib.figure.Figure``
 on the Agg canvas: no pyplot, no global backend state, no display) and
 returns the path it wrote. Nothing here runs a simulation.

@@ -1,8 +1,8 @@
 """Plots of the many-grain scenes (the poured bed, the compaction cycle, the die) as PNG files.
 
-They take the results of :func:`mesocontact.scenes.packing.pack`,
-:func:`mesocontact.scenes.packing_sweep.pack_sweep`,
-:func:`mesocontact.scenes.compaction.compact` and :func:`mesocontact.scenes.die.die`.
+They take the results of :func:`mesocontact.scenes.packings.packing.pack`,
+:func:`mesocontact.scenes.packings.packing_sweep.pack_sweep`,
+:func:`mesocontact.scenes.packings.compaction.compact` and :func:`mesocontact.scenes.packings.die.die`.
 
 Like :mod:`mesocontact.plots.impacts`: matplotlib's object API on the Agg canvas,
 data in, path out, no simulation here.

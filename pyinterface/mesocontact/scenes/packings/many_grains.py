@@ -50,7 +50,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import REFERENCE_DENSITY, REFERENCE_RADIUS, Params
+from ...params import REFERENCE_DENSITY, REFERENCE_RADIUS, Params
 
 __all__ = ["GRAVITY"]
 

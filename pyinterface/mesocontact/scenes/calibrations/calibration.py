@@ -44,12 +44,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .. import theory
-from ..params import Params
+from ... import theory
+from ...params import Params
 from . import calibration_fit as cf
 from .calibration_fit import params_for
 from .restitution_data import E_RESOLUTION, RestitutionData, check_data
-from .sweeps import ADHESIVE_STEPS_PER_TC, DEFAULT_STEPS_PER_TC, Grains, restitution_sweep
+from ..collisions.sweeps import ADHESIVE_STEPS_PER_TC, DEFAULT_STEPS_PER_TC, Grains, restitution_sweep
 
 __all__ = ["calibrate", "Calibration", "CalibrationWarning", "verify", "figure_data",
            "params_for", "RTOL_DETERMINED", "BETA_SCALE", "E_RESOLUTION"]

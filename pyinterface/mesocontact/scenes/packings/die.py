@@ -327,7 +327,7 @@ def die(cfg: DieConfig | None = None, *, progress=False, log=None, **overrides) 
     kinetic/recoverable energy ratio at the peak exceeds 1e-2 (not
     quasi-static: lower ``piston_speed``), and whatever LAMMPS warns.
     """
-    from ..engines.lammps import lammps_session  # noqa: PLC0415
+    from ...engines.lammps import lammps_session  # noqa: PLC0415
 
     if cfg is None:
         cfg = DieConfig(**overrides)

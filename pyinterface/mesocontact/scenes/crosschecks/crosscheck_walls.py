@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..engines.walls import WallHistory
+from ...engines.walls import WallHistory
 
 __all__ = ["WallCheck", "WallTally", "relative"]
 

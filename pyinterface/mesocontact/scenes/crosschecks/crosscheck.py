@@ -111,7 +111,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..timestep import check_time_step, warn_once
+from ...timestep import check_time_step, warn_once
 from .crosscheck_resistance import pair_local_difference, resistance_torques
 from .crosscheck_scenes import Scene, _run_lammps, box_scene, impact_scene, packing_scene
 from .crosscheck_walls import WallCheck, WallTally
@@ -128,7 +128,7 @@ FREE_STEPS = 10                # mode (b) is bounded over this many first steps
 
 # ------------------------------------------------------------------------- reference
 def _reference(scene, run):
-    from ..engines.reference import ReferenceEngine  # noqa: PLC0415
+    from ...engines.reference import ReferenceEngine  # noqa: PLC0415
 
     periodic = [tuple(b) if p else None for b, p in zip(scene.box, scene.periodic)]
     return ReferenceEngine(run.x[0], run.v[0], run.radius, run.rmass, scene.params, scene.dt,

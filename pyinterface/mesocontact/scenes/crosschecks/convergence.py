@@ -92,9 +92,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
+from ...params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
                      sphere_mass)
-from ..timestep import warn_once
+from ...timestep import warn_once
 
 __all__ = ["Case", "CASES", "ENGINES", "EXPECTED_ORDER", "sweep_ns", "tc_stiff", "run_case",
            "fit_order", "convergence", "table"]
@@ -168,7 +168,7 @@ def sweep_ns(n_min: float = 10.0, n_max: float = 1e4, per_decade: int = 8) -> np
 
 
 def _impact(case: Case, engine: str, dt: float | None):
-    from .impacts import impact  # noqa: PLC0415
+    from ..collisions.impacts import impact  # noqa: PLC0415
 
     t0 = time.perf_counter()
     r = impact(case.params, case.radius, case.density, case.velocity, engine=engine, dt=dt)

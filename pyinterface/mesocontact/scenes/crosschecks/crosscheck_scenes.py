@@ -25,9 +25,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..engines.walls import PlaneWall
-from ..params import Params, reduced_mass, reduced_radius, sphere_mass
-from ..timestep import grain_contacts
+from ...engines.walls import PlaneWall
+from ...params import Params, reduced_mass, reduced_radius, sphere_mass
+from ...timestep import grain_contacts
 
 __all__ = ["Scene", "box_params", "box_scene", "packing_params", "packing_scene",
            "impact_params", "impact_scene"]
@@ -453,7 +453,7 @@ class _LammpsRun:
 def _run_lammps(scene, steps, workdir, *, timestep_warned=False):
     """Run the scene in LAMMPS; its warnings reach Python as LammpsWarning (the
     time-step one left out if ``timestep_warned``: Python's guard has said it)."""
-    from ..engines.lammps import lammps_session  # noqa: PLC0415 - lammps imported on use
+    from ...engines.lammps import lammps_session  # noqa: PLC0415 - lammps imported on use
 
     data = os.path.join(workdir, "scene.data")
     atoms = os.path.join(workdir, "atoms.dump")

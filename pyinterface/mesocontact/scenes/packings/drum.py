@@ -37,8 +37,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..meshes import drum as drum_mesh
-from ..meshes import write_stl
+from ...meshes import drum as drum_mesh
+from ...meshes import write_stl
 from .many_grains import GRAVITY, _Grains, _progress
 
 __all__ = ["DrumConfig", "DrumResult", "drum", "drum_sweep"]
@@ -175,7 +175,7 @@ class DrumResult:
 
 def drum(cfg: DrumConfig | None = None, *, progress=False, log=None, **overrides) -> DrumResult:
     """Run the drum at one Bond number (``cfg`` or DrumConfig(**overrides))."""
-    from ..engines.lammps import lammps_session  # noqa: PLC0415
+    from ...engines.lammps import lammps_session  # noqa: PLC0415
 
     cfg = replace(cfg, **overrides) if cfg is not None else DrumConfig(**overrides)
     t0 = time.perf_counter()

@@ -189,7 +189,7 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
     compacted packing stops carrying load at ``phi_residual > phi_onset``; below
     ``phi_zero`` (pressure through 0) it is held in tension by adhesion.
     """
-    from ..engines.lammps import lammps_session  # noqa: PLC0415
+    from ...engines.lammps import lammps_session  # noqa: PLC0415
 
     if cfg is None:
         cfg = CompactConfig(**overrides)

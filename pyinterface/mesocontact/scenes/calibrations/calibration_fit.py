@@ -27,8 +27,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import least_squares
 
-from .. import theory
-from ..params import Params
+from ... import theory
+from ...params import Params
 from .restitution_data import RestitutionData
 
 #: the fitted groups, in the order of :data:`QUANTITIES`' first three
@@ -132,7 +132,7 @@ class Model:
 
     def exact_e(self, params: Params, v=None):
         """e (eq. 16a) from the exact solver at approach speeds ``v`` (default: the data's)."""
-        from ..engines.exact import collide  # noqa: PLC0415
+        from ...engines.exact import collide  # noqa: PLC0415
 
         v = self.data.velocity if v is None else np.atleast_1d(v)
         return np.array([collide(params, self.a12, self.mr, float(x)).e for x in v])

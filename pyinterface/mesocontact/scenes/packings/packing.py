@@ -538,7 +538,7 @@ def pack(cfg: PackConfig | None = None, *, progress=False, log=None, **overrides
       (centres in the slab), rattlers culled; ``coordination_all`` with them.
       Floor grains and box walls count as contacts, never as rattlers.
     """
-    from ..engines.lammps import lammps_session  # noqa: PLC0415
+    from ...engines.lammps import lammps_session  # noqa: PLC0415
 
     if cfg is None:
         cfg = PackConfig(**overrides)

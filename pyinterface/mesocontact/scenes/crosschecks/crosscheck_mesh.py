@@ -26,10 +26,10 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..engines.lammps import open_lammps
-from ..engines.mesh_walls import MeshWall, MeshWallEngine
-from ..meshes import drum, write_stl
-from ..params import Params, sphere_mass
+from ...engines.lammps import open_lammps
+from ...engines.mesh_walls import MeshWall, MeshWallEngine
+from ...meshes import drum, write_stl
+from ...params import Params, sphere_mass
 
 __all__ = ["MeshCheck", "mesh_crosscheck", "format_mesh_report"]
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import theory
-from ..params import REFERENCE_DENSITY, REFERENCE_RADIUS, Params
+from ... import theory
+from ...params import REFERENCE_DENSITY, REFERENCE_RADIUS, Params
 from .sweeps import ADHESIVE_STEPS_PER_TC, Grains, exact_sweep, restitution_sweep
 
 __all__ = ["substrate", "sticking_intervals"]

@@ -28,10 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import theory
-from ..params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
+from ... import theory
+from ...params import (REFERENCE_DENSITY, REFERENCE_RADIUS, Params, reduced_mass, reduced_radius,
                      sphere_mass)
-from ..timestep import check_time_step, warn_once
+from ...timestep import check_time_step, warn_once
 from .impacts import impact, impact_geometry, impact_setup
 
 __all__ = [
@@ -259,7 +259,7 @@ def exact_sweep(params: Params, grains: Grains | None = None, *, chi=None, veloc
     Returns ``chi``, ``velocity``, ``e``, ``e_n``, ``stuck``, ``dmax``, ``delta_c``
     (NaN where the pair separates).
     """
-    from ..engines.exact import collide  # noqa: PLC0415
+    from ...engines.exact import collide  # noqa: PLC0415
 
     grains = grains or Grains()
     chi, velocity = _chi_and_velocity(params, grains, chi, velocity)
@@ -355,7 +355,7 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
         tc1 = math.pi * math.sqrt(mr / params.k1)
     duration = 2.5 * tc1 if duration is None else float(duration)
     if engine == "exact":
-        from ..engines.exact import collide  # noqa: PLC0415
+        from ...engines.exact import collide  # noqa: PLC0415
 
         c = collide(params, a12, mr, velocity, record=True)
         t_hi = min(duration, c.t_end)
@@ -365,7 +365,7 @@ def trajectory(params: Params, grains: Grains | None = None, velocity=None, *, c
         step = None
         t_sep = next((ev[0] for ev in c.events if ev[1] == "separation"), math.inf)
     else:
-        from ..engines.runners import impact_runner  # noqa: PLC0415
+        from ...engines.runners import impact_runner  # noqa: PLC0415
 
         step = time_step(params, grains, dt=dt, steps_per_tc=steps_per_tc)
         setup = impact_setup(params, velocity=velocity, dt=step, **grains.impact_kwargs())

@@ -25,10 +25,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..engines.lammps import TwoGrainSetup, WallSetup
-from ..engines.runners import impact_runner
-from ..params import Params, reduced_mass, reduced_radius, sphere_mass
-from ..timestep import check_time_step, warn_once
+from ...engines.lammps import TwoGrainSetup, WallSetup
+from ...engines.runners import impact_runner
+from ...params import Params, reduced_mass, reduced_radius, sphere_mass
+from ...timestep import check_time_step, warn_once
 
 ENGINES = ("lammps", "reference", "exact")
 #: what the grain hits: ImpactResult.partner
@@ -228,7 +228,7 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
     chi = v_i / params.v_p(mr, a12) if not params.elastic else 0.0
 
     if engine == "exact":
-        from ..engines.exact import collide  # noqa: PLC0415
+        from ...engines.exact import collide  # noqa: PLC0415
 
         c = collide(params, a12, mr, velocity, t_max=t_max, record=record)
         series = {}

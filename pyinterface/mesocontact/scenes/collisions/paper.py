@@ -14,9 +14,9 @@ import math
 
 import numpy as np
 
-from .. import theory
-from ..params import Params
-from ..timestep import warn_once
+from ... import theory
+from ...params import Params
+from ...timestep import warn_once
 from .sweeps import (ADHESIVE_STEPS_PER_TC, Grains, _progress, demo_chis, exact_sweep,
                      first_outward_stop, restitution_sweep, theory_sweep, trajectory)
 

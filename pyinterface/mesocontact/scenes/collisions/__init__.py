@@ -1,0 +1,1 @@
+"""Two grains (and a grain on a wall or a substrate): impacts, restitution sweeps, the paper's figures, cold spray."""
