@@ -197,6 +197,14 @@ int TriangleMesh::build(const std::vector<double> &corners)
         vertex_flat[tri_vertex[3 * t + k]] = 0;
         vertex_flat[tri_vertex[3 * t + (k + 1) % 3]] = 0;
       }
+  tri_height.assign(ntri, 0.0);
+  for (int t = 0; t < ntri; t++) {
+    const TriangleGeom &g = tri[t];
+    const double area2 = std::sqrt(dot(cross(g.e1, g.e2), cross(g.e1, g.e2)));
+    const Vec3 e3 = g.c - g.b;
+    const double longest = std::sqrt(std::max({dot(g.e1, g.e1), dot(g.e2, g.e2), dot(e3, e3)}));
+    tri_height[t] = area2 / longest;
+  }
   tri_flat.assign(ntri, 0);
   for (int t = 0; t < ntri; t++)
     tri_flat[t] = vertex_flat[tri_vertex[3 * t]] && vertex_flat[tri_vertex[3 * t + 1]] &&
@@ -369,19 +377,42 @@ int TriangleMesh::contacts(const Vec3 &p, double reach, const int *cand, int nca
     return false;
   };
 
+  // a triangle of a flat surface whose foot is farther outside than this
+  // cannot hold a contact: a neighbour on the surface holds it (near_triangles)
+  const double flat_reach = FLAT_SLACK * reach;
   for (int m = 0; m < ncand; m++) {
     const int t = cand[m];
-    const Closest c = closest_point(tri[t], p);
-    if (!(c.plane > 0.0) || !(c.dist < reach)) continue;
-    if (c.feature == FACE) {
-      if (!seen(c.point) && nfound < CAP) found[nfound++] = {c.point, tri[t].n, c.dist, FACE, t};
-    } else if (npending < CAP) {
-      pending[npending++] = {c, t};
+    const TriangleGeom &g = tri[t];
+    const Foot f = foot_of(g, p);
+    if (!(f.s > 0.0) || !(f.s < reach)) continue;    // behind, or beyond reach
+    if (f.on_face()) {
+      const Vec3 q = p - f.s * g.n;
+      if (!seen(q) && nfound < CAP) found[nfound++] = {q, g.n, f.s, FACE, t};
+      continue;
     }
+    if (tri_flat[t] && f.outside() * tri_height[t] < -flat_reach) continue;
+    const Closest c = closest_on_boundary(g, p, f.s);
+    if (!(c.dist < reach)) continue;
+    if (npending < CAP) pending[npending++] = {c, t};
   }
+  // a face contact already found on a triangle at this edge or vertex decides
+  // the local-minimum test at once (its closest point is elsewhere)
+  const int nfaces = nfound;
+  auto refuted_by_face = [&](const Closest &c, int t) {
+    const int v0 = tri_vertex[3 * t + c.index];
+    const int v1 = (c.feature == EDGE) ? tri_vertex[3 * t + (c.index + 1) % 3] : v0;
+    for (int k = 0; k < nfaces; k++) {
+      const int *w = &tri_vertex[3 * found[k].tri];
+      const bool has0 = w[0] == v0 || w[1] == v0 || w[2] == v0;
+      const bool has1 = w[0] == v1 || w[1] == v1 || w[2] == v1;
+      if (has0 && has1 && dist2(found[k].point, c.point) > tol2) return true;
+    }
+    return false;
+  };
   for (int m = 0; m < npending; m++) {
     const Closest &c = pending[m].c;
     if (seen(c.point) || !(c.dist > 0.0)) continue;
+    if (nfaces && refuted_by_face(c, pending[m].t)) continue;
     if (!is_local_minimum(p, c, pending[m].t, tol2)) continue;
     if (nfound < CAP)
       found[nfound++] = {c.point, (1.0 / c.dist) * (p - c.point), c.dist, c.feature,
@@ -401,7 +432,7 @@ int TriangleMesh::contacts(const Vec3 &p, double reach, const int *cand, int nca
 
 double TriangleMesh::bytes() const
 {
-  return (double) tri.size() * sizeof(TriangleGeom) +
+  return (double) tri.size() * (sizeof(TriangleGeom) + sizeof(double)) +
       (double) (tri_vertex.size() + tri_edge.size()) * sizeof(int) + (double) tri_flat.size() +
       (double) vertex.size() * sizeof(Vec3) +
       (double) (edge_start.size() + edge_tris.size() + vertex_start.size() +

@@ -78,6 +78,7 @@ namespace Luding {
     std::vector<int> tri_vertex;         // 3 per triangle: welded vertex IDs
     std::vector<int> tri_edge;           // 3 per triangle: edge k joins corners k, k+1
     std::vector<unsigned char> tri_flat; // every edge and vertex of it flat
+    std::vector<double> tri_height;      // its smallest height (corner to opposite edge)
     std::vector<Vec3> vertex;
     // which triangles share each edge and each vertex (compressed rows)
     std::vector<int> edge_start, edge_tris, vertex_start, vertex_tris;

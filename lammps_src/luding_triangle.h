@@ -87,21 +87,42 @@ namespace Luding {
     if (dist < best.dist) best = Closest{c, dist, best.plane, feature, index};
   }
 
-  // the closest point of triangle t to p.  A foot on the face (within
-  // FACE_SLACK) gives the signed plane distance, which is negative behind
-  // the face; off the face the closest point is on the boundary.
-  inline Closest closest_point(const TriangleGeom &t, const Vec3 &p)
+  // the barycentric coordinates (u, v, 1 - u - v) of the foot of p and its
+  // signed plane distance s (> 0 in front)
+  struct Foot {
+    double s, u, v;
+    bool on_face() const
+    {
+      return u >= -FACE_SLACK && v >= -FACE_SLACK && 1.0 - u - v >= -FACE_SLACK;
+    }
+    // the most negative coordinate (how far outside, in barycentric units)
+    double outside() const { return std::fmin(std::fmin(u, v), 1.0 - u - v); }
+  };
+
+  inline Foot foot_of(const TriangleGeom &t, const Vec3 &p)
   {
     const Vec3 ap = p - t.a;
-    const double s = dot(ap, t.n);
-    const double u = dot(ap, t.g1), v = dot(ap, t.g2);
-    if (u >= -FACE_SLACK && v >= -FACE_SLACK && 1.0 - u - v >= -FACE_SLACK)
-      return Closest{p - s * t.n, s, s, FACE, 0};
+    return Foot{dot(ap, t.n), dot(ap, t.g1), dot(ap, t.g2)};
+  }
+
+  // the closest point of the boundary of t (its edges and corners) to p
+  inline Closest closest_on_boundary(const TriangleGeom &t, const Vec3 &p, double s)
+  {
     Closest best{t.a, INFINITY, s, VERTEX, 0};
     closest_on_segment(p, t.a, t.b, 0, 0, 1, best);
     closest_on_segment(p, t.b, t.c, 1, 1, 2, best);
     closest_on_segment(p, t.c, t.a, 2, 2, 0, best);
     return best;
+  }
+
+  // the closest point of triangle t to p.  A foot on the face (within
+  // FACE_SLACK) gives the signed plane distance, which is negative behind
+  // the face; off the face the closest point is on the boundary.
+  inline Closest closest_point(const TriangleGeom &t, const Vec3 &p)
+  {
+    const Foot f = foot_of(t, p);
+    if (f.on_face()) return Closest{p - f.s * t.n, f.s, f.s, FACE, 0};
+    return closest_on_boundary(t, p, f.s);
   }
 
 }    // namespace Luding
