@@ -200,6 +200,7 @@ double FixWallGranLuding::memory_usage()
 {
   double bytes = (double) atom->nmax * nslots * slot_size * sizeof(double);
   if (contacts_flag) bytes += (double) atom->nmax * NCONTACT_COLS * sizeof(double);
+  bytes += (double) behind_mark.capacity();
   if (mesh)    // the whole mesh on every rank, and the grains' near-triangle lists
     bytes += mesh->mesh.bytes() +
         (double) (mesh->near_start.capacity() + mesh->near_tri.capacity() +

@@ -226,23 +226,22 @@ void FixWallGranLuding::refresh_near_lists()
 
   const double range = (coeffs.adhesion != NONE) ? coeffs.range : 0.0;
   double **x = atom->x;
-  const int *mask = atom->mask;
   m.near_start.assign(nlocal + 1, 0);
   m.near_tri.clear();
   m.active.clear();
+  // every grain, in the group or not: a dynamic group's new members are then
+  // in the lists already (the loop skips the others)
   for (int i = 0; i < nlocal; i++) {
-    if (mask[i] & groupbit) {
-      if (++m.mark == 0) {    // the stamps wrapped around: start them again
-        std::fill(m.stamp.begin(), m.stamp.end(), 0u);
-        m.mark = 1;
-      }
-      const Vec3 p = (m.motion == MeshWall::STILL) ? row(x[i]) : m.to_mesh(x[i]);
-      m.mesh.near_triangles(p, atom->radius[i] + range, skin, m.near_tri, m.stamp, m.mark);
-      // a grain far from the mesh is skipped until the next build, unless its
-      // slots still hold history (cleared at its next real step)
-      if ((int) m.near_tri.size() > m.near_start[i] || history[i][0] != 0.0)
-        m.active.push_back(i);
+    if (++m.mark == 0) {    // the stamps wrapped around: start them again
+      std::fill(m.stamp.begin(), m.stamp.end(), 0u);
+      m.mark = 1;
     }
+    const Vec3 p = (m.motion == MeshWall::STILL) ? row(x[i]) : m.to_mesh(x[i]);
+    m.mesh.near_triangles(p, atom->radius[i] + range, skin, m.near_tri, m.stamp, m.mark);
+    // a grain far from the mesh is skipped until the next build, unless its
+    // slots still hold history (cleared at its next real step)
+    if ((int) m.near_tri.size() > m.near_start[i] || history[i][0] != 0.0)
+      m.active.push_back(i);
     m.near_start[i + 1] = (int) m.near_tri.size();
   }
   m.built = true;
@@ -272,10 +271,17 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::mesh_
   const Vec3 pivot = (m.motion == MeshWall::ROTATE) ? m.point : ZERO;
   const int ss = slot_size;
 
+  // grains outside the group have no wall contact (as in apply<>())
+  const int *mask = atom->mask;
+  if (update && sweep_outside_group)
+    for (int i = 0; i < atom->nlocal; i++)
+      if (!(mask[i] & groupbit)) clear_grain(i);
+
   MeshContact found[MESH_SLOTS];
   int slot_of[MESH_SLOTS];
   double scratch[MESH_SLOT_HEAD + 16];
   for (const int i : m.active) {
+    if (!(mask[i] & groupbit)) continue;
     double *slots = history[i];
     const int b = m.near_start[i], e = m.near_start[i + 1];
     int nused = 0;

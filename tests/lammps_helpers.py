@@ -24,7 +24,8 @@ import numpy as np
 import pytest
 from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
-from conftest import REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_RADIUS, venv_command
+from conftest import (REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_RADIUS, child_env,
+                      reduce_local, venv_command)
 from mesocontact import Params
 from mesocontact.engines.lammps import open_lammps
 from mesocontact.params import sphere_mass
@@ -57,9 +58,20 @@ def run_lammps(args, cwd, nproc=1, timeout=240):
     cmd = [venv_command("lmp")] + list(args) + ["-log", "none", "-nocite"]
     if nproc > 1:
         cmd = [venv_command("mpirun"), "-np", str(nproc)] + cmd
-    out = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    out = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout,
+                         env=child_env())
     assert out.returncode == 0 and "ERROR" not in out.stdout, out.stdout[-3000:] + out.stderr
     return out.stdout
+
+
+def extract_pair(lmp, name):
+    """``lmp.extract_pair(name)``: LAMMPS's Python module has it from 29 Aug 2024 on;
+    with an older LAMMPS the test stops here with a skip that says so (what it
+    asserted before this call has passed)."""
+    if not hasattr(lmp, "extract_pair"):
+        pytest.skip(f"lammps.extract_pair is in LAMMPS's Python module from 29 Aug 2024 on; "
+                    f"this is LAMMPS {lmp.version()} (the checks before it passed)")
+    return lmp.extract_pair(name)
 
 
 def atoms(lmp):
@@ -197,11 +209,12 @@ def lattice_packing(n_side, spacing, seed, radii=TYPE_RADII, spread=0.03, jitter
     return x, radius, types, n_side * spacing
 
 
-def write_data(path, x, v, radius, types, box, density=None):
+def write_data(path, x, v, radius, types, box, density=None, omega=None):
     """A LAMMPS data file (atom_style sphere) with velocities; every number exact (repr).
 
     ``box`` is the side of a cube from 0 or (xlo, xhi, ylo, yhi, zlo, zhi);
-    ``density`` per atom or one value (default: TYPE_DENSITY of each type).
+    ``density`` per atom or one value (default: TYPE_DENSITY of each type);
+    ``omega`` (N, 3) angular velocities (default 0).
     """
     types = np.asarray(types)
     dens = (np.array(TYPE_DENSITY)[types - 1] if density is None
@@ -216,7 +229,9 @@ def write_data(path, x, v, radius, types, box, density=None):
               f"{float(x[k, 0])!r} {float(x[k, 1])!r} {float(x[k, 2])!r} 0 0 0"
               for k in range(len(x))]
     lines += ["", "Velocities", ""]
-    lines += [f"{k + 1} {float(v[k, 0])!r} {float(v[k, 1])!r} {float(v[k, 2])!r} 0 0 0"
+    w = np.zeros((len(x), 3)) if omega is None else np.asarray(omega, float)
+    lines += [f"{k + 1} {float(v[k, 0])!r} {float(v[k, 1])!r} {float(v[k, 2])!r} "
+              f"{float(w[k, 0])!r} {float(w[k, 1])!r} {float(w[k, 2])!r}"
               for k in range(len(x))]
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
@@ -429,7 +444,7 @@ def two_grain_input(p, v, dt, gap, record=None, radius=A_REF, density=RHO_REF):
 def record_lines(record):
     if record is None:
         return []
-    return ["compute dm all reduce max c_pl[2] inputs local",
+    return ["compute dm all reduce max c_pl[2]" + reduce_local(),
             f'fix rec all print 1 "$(step) $(x[1]:%.17g) $(x[2]:%.17g) $(vx[1]:%.17g) '
             f'$(vx[2]:%.17g) $(ke:%.17g) $(pe:%.17g) $(c_dm:%.17g)" file {record} screen no']
 

@@ -25,7 +25,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_MR, REFERENCE_RADIUS, venv_command
+from conftest import (REFERENCE_DENSITY, REFERENCE_MASS, REFERENCE_MR, REFERENCE_RADIUS,
+                      child_env, reduce_local, venv_command)
 from lammps_helpers import frozen_floor
 from mesocontact import Params, impact
 
@@ -75,7 +76,8 @@ def run_lmp(tmp_path, dt, params=REF, radius2=REFERENCE_RADIUS, np_=1, extra="")
     cmd = [venv_command("lmp"), "-in", str(inp), "-log", str(log), "-nocite"]
     if np_ > 1:
         cmd = [venv_command("mpirun"), "-np", str(np_)] + cmd
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                         env=child_env())
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     return log.read_text(), out.stdout
 
@@ -321,7 +323,8 @@ def test_grains_poured_later_are_checked_when_they_arrive(tmp_path):
     t_min = math.pi * math.sqrt(m1 / 2.0 / 500.0)
     (tmp_path / "in.pour").write_text(POUR.format(dt=6e-6))
     cmd = [venv_command("lmp"), "-in", "in.pour", "-log", "log.pour", "-nocite"]
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                         env=child_env())
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     log = (tmp_path / "log.pour").read_text()
     inserted = int(re.search(r"Particle insertion: \d+ every \d+ steps, (\d+) by step", log)
@@ -361,14 +364,15 @@ def test_a_deep_overlap_on_rank_1_is_reported_once_from_rank_0(tmp_path, nproc):
         f"set atom 1 vx {v / 2!r}", f"set atom 2 vx {-v / 2!r}",
         "pair_style gran/luding", f"pair_coeff * * {REF.pair_coeff()}",
         "neighbor 1e-3 bin", "fix 1 all nve/sphere", f"timestep {dt!r}",
-        "compute pl all pair/local p1", "compute dm all reduce max c_pl inputs local",
+        "compute pl all pair/local p1", "compute dm all reduce max c_pl" + reduce_local(),
         'fix rec all print 1 "$(step) $(c_dm:%.10g)" file peak.txt screen no',
         "thermo 50", "run 300", ""])
     (tmp_path / "in.deep").write_text(text)
     cmd = [venv_command("lmp"), "-in", "in.deep", "-log", "log.deep", "-nocite"]
     if nproc > 1:
         cmd = [venv_command("mpirun"), "-np", str(nproc)] + cmd
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                         env=child_env())
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     peak = np.loadtxt(tmp_path / "peak.txt")[:, 1].max()
     log = (tmp_path / "log.deep").read_text()
