@@ -29,6 +29,7 @@ from lammps_helpers import A, K1, KP, LAW, M, PHI_F, TC_KP, grain, header, k2_ru
 from mesocontact import Params
 from mesocontact.engines.reference import ReferenceEngine
 from mesocontact.engines.walls import PlaneWall, WallSideWarning
+from mesocontact.meshes import grid_square, write_stl
 
 BOX = (-0.02, 0.02, -0.02, 0.02, -0.02, 0.02)
 BEHIND = re.compile(r"WARNING: fix wall/gran/luding: (\d+) grains? of group '(\w+)' found "
@@ -225,8 +226,9 @@ def test_union_reports_curvature_only_when_each_part_does(tmp_path):
 D1, D2 = 4e-5, 1e-5       # m: the overlap first pressed in, and the one on return
 
 
+@pytest.mark.parametrize("wall", ["xplane", "mesh"])
 @pytest.mark.parametrize("leave", ["dynamic group", "group redefined", "out of reach"])
-def test_grain_back_in_the_group_starts_on_first_loading(tmp_path, leave):
+def test_grain_back_in_the_group_starts_on_first_loading(tmp_path, leave, wall):
     """A grain held (no integrator) at overlap D1 = 4e-5 m with ``xplane 0 NULL``
     for 5 steps has dmax = D1.  Then it leaves: out of a dynamic group (``group
     dynamic ... var``), out of a static group cleared between runs, or out of
@@ -235,15 +237,22 @@ def test_grain_back_in_the_group_starts_on_first_loading(tmp_path, leave):
     fresh: branch 1, dmax = D2, f = k1 D2 = 1e-3 N (eq. 6) and k2 of dmax = D2
     (sec. 4: 129.1 N/m), to round-off (1e-9: delta = a - x carries 2e-19 m);
     the
-    landed plugin kept the old history for the first two (branch 2, 4.4e-7 N)."""
+    landed plugin kept the old history for the first two (branch 2, 4.4e-7 N).
+    The same for a mesh wall: a square of 32 triangles at x = 0 facing +x (docs/model.md
+    sec. 11.1); before its path cleared grains outside the group it kept the history
+    too."""
     text = header(BOX) + grain(1, (A - D1, 0.0, 0.0))
+    where = "xplane 0 NULL"
+    if wall == "mesh":
+        square = grid_square(-4 * A, 4 * A, -4 * A, 4 * A, 4)[..., [2, 0, 1]]   # x = 0, +x
+        where = f"mesh {write_stl(tmp_path / 'x0.stl', square)}"
     if leave == "dynamic group":
         text += ("variable on equal 1\nvariable member atom v_on\n"
                  "group g dynamic all var member every 1\n")
     else:
         text += "group g id 1\n"
     cols = "c_c[1] c_c[2] c_c[3] c_c[4] c_c[5]"
-    text += (f"fix w g wall/gran/luding {LAW} xplane 0 NULL contacts\n"
+    text += (f"fix w g wall/gran/luding {LAW} {where} contacts\n"
              "compute c all reduce sum f_w[1] f_w[2] f_w[3] f_w[4] f_w[5]\n"
              f"thermo_style custom step {cols}\nthermo_modify format float %.17g\n"
              f"timestep {TC_KP / 50!r}\nrun 5\n")
