@@ -115,7 +115,10 @@ add_library(luding_styles MODULE
   lammps_src/fix_luding_companion.cpp
   lammps_src/fix_wall_gran_luding.cpp
   lammps_src/fix_wall_gran_luding_contact.cpp
-  lammps_src/fix_wall_gran_luding_history.cpp)
+  lammps_src/fix_wall_gran_luding_history.cpp
+  lammps_src/fix_wall_gran_luding_mesh.cpp
+  lammps_src/luding_mesh.cpp
+  lammps_src/luding_stl.cpp)
 foreach(_target ludingplugin luding_styles)
   set_target_properties(${_target} PROPERTIES PREFIX "" SUFFIX ".so")
   target_compile_definitions(${_target} PRIVATE
