@@ -171,6 +171,22 @@ def test_prepare_puts_our_folder_after_the_users_and_only_for_our_lammps(
     assert os.environ["LAMMPS_PLUGIN_PATH"] == "/users/own/plugins"
 
 
+def test_a_users_own_plugin_on_the_path_goes_before_ours(monkeypatch, tmp_path):
+    """A folder of LAMMPS_PLUGIN_PATH with a ludingplugin.so of the user's (e.g. built
+    for their LAMMPS by cmake -DLAMMPS_SOURCE_DIR): neither the entry point nor
+    prepare() offers ours (LAMMPS would keep whichever it loads first)."""
+    installed = _installed_lammps_text()
+    year, month, day = (int(x) for x in installed.split(".")[:3])
+    _pretend_built_for(monkeypatch, tmp_path, year * 10000 + month * 100 + day)
+    own = tmp_path / "own"
+    own.mkdir()
+    (own / "ludingplugin.so").write_bytes(b"")
+    monkeypatch.setenv("LAMMPS_PLUGIN_PATH", str(own))
+    assert _lammps_hook.plugin_dir() == ""
+    _lammps_hook.prepare()
+    assert os.environ["LAMMPS_PLUGIN_PATH"] == str(own)
+
+
 def test_open_lammps_names_both_versions_when_no_plugin_fits(tmp_path):
     """A real LAMMPS started with no plugin folder, from a package whose plugin
     was built for another version: PluginMismatch naming both.  In a fresh

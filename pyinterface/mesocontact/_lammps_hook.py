@@ -14,10 +14,11 @@ on ``LAMMPS_PLUGIN_PATH`` when an instance starts.  Two ways put ours there:
   instance is up, :func:`require_styles` checks that the styles are there
   (``plugin load`` where the folder came too late) or says why not.
 
-Our folder is offered only to the LAMMPS the plugin was built for: a plugin
-loaded into another version would refuse to run anyway (luding_plugin.cpp),
-and a user's own build of the plugin on ``LAMMPS_PLUGIN_PATH`` must not be
-shadowed by ours.
+Our folder is offered only to the LAMMPS the plugin was built for (a plugin
+loaded into another version would refuse to run anyway, luding_plugin.cpp),
+and only when no folder of the user's ``LAMMPS_PLUGIN_PATH`` holds a
+ludingplugin.so of its own: LAMMPS keeps the first plugin of a name it
+loads, and the 2025 wheel puts the entry points' folders first.
 
 ``liblammps.so`` of the 2025 wheel cannot find ``libmpi.so.12`` of the
 ``mpich`` wheel by itself (its RPATH misses the environment's ``lib/``); the
@@ -82,10 +83,26 @@ def mismatch_message(lammps_version: int, lammps_text: str) -> str:
             "LAMMPS'), or put a ludingplugin.so built for it on LAMMPS_PLUGIN_PATH")
 
 
+def _users_plugin() -> str | None:
+    """A folder on the user's ``LAMMPS_PLUGIN_PATH`` that holds a ludingplugin.so
+    of its own (a build for their LAMMPS, docs/install.md): it goes first."""
+    for folder in os.environ.get("LAMMPS_PLUGIN_PATH", "").split(":"):
+        if folder and os.path.realpath(folder) != os.path.realpath(PLUGIN_DIR) and \
+                os.path.exists(os.path.join(folder, "ludingplugin.so")):
+            return folder
+    return None
+
+
 def _matches_installed() -> bool:
     """True unless the environment's ``lammps`` is known to differ from our build."""
     ours, installed = built_for(), _installed_lammps()
     return ours is not None and (installed is None or installed[0] == ours[0])
+
+
+def _offer_ours() -> bool:
+    """Offer our folder: the plugin fits this LAMMPS and the user has none of their own
+    (the 2025 wheel puts the entry points' folders before the user's)."""
+    return _matches_installed() and _users_plugin() is None
 
 
 def _links_mpich_wheel() -> bool:
@@ -117,19 +134,20 @@ def plugin_dir() -> str:
     """Entry point ``lammps.plugins``: our plugin folder (and MPI loaded), or
     "" with a note on stderr when the plugin was built for another LAMMPS."""
     _load_mpi_globally()
-    if _matches_installed():
+    if _offer_ours():
         return PLUGIN_DIR
     installed = _installed_lammps()
-    if built_for() is not None and installed is not None:
+    if _users_plugin() is None and built_for() is not None and installed is not None:
         print(f"mesocontact: not loaded: {mismatch_message(*installed)}", file=sys.stderr)
     return ""
 
 
 def prepare() -> None:
     """Before a LAMMPS instance starts: MPI loaded, our folder on
-    ``LAMMPS_PLUGIN_PATH`` (after any folder the user put there) if it fits."""
+    ``LAMMPS_PLUGIN_PATH`` (after the user's folders) if it fits and the user
+    brings no ludingplugin.so of their own."""
     _load_mpi_globally()
-    if not _matches_installed():
+    if not _offer_ours():
         return
     folders = [p for p in os.environ.get("LAMMPS_PLUGIN_PATH", "").split(":") if p]
     if PLUGIN_DIR not in folders:
