@@ -17,6 +17,7 @@ endif()
 
 set(LAMMPS_SOURCE_DIR "" CACHE PATH "optional LAMMPS src/ tree whose headers replace our declarations")
 option(LUDING_NORMAL_ONLY "benchmark build: compile only the plain normal-force kernel" OFF)
+option(LUDING_OPENMP "threads for the /omp styles on the process's OpenMP runtime" ON)
 
 # --- where the wheels are (also inside pip's isolated build environment) ---
 find_package(Python COMPONENTS Interpreter REQUIRED)
@@ -71,7 +72,10 @@ add_library(ludingplugin MODULE
   lammps_src/fix_luding_companion.cpp
   lammps_src/fix_wall_gran_luding.cpp
   lammps_src/fix_wall_gran_luding_contact.cpp
-  lammps_src/fix_wall_gran_luding_history.cpp)
+  lammps_src/fix_wall_gran_luding_history.cpp
+  lammps_src/luding_threads.cpp
+  lammps_src/pair_gran_luding_omp.cpp
+  lammps_src/fix_wall_gran_luding_omp.cpp)
 set_target_properties(ludingplugin PROPERTIES PREFIX "" SUFFIX ".so")
 target_compile_definitions(ludingplugin PRIVATE
   $<$<BOOL:${LUDING_NORMAL_ONLY}>:LUDING_NORMAL_ONLY>
@@ -104,6 +108,21 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU")
 elseif(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_compile_options(ludingplugin PRIVATE
     "$<$<CONFIG:Release>:-O2;-fno-slp-vectorize;-fno-math-errno>")
+endif()
+
+# OpenMP for luding_threads.cpp alone, compiled with it but not linked to a
+# runtime: its calls into the runtime are weak and resolve from the process
+# (LAMMPS's OPENMP package brings one), so the plugin never loads a second
+# one; without OpenMP the /omp styles run on one thread (luding_threads.h)
+if(LUDING_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+endif()
+if(LUDING_OPENMP AND OpenMP_CXX_FOUND)
+  separate_arguments(_omp_flags NATIVE_COMMAND "${OpenMP_CXX_FLAGS}")
+  set_source_files_properties(lammps_src/luding_threads.cpp PROPERTIES COMPILE_OPTIONS "${_omp_flags}")
+  message(STATUS "/omp styles: threads on the process's OpenMP runtime (${OpenMP_CXX_FLAGS})")
+else()
+  message(STATUS "/omp styles: no OpenMP, they run on one thread")
 endif()
 
 install(TARGETS ludingplugin LIBRARY DESTINATION mesocontact/plugins)

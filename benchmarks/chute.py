@@ -7,6 +7,13 @@ same number of steps, alternating the styles in one session, and the LAMMPS
 gran/hooke/history measured in the same session.
 
     python benchmarks/chute.py [--steps 1000] [--repeats 3] [--replicate 1 1 1] [--np 1]
+                               [--threads 1 2]
+
+--threads runs each style with -sf omp -pk omp T for every T given
+(gran/luding/omp, gran/hooke/history/omp, ...), alternating styles and
+thread counts run by run; ratios are then against hooke/history with the
+same T, and the speed-ups of each style's Pair and Loop (the whole step)
+against its own 1-thread runs.
 
 Parameters: gran/hooke/history as in bench/in.chute (kn = 2e5, gamma_n = 50
 mass-scaled, mu = 0.5, no tangential damping); granular hooke the same
@@ -32,7 +39,7 @@ import sys
 import tempfile
 
 import lammps  # noqa: F401  (runs the mesocontact entry point: LAMMPS_PLUGIN_PATH, libmpi)
-from alternate import alternate, medians
+from alternate import alternate, medians, omp_args, split_threads, thread_speedups, threaded_names
 
 BENCH = os.path.join(os.path.dirname(lammps.__file__), "share", "lammps", "bench")
 LMP = os.path.join(os.path.dirname(sys.executable), "lmp")
@@ -95,12 +102,13 @@ run {steps}
 """
 
 
-def run_once(name, steps, replicate, nprocs, workdir, static=False):
+def run_once(variant, steps, replicate, nprocs, workdir, static=False):
+    name, threads = split_threads(variant)
     path = os.path.join(workdir, "in.chute")
     with open(path, "w") as fh:
         fh.write(chute_input(*STYLES[name], steps, replicate, static))
     log = os.path.join(workdir, "log.chute")
-    cmd = [LMP, "-in", path, "-log", log, "-screen", "none"]
+    cmd = [LMP, "-in", path, "-log", log, "-screen", "none"] + omp_args(threads)
     if nprocs > 1:
         cmd = [MPIRUN, "-np", str(nprocs)] + cmd
     subprocess.run(cmd, check=True, cwd=workdir)
@@ -122,28 +130,46 @@ def main(argv=None):
     ap.add_argument("--np", type=int, default=1, dest="nprocs")
     ap.add_argument("--styles", nargs="*", default=list(STYLES))
     ap.add_argument("--mode", choices=("dynamic", "static", "both"), default="both")
+    ap.add_argument("--threads", type=int, nargs="*", default=[],
+                    help="OpenMP thread counts (-sf omp -pk omp T) to compare")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
+    variants = threaded_names(args.styles, args.threads)
 
     modes = ("dynamic", "static") if args.mode == "both" else (args.mode,)
     report = dict(steps=args.steps, replicate=args.replicate, np=args.nprocs, modes={})
     for mode in modes:
+        loops = {v: [] for v in variants}
+        loads = []
         with tempfile.TemporaryDirectory() as workdir:
-            def run(name):
-                pair, *rest = run_once(name, args.steps, args.replicate, args.nprocs, workdir,
+            def run(variant):
+                loads.append(os.getloadavg()[0])
+                pair, *rest = run_once(variant, args.steps, args.replicate, args.nprocs, workdir,
                                        mode == "static")
+                loops[variant].append(rest[0])
                 return pair, rest
-            times, info = alternate(args.styles, args.repeats, run)
+            times, info = alternate(variants, args.repeats, run)
         print(f"chute x{tuple(args.replicate)} {mode}, {args.steps} steps, np {args.nprocs}, "
               f"{args.repeats} alternating repeats; Pair time (median)")
+        pair_speedup = thread_speedups(times, args.threads)
+        loop_speedup = thread_speedups(loops, args.threads)
         rows = []
-        for name, (med, ratio) in medians(times, "hooke/history").items():
-            rows.append(dict(style=name, pair_s=med, runs=times[name], ratio=ratio,
-                             loop_s=info[name][0], neighbors=info[name][1],
-                             contacts_per_grain=info[name][2]))
-            print(f"  {name:25s} {med:8.4f} s  ratio {ratio:5.3f}  neighbours {info[name][1]:7d}"
-                  f"  contacts/grain {info[name][2]:.3f}")
-        report["modes"][mode] = rows
+        for name, med in medians(times, "hooke/history").items():
+            _, threads = split_threads(name)
+            base = "hooke/history" + (f" @{threads}" if threads else "")
+            ratio = med[0] / statistics.median(times[base]) if base in times else float("nan")
+            loop = statistics.median(loops[name])
+            rows.append(dict(style=name, pair_s=med[0], runs=times[name], ratio=ratio,
+                             loop_s=loop, loop_runs=loops[name], neighbors=info[name][1],
+                             contacts_per_grain=info[name][2],
+                             pair_speedup=pair_speedup.get(name),
+                             loop_speedup=loop_speedup.get(name)))
+            speed = (f"  speed-up pair {pair_speedup[name]:5.3f} loop {loop_speedup[name]:5.3f}"
+                     if name in pair_speedup else "")
+            print(f"  {name:28s} {med[0]:8.4f} s  ratio {ratio:5.3f}  loop {loop:8.3f} s"
+                  f"  neighbours {info[name][1]:7d}  contacts/grain {info[name][2]:.3f}{speed}")
+        print(f"  1-minute load average before the runs: {min(loads):.2f} to {max(loads):.2f}")
+        report["modes"][mode] = dict(rows=rows, load=[min(loads), max(loads)])
     if args.json:
         print(json.dumps(report))
 

@@ -230,7 +230,7 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
   }
   if (coeffs.twisting) twist_slot = hsize++;
   slot_size = hsize + (wallstyle == REGION ? 1 : 0);    // region slots lead with a surface ID
-  slot_of_contact.assign(nslots, -1);
+  region_gathered = false;
 
   create_attribute = 1;
   restart_peratom = 1;

@@ -97,7 +97,8 @@ class FixWallGranLuding : public Fix {
 
   int contacts_flag;    // keyword contacts: the per-atom array is filled
 
-  // what the current step needs, set once per post_force()
+  // what the current step needs, set once per post_force() (step_setup()),
+  // and what a share of the grains sums up (one per thread in the /omp fix)
   struct Step {
     bool update_history;
     double dt;
@@ -108,8 +109,11 @@ class FixWallGranLuding : public Fix {
     double energy;
     double force[2][3];    // force the grains exert on wall surface 0 (lo) and 1 (hi)
     int ncontact;
+    double virial[6];
   };
   Step st;
+  void step_setup();
+  void step_finish();
   double tally[7];    // the global vector of the last step, summed over ranks
   int tally_reduced;
 
@@ -119,11 +123,17 @@ class FixWallGranLuding : public Fix {
   double side_vel[2][3];
   int deep_seen;    // a deep overlap since the last check (warn_deep_overlap)
 
-  typedef void (FixWallGranLuding::*Kernel)();
+  // The kernel: the grains [begin, end) against the wall, with the Step
+  // their sums go to.  It writes the rows of those grains only (force,
+  // torque, history, outputs) and the Step, so that shares of the grains
+  // can run on threads at once (fix_wall_gran_luding_omp.cpp).  A wall
+  // style whose geometry writes shared state (a region's contact list) finds
+  // its contacts in a serial pass first (find_region_contacts()).
+  typedef void (FixWallGranLuding::*Kernel)(Step &, int begin, int end);
   Kernel kernel;
-  template <int UNLOAD, int ADH, int DAMP, int TANG> void apply();
+  template <int UNLOAD, int ADH, int DAMP, int TANG> void apply(Step &, int begin, int end);
   template <int UNLOAD, int ADH, int DAMP, int TANG>
-  void touch(int i, int surface, double *hist, double dist, const Luding::Vec3 &n,
+  void touch(Step &, int i, int surface, double *hist, double dist, const Luding::Vec3 &n,
              double radius_w, const Luding::Vec3 &vwall, const Luding::Vec3 &wwall);
   void choose_kernel();
 
@@ -132,8 +142,23 @@ class FixWallGranLuding : public Fix {
   int layout_code() const;
   double bound_position(const Bound &b, bigint step);
   double value_before(Bound &b, bigint now, double value_now);
-  template <int UNLOAD, int ADH, int DAMP, int TANG> void region_contacts(int i, double reach);
-  std::vector<int> slot_of_contact;
+  // a region surface within reach of a grain, as its kernel needs it
+  struct RegionContact {
+    double tag;             // surface ID + 1, as kept in the grain's slot
+    double r;               // centre to surface
+    double n[3];            // unit normal, wall to grain
+    double radius_w;        // curvature radius (inf: flat)
+    double vwall[3];        // the region's velocity at the contact point
+  };
+  int find_region_contacts(int i, double reach, RegionContact *found);
+  template <int UNLOAD, int ADH, int DAMP, int TANG>
+  void region_contacts(Step &, int i, const RegionContact *found, int nc, int *slot_of_contact);
+  // found[first[k] .. first[k + 1]) are grain k's contacts, gathered for a
+  // step (the /omp fix) or for one grain (first = null: the serial loop)
+  std::vector<RegionContact> gathered;
+  std::vector<int> gathered_first;
+  bool region_gathered;
+  void gather_region_contacts();
   void clear_slot(double *hist);
   void check_timestep();
   void warn_deep_overlap();

@@ -16,6 +16,7 @@
 #include "update.h"
 
 #include <cmath>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using namespace Luding;
@@ -32,6 +33,14 @@ inline double *flat(double **a) { return a ? a[0] : nullptr; }
 void FixWallGranLuding::post_force(int vflag)
 {
   v_init(vflag);
+  step_setup();
+  (this->*kernel)(st, 0, atom->nlocal);
+  step_finish();
+}
+
+// the step's wall motion and what the kernel reads; the sums cleared
+void FixWallGranLuding::step_setup()
+{
   st.update_history = (update->setupflag == 0);    // never written in setup
   st.dt = update->dt;
   st.v = flat(atom->v);
@@ -44,14 +53,20 @@ void FixWallGranLuding::post_force(int vflag)
   st.energy = 0.0;
   for (auto &fw : st.force) fw[0] = fw[1] = fw[2] = 0.0;
   st.ncontact = 0;
+  for (double &v : st.virial) v = 0.0;
   tally_reduced = 0;
   if (contacts_flag)
     for (int i = 0; i < atom->nlocal; i++)
       for (int k = 0; k < NCONTACT_COLS; k++) array_atom[i][k] = 0.0;
 
   set_wall_motion();
-  (this->*kernel)();
+}
 
+// the sums of st into the fix's virial; the collective checks
+void FixWallGranLuding::step_finish()
+{
+  if (evflag && vflag_global)
+    for (int k = 0; k < 6; k++) virial[k] += st.virial[k];
   deep_seen |= st.deep_overlap;
   if (neighbor->ago == 0) warn_deep_overlap();
 }
@@ -61,12 +76,12 @@ void FixWallGranLuding::post_force(int vflag)
    touch<>() for each wall surface within reach
 ------------------------------------------------------------------------- */
 
-template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply()
+template <int UNLOAD, int ADH, int DAMP, int TANG>
+void FixWallGranLuding::apply(Step &st, int begin, int end)
 {
   double **x = atom->x;
   const int *mask = atom->mask;
   const double *radius = atom->radius;
-  const int nlocal = atom->nlocal;
   const double range = (ADH != NONE) ? coeffs.range : 0.0;
 
   // most grains are away from the wall: the loop only sorts them out, with
@@ -89,18 +104,18 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
     const Vec3 n_hi = -1.0 * n_lo;    // the normals point into the box
     const Vec3 v_lo = row(side_vel[0]), v_hi = row(side_vel[1]);
     const double *xs = flat(x) + dim;
-    for (int i = 0; i < nlocal; i++) {
+    for (int i = begin; i < end; i++) {
       if (!(mask[i] & group)) continue;
       const double xi = xs[3 * i];
       const double reach = radius[i] + range;
       double *slots = history[i];
       const double dist_lo = xi - pos_lo, dist_hi = pos_hi - xi;
       if (dist_lo < reach)
-        touch<UNLOAD, ADH, DAMP, TANG>(i, 0, slots, dist_lo, n_lo, INFINITY, v_lo, ZERO);
+        touch<UNLOAD, ADH, DAMP, TANG>(st, i, 0, slots, dist_lo, n_lo, INFINITY, v_lo, ZERO);
       else if (lo)
         forget(slots);
       if (dist_hi < reach)
-        touch<UNLOAD, ADH, DAMP, TANG>(i, 1, slots + ss, dist_hi, n_hi, INFINITY, v_hi, ZERO);
+        touch<UNLOAD, ADH, DAMP, TANG>(st, i, 1, slots + ss, dist_hi, n_hi, INFINITY, v_hi, ZERO);
       else if (hi)
         forget(slots + ss);
     }
@@ -109,7 +124,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
     // its angular velocity, for rolling and twisting resistance (clockwise
     // seen from +z for vshear > 0)
     const Vec3 wcyl = {0.0, 0.0, rotating ? -vshear / cylradius : 0.0};
-    for (int i = 0; i < nlocal; i++) {
+    for (int i = begin; i < end; i++) {
       if (!(mask[i] & group)) continue;
       double *hist = history[i];
       const double rxy = sqrt(x[i][0] * x[i][0] + x[i][1] * x[i][1]);
@@ -123,31 +138,85 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::apply
       // shear x|y: the cylinder turns about z with surface speed vshear
       if (rotating) vwall = vwall + vshear * Vec3{x[i][1] / rxy, -x[i][0] / rxy, 0.0};
       // seen from inside, the surface is concave: R_w = -R
-      touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, dist, n, -cylradius, vwall, wcyl);
+      touch<UNLOAD, ADH, DAMP, TANG>(st, i, 0, hist, dist, n, -cylradius, vwall, wcyl);
     }
   } else {
-    for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & groupbit)) continue;
-      region_contacts<UNLOAD, ADH, DAMP, TANG>(i, radius[i] + range);
+    std::vector<RegionContact> found(nslots);
+    std::vector<int> slot_of_contact(nslots);
+    for (int i = begin; i < end; i++) {
+      if (!(mask[i] & group)) continue;
+      const RegionContact *contacts = found.data();
+      int nc;
+      if (region_gathered) {
+        contacts = &gathered[gathered_first[i]];
+        nc = gathered_first[i + 1] - gathered_first[i];
+      } else {
+        nc = find_region_contacts(i, radius[i] + range, found.data());
+      }
+      region_contacts<UNLOAD, ADH, DAMP, TANG>(st, i, contacts, nc, slot_of_contact.data());
     }
   }
 }
 
 /* ----------------------------------------------------------------------
-   a region reports each surface within reach with a stable ID; the grain
-   keeps one history slot per surface it touches
+   a region reports each surface within reach with a stable ID: grain i's
+   into found[0 .. n), n returned.  Region::surface() keeps its answer in
+   the region, so this is called by one thread at a time
 ------------------------------------------------------------------------- */
 
-template <int UNLOAD, int ADH, int DAMP, int TANG>
-void FixWallGranLuding::region_contacts(int i, double reach)
+int FixWallGranLuding::find_region_contacts(int i, double reach, RegionContact *found)
 {
   double **x = atom->x;
-  double *slots = history[i];
   int nc = 0;
   if (region->match(x[i][0], x[i][1], x[i][2])) nc = region->surface(x[i][0], x[i][1], x[i][2], reach);
   if (nc > nslots)
     error->one(FLERR, "{}: region '{}' reported {} contacts for one grain, more than its {} "
                "surfaces", COMMAND, region_id, nc, nslots);
+  const bool moving = region->dynamic_check();
+  for (int ic = 0; ic < nc; ic++) {
+    const Region::Contact &c = region->contact[ic];
+    RegionContact &out = found[ic];
+    out.tag = c.iwall + 1.0;
+    out.r = c.r;
+    out.n[0] = c.delx / c.r;
+    out.n[1] = c.dely / c.r;
+    out.n[2] = c.delz / c.r;
+    // the region's curvature radius: 0 for a flat surface, < 0 where concave
+    out.radius_w = (c.radius == 0.0) ? INFINITY : c.radius;
+    out.vwall[0] = out.vwall[1] = out.vwall[2] = 0.0;
+    if (moving) region->velocity_contact(out.vwall, x[i], ic);
+  }
+  return nc;
+}
+
+// every grain's region contacts for this step, for the threads of the /omp fix
+void FixWallGranLuding::gather_region_contacts()
+{
+  const int nlocal = atom->nlocal;
+  const double range = (coeffs.adhesion != NONE) ? coeffs.range : 0.0;
+  gathered_first.assign(nlocal + 1, 0);
+  gathered.resize(nslots);    // room for one grain's
+  int total = 0;
+  for (int i = 0; i < nlocal; i++) {
+    gathered_first[i] = total;
+    if (!(atom->mask[i] & groupbit)) continue;
+    if ((int) gathered.size() < total + nslots) gathered.resize(2 * (total + nslots));
+    total += find_region_contacts(i, atom->radius[i] + range, &gathered[total]);
+  }
+  gathered_first[nlocal] = total;
+  region_gathered = true;
+}
+
+/* ----------------------------------------------------------------------
+   the region contacts found[0 .. nc) of grain i: the grain keeps one
+   history slot per surface it touches
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG>
+void FixWallGranLuding::region_contacts(Step &st, int i, const RegionContact *found, int nc,
+                                        int *slot_of_contact)
+{
+  double *slots = history[i];
 
   // the grain's used slots come first (tag = surface ID + 1), packed, so
   // that a grain with no surface near and none kept costs one test
@@ -158,9 +227,8 @@ void FixWallGranLuding::region_contacts(int i, double reach)
   // match the reported surfaces to the grain's slots
   for (int ic = 0; ic < nc; ic++) {
     slot_of_contact[ic] = -1;
-    const double tag = region->contact[ic].iwall + 1.0;
     for (int s = 0; s < nused; s++)
-      if (slots[s * slot_size] == tag) slot_of_contact[ic] = s;
+      if (slots[s * slot_size] == found[ic].tag) slot_of_contact[ic] = s;
   }
   // a slot whose surface is out of reach is freed (real steps only): the
   // last used slot moves into its place
@@ -185,7 +253,7 @@ void FixWallGranLuding::region_contacts(int i, double reach)
   double scratch[16];
   const Vec3 wregion = (region->dynamic_check() && region->rotateflag) ? row(region->omega) : ZERO;
   for (int ic = 0; ic < nc; ic++) {
-    const Region::Contact &c = region->contact[ic];
+    const RegionContact &c = found[ic];
     // a centre on the surface itself has no direction to the wall: the
     // overlap is the whole radius, far beyond what the model is for
     if (!(c.r > 0.0)) {
@@ -198,7 +266,7 @@ void FixWallGranLuding::region_contacts(int i, double reach)
     } else if (st.update_history && nused < nslots) {
       double *slot = &slots[nused++ * slot_size];
       for (int k = 0; k < slot_size; k++) slot[k] = 0.0;
-      slot[0] = c.iwall + 1.0;
+      slot[0] = c.tag;
       hist = slot + 1;
     }
     if (!hist) {
@@ -206,12 +274,8 @@ void FixWallGranLuding::region_contacts(int i, double reach)
       for (int k = 0; k < hsize; k++) scratch[k] = 0.0;
       hist = scratch;
     }
-    const Vec3 n = {c.delx / c.r, c.dely / c.r, c.delz / c.r};
-    double vw[3] = {0.0, 0.0, 0.0};
-    if (region->dynamic_check()) region->velocity_contact(vw, x[i], ic);
-    // the region's curvature radius: 0 for a flat surface, < 0 where concave
-    const double radius_w = (c.radius == 0.0) ? INFINITY : c.radius;
-    touch<UNLOAD, ADH, DAMP, TANG>(i, 0, hist, c.r, n, radius_w, row(vw), wregion);
+    touch<UNLOAD, ADH, DAMP, TANG>(st, i, 0, hist, c.r, row(c.n), c.radius_w, row(c.vwall),
+                                   wregion);
   }
 }
 
@@ -227,7 +291,7 @@ void FixWallGranLuding::clear_slot(double *hist)
 ------------------------------------------------------------------------- */
 
 template <int UNLOAD, int ADH, int DAMP, int TANG>
-void FixWallGranLuding::touch(int i, int surface, double *hist, double dist, const Vec3 &n,
+void FixWallGranLuding::touch(Step &st, int i, int surface, double *hist, double dist, const Vec3 &n,
                               double radius_w, const Vec3 &vwall, const Vec3 &wwall)
 {
   const double a = st.radius[i];
@@ -325,9 +389,13 @@ void FixWallGranLuding::touch(int i, int surface, double *hist, double dist, con
     // the pair virial with the wall's contact point as partner: f (x) dist n
     const Vec3 d = dist * n;
     // (the order of LAMMPS's pair tally: xx yy zz xy xz yz = dx fy, dx fz, dy fz)
-    double v[6] = {d.x * force.x, d.y * force.y, d.z * force.z,
-                   d.x * force.y, d.x * force.z, d.y * force.z};
-    v_tally(i, v);
+    const double v[6] = {d.x * force.x, d.y * force.y, d.z * force.z,
+                         d.x * force.y, d.x * force.z, d.y * force.z};
+    // as Fix::v_tally(): the grain's row, and the step's sum for the global
+    if (vflag_global)
+      for (int k = 0; k < 6; k++) st.virial[k] += v[k];
+    if (vflag_atom)
+      for (int k = 0; k < 6; k++) vatom[i][k] += v[k];
   }
   if (contacts_flag) {
     // the grain's deepest wall contact

@@ -7,7 +7,9 @@
 #include "luding_lammps_compat.h"
 #include "fix_luding_companion.h"
 #include "fix_wall_gran_luding.h"
+#include "fix_wall_gran_luding_omp.h"
 #include "pair_gran_luding.h"
+#include "pair_gran_luding_omp.h"
 
 using namespace LAMMPS_NS;
 
@@ -19,6 +21,16 @@ static Pair *gran_luding_creator(LAMMPS *lmp)
 static Fix *wall_gran_luding_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixWallGranLuding(lmp, argc, argv);
+}
+
+static Pair *gran_luding_omp_creator(LAMMPS *lmp)
+{
+  return new PairGranLudingOMP(lmp);
+}
+
+static Fix *wall_gran_luding_omp_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixWallGranLudingOMP(lmp, argc, argv);
 }
 
 static Fix *companion_creator(LAMMPS *lmp, int argc, char **argv)
@@ -44,6 +56,19 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "wall/gran/luding";
   plugin.info = "wall/gran/luding: walls with the gran/luding contact law";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &wall_gran_luding_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  // the threaded styles (-sf omp / suffix omp with package omp N)
+  plugin.style = "pair";
+  plugin.name = "gran/luding/omp";
+  plugin.info = "gran/luding/omp: gran/luding on OpenMP threads";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &gran_luding_omp_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "wall/gran/luding/omp";
+  plugin.info = "wall/gran/luding/omp: wall/gran/luding on OpenMP threads";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &wall_gran_luding_omp_creator;
   (*register_plugin)(&plugin, lmp);
 
   // internal to pair gran/luding (fix_luding_companion.h)

@@ -9,6 +9,7 @@
 #define LMP_LUDING_WARNINGS_H
 
 #include "luding_coeffs.h"
+#include "luding_threads.h"
 
 #include "error.h"
 
@@ -61,6 +62,19 @@ namespace Luding {
     if (!(all_smallest > 0.0))
       error->all(FLERR, "{}: every grain{} needs a radius > 0, found {} (point particles have "
                  "no contact geometry)", command, which, all_smallest);
+  }
+
+  // a /omp style asked for threads it cannot have: say so once, from rank 0
+  inline void warn_unthreaded(Error *error, int me, const std::string &command, int nthreads,
+                              int &warned)
+  {
+    if (warned) return;
+    warned = 1;
+    if (me == 0)
+      error->warning(FLERR, "{}: {} threads asked for (package omp), but {}; running on 1 thread",
+                     command, nthreads,
+                     built_with_openmp() ? "this process has no OpenMP runtime"
+                                         : "mesocontact was built without OpenMP");
   }
 
 }    // namespace Luding

@@ -139,9 +139,92 @@ void PairGranLuding::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   if (sub_style_special) check_special_bonds();    // hybrid's per-style factors
-  (this->*kernel[evflag ? 1 : 0])();
-  // what needs all ranks waits for a step on which all re-neighbour anyway
+  Step st = step_setup();
+  (this->*kernel[evflag ? 1 : 0])(st, 0, list->inum);
+  step_finish(st);
+}
+
+/* ----------------------------------------------------------------------
+   the step as the kernels see it: LAMMPS's arrays, empty tallies
+------------------------------------------------------------------------- */
+
+PairGranLuding::Step PairGranLuding::step_setup()
+{
+  Step st;
+  st.update_history = (update->setupflag == 0);    // never written in setup
+  st.hs = layout.size;
+  st.touched_slot = layout.touched;
+  st.xi_slot = layout.xi;
+  st.roll_slot = layout.roll;
+  st.twist_slot = layout.twist;
+  st.dt = update->dt;
+  st.nlocal = atom->nlocal;
+  st.newton_pair = force->newton_pair;
+  st.deep_overlap = 0;
+  st.v = flat(atom->v);
+  st.f = flat(atom->f);
+  st.omega = flat(atom->omega);
+  st.torque = flat(atom->torque);
+  st.eng_vdwl = 0.0;
+  for (double &v : st.virial) v = 0.0;
+  st.eatom = eflag_atom ? eatom : nullptr;
+  st.vatom = vflag_atom ? flat(vatom) : nullptr;
+  return st;
+}
+
+// the step's tallies into the pair's; what needs all ranks waits for a
+// step on which all re-neighbour anyway
+void PairGranLuding::step_finish(const Step &st)
+{
+  eng_vdwl += st.eng_vdwl;
+  if (vflag_global)
+    for (int k = 0; k < 6; k++) virial[k] += st.virial[k];
+  deep_seen |= st.deep_overlap;
   if (neighbor->ago == 0) collective_checks();
+}
+
+/* ----------------------------------------------------------------------
+   energy and virial of one pair, by the rules of Pair::ev_tally_xyz() and
+   in its order of additions: all of it with newton on, else half for each
+   owned partner
+------------------------------------------------------------------------- */
+
+void PairGranLuding::tally(Step &st, int i, int j, double energy, const Vec3 &force,
+                           double delx, double dely, double delz) const
+{
+  const bool newton = st.newton_pair != 0;
+  const bool i_owned = newton || i < st.nlocal, j_owned = newton || j < st.nlocal;
+  if (eflag_global) {
+    if (newton) {
+      st.eng_vdwl += energy;
+    } else {
+      if (i_owned) st.eng_vdwl += 0.5 * energy;
+      if (j_owned) st.eng_vdwl += 0.5 * energy;
+    }
+  }
+  if (eflag_atom) {
+    if (i_owned) st.eatom[i] += 0.5 * energy;
+    if (j_owned) st.eatom[j] += 0.5 * energy;
+  }
+  if (!vflag_either) return;
+  const double v[6] = {delx * force.x, dely * force.y, delz * force.z,
+                       delx * force.y, delx * force.z, dely * force.z};
+  if (vflag_global) {
+    for (int k = 0; k < 6; k++) {
+      if (newton) {
+        st.virial[k] += v[k];
+      } else {
+        if (i_owned) st.virial[k] += 0.5 * v[k];
+        if (j_owned) st.virial[k] += 0.5 * v[k];
+      }
+    }
+  }
+  if (vflag_atom) {
+    for (int k = 0; k < 6; k++) {
+      if (i_owned) st.vatom[6 * i + k] += 0.5 * v[k];
+      if (j_owned) st.vatom[6 * j + k] += 0.5 * v[k];
+    }
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -162,23 +245,10 @@ void PairGranLuding::compute(int eflag, int vflag)
 // grains ahead whose history is prefetched (1 to 8 measured the same, BENCHMARKS.md)
 static constexpr int HISTORY_PREFETCH_AHEAD = 2;
 
-template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLuding::eval()
+template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG>
+void PairGranLuding::eval(Step &st, int begin, int end)
 {
-  Step st;
-  st.update_history = (update->setupflag == 0);    // never written in setup
-  st.hs = layout.size;
-  st.touched_slot = (ADH == JUMPIN || ADH == PER_PAIR) ? layout.touched : -1;
-  st.xi_slot = layout.xi;
-  st.roll_slot = layout.roll;
-  st.twist_slot = layout.twist;
-  st.dt = update->dt;
-  st.nlocal = atom->nlocal;
-  st.newton_pair = force->newton_pair;
-  st.deep_overlap = 0;
-  st.v = flat(atom->v);
-  st.f = flat(atom->f);
-  st.omega = flat(atom->omega);
-  st.torque = flat(atom->torque);
+  if (!(ADH == JUMPIN || ADH == PER_PAIR)) st.touched_slot = -1;
 
   double **x = atom->x;
   const double *radius = atom->radius;
@@ -187,7 +257,6 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
   const bool update_history = st.update_history;
   const int hs = st.hs;
 
-  const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
@@ -197,7 +266,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
   // one set of coefficients for every pair spares a per-neighbour type load
   const Coeffs *all_pairs = uniform ? &table[first_used] : nullptr;
 
-  for (int ii = 0; ii < inum; ii++) {
+  for (int ii = begin; ii < end; ii++) {
     const int i = ilist[ii];
     const double xtmp = x[i][0];
     const double ytmp = x[i][1];
@@ -212,7 +281,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
     // places the hardware does not foresee: ask early for the first 128 bytes
     // of a coming grain's block (its ~4 neighbours' slots; reading beyond a
     // short block is harmless, a prefetch never faults)
-    if (ii + HISTORY_PREFETCH_AHEAD < inum) {
+    if (ii + HISTORY_PREFETCH_AHEAD < end) {
       const double *coming = firsthistory[ilist[ii + HISTORY_PREFETCH_AHEAD]];
       LUDING_PREFETCH(coming);
       LUDING_PREFETCH(coming + 8);
@@ -253,8 +322,6 @@ template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void PairGranLudi
                                                 &allhistory[hs * jj]);
     }
   }
-
-  deep_seen |= st.deep_overlap;
 }
 
 /* ----------------------------------------------------------------------
@@ -361,9 +428,7 @@ LUDING_NOINLINE void PairGranLuding::interact(Step &st, const Coeffs &c, int i, 
 
   add(&st.f[3 * i], force);
   if (j_force) subtract(&st.f[3 * j], force);
-  if (EVFLAG)
-    ev_tally_xyz(i, j, st.nlocal, st.newton_pair, energy, 0.0, force.x, force.y, force.z, delx,
-                 dely, delz);
+  if (EVFLAG) tally(st, i, j, energy, force, delx, dely, delz);
 }
 
 /* ---------------------------------------------------------------------- */

@@ -97,12 +97,9 @@ class PairGranLuding : public Pair {
   // per-type-pair arrays handed out by extract(), one per coefficient
   std::vector<double **> extracted;
 
-  // kernel chosen once per run; [evflag]
-  typedef void (PairGranLuding::*Kernel)();
-  Kernel kernel[2];
-  template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG> void eval();
-
-  // what interact() needs of the current step, set once per eval()
+  // what interact() needs of the current step (step_setup()), and where a
+  // share of the neighbour list puts its forces and tallies: LAMMPS's arrays,
+  // or one thread's buffers (pair_gran_luding_omp.cpp)
   struct Step {
     bool update_history;
     int hs, touched_slot, xi_slot, roll_slot, twist_slot, nlocal, newton_pair, deep_overlap;
@@ -111,10 +108,23 @@ class PairGranLuding : public Pair {
     // atom i at [3 i], one dependent load less than v[i][k]
     const double *v, *omega;
     double *f, *torque;
+    // tallies (ev_tally_xyz's rules): global sums, and per-atom rows of 1 and 6
+    double eng_vdwl, virial[6];
+    double *eatom, *vatom;
   };
+  Step step_setup();
+  void step_finish(const Step &);
+
+  // kernel chosen once per run, [evflag]: the neighbour rows ilist[begin, end)
+  typedef void (PairGranLuding::*Kernel)(Step &, int begin, int end);
+  Kernel kernel[2];
+  template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG>
+  void eval(Step &, int begin, int end);
   template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG>
   void interact(Step &, const Luding::Coeffs &, int i, int j, double radi, double radj,
                 double delx, double dely, double delz, double rsq, double *history);
+  void tally(Step &, int i, int j, double energy, const Luding::Vec3 &force, double delx,
+             double dely, double delz) const;
   void choose_kernel();
   void clear_resistance_springs(double *history) const;
 

@@ -1,0 +1,43 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   mesocontact: pair_style gran/luding/omp
+   pair gran/luding with its neighbour loop shared among threads, picked up
+   by -sf omp / suffix omp with package omp N like LAMMPS's own /omp styles.
+   The same syntax, history and numbers (to round-off: forces on a grain are
+   summed in another order); the thread count is comm->nthreads, which
+   package omp sets (1 without it: the serial loop).
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(gran/luding/omp,PairGranLudingOMP);
+// clang-format on
+#else
+
+#ifndef LMP_PAIR_GRAN_LUDING_OMP_H
+#define LMP_PAIR_GRAN_LUDING_OMP_H
+
+#include "pair_gran_luding.h"
+
+#include "luding_threads.h"
+
+namespace LAMMPS_NS {
+
+class PairGranLudingOMP : public PairGranLuding {
+ public:
+  PairGranLudingOMP(class LAMMPS *);
+
+  void compute(int, int) override;
+  double memory_usage() override;
+
+ protected:
+  // threads 1.. add forces, torques and per-atom tallies here (thread 0
+  // into LAMMPS's arrays)
+  Luding::RowBuffers forces, torques, atom_energies, atom_virials;
+  int unthreaded_warned;
+  void compute_threaded(int nthreads);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
