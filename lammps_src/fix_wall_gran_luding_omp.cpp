@@ -20,6 +20,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "utils.h"
 
 #include <vector>
 
@@ -31,6 +32,16 @@ using namespace Luding;
 FixWallGranLudingOMP::FixWallGranLudingOMP(LAMMPS *lmp, int narg, char **arg) :
     FixWallGranLuding(lmp, narg, arg), unthreaded_warned(0)
 {
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixWallGranLudingOMP::init()
+{
+  FixWallGranLuding::init();
+  if (comm->me == 0)
+    utils::logmesg(lmp, "fix wall/gran/luding/omp {}: {} thread(s) per MPI task\n", id,
+                   threads_available() ? comm->nthreads : 1);
 }
 
 /* ---------------------------------------------------------------------- */

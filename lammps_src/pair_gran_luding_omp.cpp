@@ -21,6 +21,7 @@
 #include "error.h"
 #include "force.h"
 #include "neigh_list.h"
+#include "utils.h"
 
 #include <vector>
 
@@ -30,6 +31,16 @@ using namespace Luding;
 /* ---------------------------------------------------------------------- */
 
 PairGranLudingOMP::PairGranLudingOMP(LAMMPS *lmp) : PairGranLuding(lmp), unthreaded_warned(0) {}
+
+/* ---------------------------------------------------------------------- */
+
+void PairGranLudingOMP::init_style()
+{
+  PairGranLuding::init_style();
+  if (comm->me == 0)
+    utils::logmesg(lmp, "pair gran/luding/omp: {} thread(s) per MPI task\n",
+                   threads_available() ? comm->nthreads : 1);
+}
 
 /* ---------------------------------------------------------------------- */
 

@@ -27,6 +27,7 @@ class PairGranLudingOMP : public PairGranLuding {
   PairGranLudingOMP(class LAMMPS *);
 
   void compute(int, int) override;
+  void init_style() override;
   double memory_usage() override;
 
  protected:

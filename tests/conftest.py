@@ -7,6 +7,13 @@ import sys
 
 import pytest
 
+# Threads that wait for each other (OpenMP barriers in the /omp styles) sleep
+# rather than spin: the suite shares 2 cores with other jobs, and spinning
+# threads of two MPI ranks waited for each other's descheduled threads (one
+# 1000-step run of tests/test_threads.py: 135 s spinning, 5 s passive).
+# Set before any LAMMPS, and so its OpenMP runtime, is loaded.
+os.environ.setdefault("OMP_WAIT_POLICY", "passive")
+
 REFERENCE_RADIUS = 1.1e-3                       # m
 REFERENCE_DENSITY = 2000.0                      # kg/m^3
 REFERENCE_MASS = 4.0 / 3.0 * math.pi * REFERENCE_RADIUS**3 * REFERENCE_DENSITY
