@@ -16,6 +16,7 @@ import numpy as np
 from ase import units as _u
 from ase.calculators.calculator import Calculator, all_changes, compare_atoms
 
+from .engines.threads import thread_count
 from .params import Params
 from .timestep import check_time_step, grain_contacts, time_step_limits, warn_once
 
@@ -150,6 +151,11 @@ class LudingCalculator(Calculator):
         only); default 0.1 times the median radius.
     log : str, optional
         LAMMPS log file (backend ``"lammps"``); default none.
+    threads : int
+        OpenMP threads of the LAMMPS instance (backend ``"lammps"``,
+        ``pair_style gran/luding/omp``); default 1: a calculator is mostly
+        called for a few grains, where starting threads every evaluation
+        costs more than the contacts (:mod:`mesocontact.engines.threads`).
 
     Notes
     -----
@@ -196,7 +202,7 @@ class LudingCalculator(Calculator):
     nolabel = True
 
     def __init__(self, params, units="si", backend="reference", *, dt=None,
-                 velocity_changes="cached", skin=None, log=None, **kwargs):
+                 velocity_changes="cached", skin=None, log=None, threads=1, **kwargs):
         super().__init__(**kwargs)
         if not isinstance(params, Params):
             raise ValueError(f"params: expected a mesocontact.Params, got {type(params).__name__}")
@@ -229,6 +235,7 @@ class LudingCalculator(Calculator):
         self.velocity_changes = velocity_changes
         self.skin = skin
         self.log = log
+        self.threads = thread_count(threads)
         self._engine = None          # backend object, built at the first evaluation
         self._dt_warned = False      # the time-step guard warned about dt
         self._committed = None       # positions of the last real step
@@ -381,9 +388,13 @@ class LudingCalculator(Calculator):
                     dt, _contacts(self.params, st), where="LudingCalculator")
             if eng is None:
                 skin = None if self.skin is None else self.skin * self._si["length"]
-                cls = _ReferenceBackend if self.backend == "reference" else _LammpsBackend
-                self._engine = cls(self.params, st, dt, skin=skin, log=self.log,
-                                   dt_warned=self._dt_warned)
+                if self.backend == "reference":
+                    self._engine = _ReferenceBackend(self.params, st, dt, skin=skin,
+                                                     log=self.log, dt_warned=self._dt_warned)
+                else:
+                    self._engine = _LammpsBackend(self.params, st, dt, skin=skin, log=self.log,
+                                                  dt_warned=self._dt_warned,
+                                                  threads=self.threads)
                 self._committed = None
             else:
                 eng.update_static(st, dt_warned=self._dt_warned)
@@ -452,7 +463,7 @@ class _ReferenceBackend:
 class _LammpsBackend:
     """A persistent LAMMPS instance: atoms by ID (index + 1), no integrator fix."""
 
-    def __init__(self, params, st, dt, *, skin=None, log=None, dt_warned=False):
+    def __init__(self, params, st, dt, *, skin=None, log=None, dt_warned=False, threads=1):
         from .engines.lammps import LogForwarder, open_lammps  # noqa: PLC0415 - lammps on use
 
         self.params, self.n, self.pbc = params, len(st.x), st.pbc
@@ -472,7 +483,7 @@ class _LammpsBackend:
         # LAMMPS's warnings reach Python (LammpsWarning) through a log file
         self._tmp = tempfile.TemporaryDirectory(prefix="mesocontact-ase-")
         path = log or os.path.join(self._tmp.name, "log.lammps")
-        self.lmp = open_lammps(log=path)
+        self.lmp = open_lammps(log=path, threads=threads)
         # no integrator fix on purpose: the calculator only evaluates forces
         self._warnings = LogForwarder(self.lmp, path, timestep_warned=dt_warned,
                                       expected=("No fixes with time integration, atoms won't move",))

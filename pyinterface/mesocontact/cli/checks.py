@@ -13,8 +13,8 @@ import sys
 import time
 
 from ..scenes import convergence, crosscheck
-from .common import (count, emit_json, guarded, nonnegative_int, nonnegative_number,
-                     positive_number, writable_dir, writable_file)
+from .common import (add_threads_option, count, emit_json, guarded, nonnegative_int,
+                     nonnegative_number, positive_number, writable_dir, writable_file)
 
 
 def register(subparsers) -> None:
@@ -41,7 +41,8 @@ def _crosscheck_main(args) -> int:
     if args.keep:
         writable_dir("--keep", args.keep)
     rep = crosscheck.crosscheck(args.scene, n=args.n, steps=args.steps, seed=args.seed,
-                                tol=args.tol, tol_free=args.tol_free, keep=args.keep, **kw)
+                                tol=args.tol, tol_free=args.tol_free, keep=args.keep,
+                                threads=args.threads, **kw)
     print(crosscheck.format_report(rep))
     if args.json:
         emit_json(rep.to_dict())
@@ -54,6 +55,7 @@ def _register_crosscheck(subparsers) -> None:
         description=crosscheck.__doc__.split("\n\n")[0] + " Prints a table; the last line is "
         "'max relative force difference: X' (or one JSON object with --json). Exits non-zero "
         "when a check fails.")
+    add_threads_option(p, serial=True)
     p.add_argument("--scene", choices=crosscheck.SCENES, default="packing",
                    help="packing (periodic, two species), impact (two grains head-on) or box "
                         "(grains between plane walls, fix wall/gran/luding, under a moving "

@@ -57,6 +57,18 @@ def nonnegative_int(text):
     return n
 
 
+def add_threads_option(parser, serial=False):
+    """``--threads N``: OpenMP threads of the LAMMPS run (``-sf omp -pk omp N``);
+    default every core available, or 1 with ``serial`` (a run compared with the
+    serial summation order, mesocontact.engines.threads)."""
+    from ..engines.threads import available_cores  # noqa: PLC0415
+
+    default = ("1 (the reference engine sums in LAMMPS's serial order)" if serial else
+               f"every core available ({available_cores()} here)")
+    parser.add_argument("--threads", type=count, default=1 if serial else None, metavar="N",
+                        help=f"OpenMP threads of the LAMMPS run; default {default}")
+
+
 def increasing_range(lo, hi, what="range"):
     """Refuse a range that is empty or reversed: 0 < lo < hi (ValueError)."""
     if not (0 < lo < hi):

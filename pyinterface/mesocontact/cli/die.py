@@ -43,7 +43,8 @@ def cmd_die(args):
           + ("" if c.wall_mu > 0 else "  (no wall friction)"))
     print(f"Bo = {c.bond:g} (fa = {c.fa:.4g} N), beta = {c.beta:g}, mu = {c.mu:g}; "
           f"dt = {c.dt:.4g} s, {c.sample_steps} steps per sample")
-    r = die.die(cfg, progress=not args.quiet, log=args.log)
+    r = die.die(cfg, progress=not args.quiet, log=args.log, threads=args.threads)
+    print(f"LAMMPS ran on {r.threads} thread(s)")
     s = r.summary()
     k = r.peak
     print(f"poured bed: H0 = {r.height0 * 1e3:.3f} mm, solid fraction "

@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from .common import (DefaultsHelp, count, emit_json, figure_path, guarded,
-                     nonnegative_number, positive_number, writable_file)
+from .common import (DefaultsHelp, add_threads_option, count, emit_json, figure_path,
+                     guarded, nonnegative_number, positive_number, writable_file)
 
 
 def check_outputs(args):
@@ -51,6 +51,7 @@ def _common(p, output, seed_help="random seed (positions, radii)", **seed_kw):
     p.add_argument("--json", action="store_true",
                    help="print one JSON object with the results as the last line")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_threads_option(p)
 
 
 # ------------------------------------------------------------------ pack
@@ -91,7 +92,8 @@ def cmd_pack(args):
         if c.bond > 0 else "no adhesion"
     drag = f"drag: terminal speed {c.drag_speed:g} m/s" if c.drag_speed else "no drag (free fall)"
     print(f"Bo = {c.bond:g} ({adh}); mu = {c.mu:g}; {drag}; dt = {c.dt:.4g} s")
-    r = packing.pack(cfg, progress=not args.quiet, log=args.log)
+    r = packing.pack(cfg, progress=not args.quiet, log=args.log, threads=args.threads)
+    print(f"LAMMPS ran on {r.threads} thread(s)")
     s = r.summary()
     d0 = 2 * c.radius
     print(f"{'settled' if r.settled else 'NOT settled (time cap)'} after {r.sim_time:.3f} s "
@@ -146,7 +148,8 @@ def _pack_sweep(args, cfg):
               f"{r.coordination:6.3f} {r.n_slab:5d} {r.wall_time:7.1f}"
               f"{'' if r.settled else '  NOT settled (time cap)'}", flush=True)
 
-    sweep = pack_sweep(args.bond, args.rolling, args.seed, cfg, progress=report, log=args.log)
+    sweep = pack_sweep(args.bond, args.rolling, args.seed, cfg, progress=report, log=args.log,
+                       threads=args.threads)
     print()
     print(f"mean over {sweep.seeds.size} seed(s) +- seed-to-seed standard deviation")
     print(f"{'mu_r':>5} {'Bo':>6} {'phi':>16} {'Z':>14}")
@@ -176,7 +179,8 @@ def cmd_compact(args):
           f"{c.phi_max:g} -> {c.phi_start:g} in steps of {c.dphi:g}")
     print(f"pair_coeff * * {c.params.pair_coeff()}")
     print(f"Bo = {c.bond:g} (fa = {c.fa:.4g} N), beta = {c.beta:g}; dt = {c.dt:.4g} s")
-    r = compaction.compact(cfg, progress=not args.quiet, log=args.log)
+    r = compaction.compact(cfg, progress=not args.quiet, log=args.log, threads=args.threads)
+    print(f"LAMMPS ran on {r.threads} thread(s)")
     print()
     print(f"{'':9} {'phi':>7} {'P (Pa)':>11} {'Z':>6} {'limit':>6} {'k_eff (N/m)':>12}")
     for k in range(r.phi.size):

@@ -29,15 +29,17 @@ import numpy as np
 from .._warn import warn_caller
 from ..params import Params
 from ..timestep import Contact, check_time_step
+from .threads import omp_cmdargs
 
 LAMMPS_VERSION = 20250722
 
 
-def open_lammps(*, log: str | None = None, screen: bool = False):
-    """A fresh in-process LAMMPS instance (import of ``lammps`` deferred to here)."""
+def open_lammps(*, log: str | None = None, screen: bool = False, threads: int = 1):
+    """A fresh in-process LAMMPS instance (import of ``lammps`` deferred to here),
+    on ``threads`` OpenMP threads (:func:`mesocontact.engines.threads.omp_cmdargs`)."""
     import lammps  # noqa: PLC0415 - importing mesocontact must not import lammps
 
-    args = ["-nocite", "-log", log or "none"]
+    args = ["-nocite", "-log", log or "none"] + omp_cmdargs(threads)
     if not screen:
         args += ["-screen", "none"]
     lmp = lammps.lammps(cmdargs=args)
@@ -113,18 +115,19 @@ class LogForwarder:
 
 
 @contextlib.contextmanager
-def lammps_session(*, log: str | None = None, timestep_warned: bool = False):
+def lammps_session(*, log: str | None = None, timestep_warned: bool = False,
+                   threads: int = 1):
     """:func:`open_lammps` as a context: closed on exit, its warnings forwarded.
 
     LAMMPS writes its log to ``log`` (or to a temporary file); on exit, also
     after an error, the instance is closed and every distinct ``WARNING`` line
     of the log becomes one Python warning (:class:`LammpsWarning`), since the
     caller never sees LAMMPS's screen.  ``timestep_warned``: see
-    :func:`warn_lammps`.
+    :func:`warn_lammps`; ``threads``: see :func:`open_lammps`.
     """
     with tempfile.TemporaryDirectory(prefix="mesocontact-") as tmp:
         path = log or os.path.join(tmp, "log.lammps")
-        lmp = open_lammps(log=path)
+        lmp = open_lammps(log=path, threads=threads)
         try:
             yield lmp
         finally:
@@ -293,13 +296,13 @@ class _ChunkedRun:
     Python has already warned.
     """
 
-    def __init__(self, setup, *, log: str | None = None):
+    def __init__(self, setup, *, log: str | None = None, threads: int = 1):
         self.setup = setup
         warned = check_time_step(setup.dt, setup.contacts(), where=type(self).__name__)
         self._dir = tempfile.TemporaryDirectory(prefix="mesocontact-")
         self._path = os.path.join(self._dir.name, "series.txt")
         self._log = log or os.path.join(self._dir.name, "log.lammps")
-        self.lmp = open_lammps(log=self._log)
+        self.lmp = open_lammps(log=self._log, threads=threads)
         self._warnings = LogForwarder(self.lmp, self._log, timestep_warned=warned)
         try:
             self.lmp.commands_list(self._commands(self._path))

@@ -18,7 +18,7 @@ from .lammps import LammpsTwoGrain, LammpsWall, WallSetup
 STEPPING_ENGINES = ("lammps", "reference")
 
 
-def impact_runner(engine: str, setup, *, log: str | None = None):
+def impact_runner(engine: str, setup, *, log: str | None = None, threads: int = 1):
     """A chunked runner of ``setup`` in ``engine`` (``"lammps"`` or ``"reference"``).
 
     Parameters
@@ -27,10 +27,12 @@ def impact_runner(engine: str, setup, *, log: str | None = None):
     setup : TwoGrainSetup or WallSetup
     log : str, optional
         LAMMPS log file (``lammps`` only).
+    threads : int
+        OpenMP threads of the LAMMPS run (``lammps`` only).
     """
     wall = isinstance(setup, WallSetup)
     if engine == "lammps":
-        return (LammpsWall if wall else LammpsTwoGrain)(setup, log=log)
+        return (LammpsWall if wall else LammpsTwoGrain)(setup, log=log, threads=threads)
     if engine == "reference":
         if wall:
             return _ReferenceWall(setup)

@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..engines.threads import thread_count
 from .many_grains import _atoms, _Grains, _pairs, _progress, _sphere_volume
 
 __all__ = ["CompactConfig", "CompactResult", "compact_input", "compact"]
@@ -114,6 +115,7 @@ class CompactResult:
     p_tol: float
     wall_time: float
     steps: int
+    threads: int                  # OpenMP threads of the LAMMPS run
 
     def summary(self) -> dict:
         c = self.config
@@ -135,7 +137,7 @@ class CompactResult:
                            limit_fraction=_jsonable(self.limit_fraction[~load]),
                            coordination=_jsonable(self.coordination[~load]),
                            k_eff=_jsonable(self.k_eff[~load])),
-            steps=self.steps, wall_time=self.wall_time)
+            steps=self.steps, wall_time=self.wall_time, threads=self.threads)
 
 
 def _crossing(f, p, level, k):
@@ -172,7 +174,7 @@ def _effective_stiffness(phi, pressure, z, loading, d0):
     return out
 
 
-def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
+def compact(cfg: CompactConfig | None = None, *, progress=False, log=None, threads=None,
             **overrides) -> CompactResult:
     """Compress a sticky packing from ``phi_start`` to ``phi_max`` and unload it.
 
@@ -188,6 +190,9 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
     pressure first falls through it (linear interpolation between steps). The
     compacted packing stops carrying load at ``phi_residual > phi_onset``; below
     ``phi_zero`` (pressure through 0) it is held in tension by adhesion.
+
+    ``threads``: OpenMP threads of the LAMMPS run, default every core
+    available (:mod:`mesocontact.engines.threads`); ``result.threads``.
     """
     from ..engines.lammps import lammps_session  # noqa: PLC0415
 
@@ -195,6 +200,7 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
         cfg = CompactConfig(**overrides)
     elif overrides:
         cfg = replace(cfg, **overrides)
+    threads = thread_count(threads)
     t0 = time.perf_counter()
     up, down = cfg.schedule()
     targets = np.concatenate([up, down])
@@ -209,7 +215,7 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
     p = cfg.params
     phis, press, lim, coord, ovl = [], [], [], [], []
     steps = 0
-    with lammps_session(log=log) as lmp:
+    with lammps_session(log=log, threads=threads) as lmp:
         lmp.commands_string(compact_input(cfg))
         if lmp.get_natoms() != cfg.n:
             raise ValueError(f"random insertion created {lmp.get_natoms()} of {cfg.n} grains; "
@@ -280,4 +286,4 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None,
         mean_overlap=np.array(ovl), k_eff=_effective_stiffness(phi, pressure, coordination_,
                                                                 loading, 2 * cfg.radius),
         phi_onset=onset, phi_residual=residual, phi_zero=zero, p_tol=p_tol,
-        wall_time=time.perf_counter() - t0, steps=steps)
+        wall_time=time.perf_counter() - t0, steps=steps, threads=threads)

@@ -111,6 +111,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..engines.threads import SERIAL, thread_count
 from ..timestep import check_time_step, warn_once
 from .crosscheck_resistance import pair_local_difference, resistance_torques
 from .crosscheck_scenes import Scene, _run_lammps, box_scene, impact_scene, packing_scene
@@ -500,7 +501,7 @@ def _marks(steps):
 
 
 def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
-               tol_free=None, require_branches=None, keep=None, **scene_kw):
+               tol_free=None, require_branches=None, keep=None, threads=SERIAL, **scene_kw):
     """Run a scene in LAMMPS and in the reference engine; compare both modes.
 
     Parameters
@@ -525,6 +526,12 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
         packing and the box, False for the impact.
     keep : str, optional
         Directory in which to keep the LAMMPS data file and dumps.
+    threads : int
+        OpenMP threads of the LAMMPS run; default 1, since the reference
+        engine sums each grain's forces in the order of LAMMPS's serial loop
+        (the free run is then bit for bit the same over its first steps);
+        threads sum in another order, a round-off the free run grows
+        (:mod:`mesocontact.engines.threads`).
     **scene_kw
         Passed to :func:`packing_scene`, :func:`impact_scene` or
         :func:`box_scene` (which always has friction); ``rolling=True``
@@ -557,14 +564,15 @@ def crosscheck(scene="packing", n=None, steps=None, seed=1, *, tol=DEFAULT_TOL,
     if require_branches is None:
         require_branches = sc.name in ("packing", "box")
 
+    threads = thread_count(threads)
     with warn_once():     # checked before LAMMPS runs; the reference engines check again
         warned = check_time_step(sc.dt, sc.contacts(), where="crosscheck")
         if keep:
             os.makedirs(keep, exist_ok=True)
-            run = _run_lammps(sc, steps, keep, timestep_warned=warned)
+            run = _run_lammps(sc, steps, keep, timestep_warned=warned, threads=threads)
         else:
             with tempfile.TemporaryDirectory(prefix="mesocontact-crosscheck-") as tmp:
-                run = _run_lammps(sc, steps, tmp, timestep_warned=warned)
+                run = _run_lammps(sc, steps, tmp, timestep_warned=warned, threads=threads)
         sync = _synchronised(sc, run, steps)
         free = _free_running(sc, run, steps)
     if tol_free is None:

@@ -450,9 +450,10 @@ class _LammpsRun:
     wall_vector: np.ndarray | None = None
 
 
-def _run_lammps(scene, steps, workdir, *, timestep_warned=False):
-    """Run the scene in LAMMPS; its warnings reach Python as LammpsWarning (the
-    time-step one left out if ``timestep_warned``: Python's guard has said it)."""
+def _run_lammps(scene, steps, workdir, *, timestep_warned=False, threads=1):
+    """Run the scene in LAMMPS on ``threads`` OpenMP threads; its warnings reach
+    Python as LammpsWarning (the time-step one left out if ``timestep_warned``:
+    Python's guard has said it)."""
     from ..engines.lammps import lammps_session  # noqa: PLC0415 - lammps imported on use
 
     data = os.path.join(workdir, "scene.data")
@@ -461,7 +462,7 @@ def _run_lammps(scene, steps, workdir, *, timestep_warned=False):
     walls_out = os.path.join(workdir, "walls.txt")
     _write_data(scene, data)
     t0 = time.perf_counter()
-    with lammps_session(timestep_warned=timestep_warned) as lmp:
+    with lammps_session(timestep_warned=timestep_warned, threads=threads) as lmp:
         lmp.commands_list(_lammps_input(scene, steps, data, atoms, local, walls_out))
         ids = np.array(lmp.numpy.extract_atom("id"), dtype=np.int64)[:scene.n]
         order = np.argsort(ids)

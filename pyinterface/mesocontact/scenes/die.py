@@ -31,6 +31,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..engines.threads import thread_count
 from .many_grains import GRAVITY, _atoms, _pairs, _Pour, _progress, _settle, _sphere_volume
 
 __all__ = ["DieConfig", "DieResult", "die_input", "die"]
@@ -243,6 +244,7 @@ class DieResult:
     pour_time: float               # simulated time of the pour, s
     steps: int
     wall_time: float
+    threads: int                   # OpenMP threads of the LAMMPS run
     solid_volume: float = field(repr=False, default=0.0)   # m^3
 
     @property
@@ -289,7 +291,8 @@ class DieResult:
             final_side_force=self.final_side_force, final_ke=self.final_ke,
             final_settled=self.final_settled,
             loading=branch(load), unloading=branch(~load), settled=self.settled,
-            pour_time=self.pour_time, steps=self.steps, wall_time=self.wall_time)
+            pour_time=self.pour_time, steps=self.steps, wall_time=self.wall_time,
+            threads=self.threads)
 
 
 def _release_strain(strain, stress):
@@ -309,7 +312,8 @@ def _work(strain, stress, area, h0):
     return float(abs(np.trapezoid(stress, strain)) * area * h0)
 
 
-def die(cfg: DieConfig | None = None, *, progress=False, log=None, **overrides) -> DieResult:
+def die(cfg: DieConfig | None = None, *, progress=False, log=None, threads=None,
+        **overrides) -> DieResult:
     """Pour, settle, load to ``target_stress`` with the piston, unload, relax.
 
     Strain and heights: H0 is the highest grain top after the pour (where the
@@ -326,6 +330,9 @@ def die(cfg: DieConfig | None = None, *, progress=False, log=None, **overrides) 
     Warnings: if the target stress is not reached before ``max_strain``, if the
     kinetic/recoverable energy ratio at the peak exceeds 1e-2 (not
     quasi-static: lower ``piston_speed``), and whatever LAMMPS warns.
+
+    ``threads``: OpenMP threads of the LAMMPS run, default every core
+    available (:mod:`mesocontact.engines.threads`); ``result.threads``.
     """
     from ..engines.lammps import lammps_session  # noqa: PLC0415
 
@@ -333,11 +340,12 @@ def die(cfg: DieConfig | None = None, *, progress=False, log=None, **overrides) 
         cfg = DieConfig(**overrides)
     elif overrides:
         cfg = replace(cfg, **overrides)
+    threads = thread_count(threads)
     t0 = time.perf_counter()
     n = cfg.sample_steps
     window = n * cfg.dt
     rows, loading, inertia = [], [], []
-    with lammps_session(log=log) as lmp:
+    with lammps_session(log=log, threads=threads) as lmp:
         lmp.commands_string(die_input(cfg))
         if lmp.get_natoms() != cfg.n:
             raise ValueError(f"random insertion created {lmp.get_natoms()} of {cfg.n} grains; "
@@ -430,4 +438,4 @@ def die(cfg: DieConfig | None = None, *, progress=False, log=None, **overrides) 
         final_floor_force=final_floor, final_side_force=final_side, final_ke=final_ke,
         final_settled=final_settled,
         settled=settled, pour_time=pour_steps * cfg.dt, steps=steps,
-        wall_time=time.perf_counter() - t0, solid_volume=solid)
+        wall_time=time.perf_counter() - t0, solid_volume=solid, threads=threads)

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..engines.lammps import TwoGrainSetup, WallSetup
 from ..engines.runners import impact_runner
+from ..engines.threads import SERIAL, thread_count
 from ..params import Params, reduced_mass, reduced_radius, sphere_mass
 from ..timestep import check_time_step, warn_once
 
@@ -117,8 +118,9 @@ def _outcome(params: Params, mr: float, v_inf: float, delta: np.ndarray, vn: np.
     return _Outcome(False)
 
 
-def _time_series(engine: str, setup, mr: float, chunk: int, max_steps: int, log: str | None):
-    runner = impact_runner(engine, setup, log=log)
+def _time_series(engine: str, setup, mr: float, chunk: int, max_steps: int, log: str | None,
+                 threads: int = SERIAL):
+    runner = impact_runner(engine, setup, log=log, threads=threads)
     try:
         parts, steps = [], 0
         while True:
@@ -178,7 +180,8 @@ def impact_setup(params: Params, radius: float, density: float, velocity: float,
 def impact(params: Params, radius: float, density: float, velocity: float, engine: str = "lammps",
            dt: float | None = None, radius2: float | None = None, density2: float | None = None,
            *, frozen: bool = False, wall: bool = False, record: bool = False,
-           t_max: float | None = None, units: str = "si", log: str | None = None) -> ImpactResult:
+           t_max: float | None = None, units: str = "si", log: str | None = None,
+           threads: int = SERIAL) -> ImpactResult:
     """Collide two grains, or a grain and a plane wall, head-on and measure the restitution.
 
     Parameters
@@ -215,11 +218,15 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
     log : str, optional
         LAMMPS log file (``lammps`` engine); LAMMPS warnings are raised as
         Python warnings either way.
+    threads : int
+        OpenMP threads of the ``lammps`` engine (default 1: one contact has
+        nothing to share; :mod:`mesocontact.engines.threads`).
     """
     # plain floats: numpy scalars would print as np.float64(...) in LAMMPS input
     radius, density, velocity = float(radius), float(density), float(velocity)
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {ENGINES}, got {engine!r}")
+    threads = thread_count(threads)
     if not (velocity > 0.0 and math.isfinite(velocity)):
         raise ValueError(f"velocity must be a finite speed > 0, got {velocity!r}")
     _, _, mr, a12 = impact_geometry(radius, density, radius2, density2, frozen=frozen, wall=wall)
@@ -248,7 +255,8 @@ def impact(params: Params, radius: float, density: float, velocity: float, engin
     chunk = max(64, int(math.ceil(t_c / dt)))
     with warn_once():   # the engine checks again: one warning per call
         check_time_step(dt, setup.contacts(), where="impact")
-        out, rows, steps = _time_series(engine, setup, mr, chunk, int(t_max / dt) + chunk, log)
+        out, rows, steps = _time_series(engine, setup, mr, chunk, int(t_max / dt) + chunk, log,
+                                        threads)
 
     series = {}
     if record:

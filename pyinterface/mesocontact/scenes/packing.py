@@ -19,6 +19,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..engines.threads import thread_count
 from .many_grains import (GRAVITY, _atoms, _pairs, _Pour, _settle,
                           _wall_touching)
 
@@ -329,6 +330,7 @@ class PackResult:
     steps: int
     wall_time: float
     floor_displacement: float      # largest displacement of a floor grain, m (0 in the box)
+    threads: int                   # OpenMP threads of the LAMMPS run
     x: np.ndarray = field(repr=False)        # mobile grains, (n, 3)
     r: np.ndarray = field(repr=False)
     contacts: np.ndarray = field(repr=False)  # contacts per mobile grain (walls included)
@@ -351,7 +353,8 @@ class PackResult:
             n_slab=self.n_slab, slab_d=[(z - self.floor_top) / d0 for z in self.slab],
             bed_height_d=(self.surface - self.floor_top) / d0, settled=self.settled,
             ke_ratio=self.ke_ratio, sim_time=self.sim_time, steps=self.steps,
-            floor_displacement=self.floor_displacement, wall_time=self.wall_time)
+            floor_displacement=self.floor_displacement, wall_time=self.wall_time,
+            threads=self.threads)
         if self.walls is not None:
             out.update(side_mu=c.side_mu, floor_coeff=c.floor_params.pair_coeff(),
                        side_coeff=c.side_params.pair_coeff(),
@@ -508,7 +511,8 @@ def volume_fraction_profile(z, r, area, zmin, zmax, dz):
     return zs, np.pi * np.clip(a2, 0.0, None).sum(axis=1) / area
 
 
-def pack(cfg: PackConfig | None = None, *, progress=False, log=None, **overrides) -> PackResult:
+def pack(cfg: PackConfig | None = None, *, progress=False, log=None, threads=None,
+         **overrides) -> PackResult:
     """Pour ``cfg.n`` grains under gravity onto a rough frozen floor (or into a box),
     settle, measure.
 
@@ -537,6 +541,11 @@ def pack(cfg: PackConfig | None = None, *, progress=False, log=None, **overrides
     - ``coordination``: contacts (delta > 0) per grain among slab grains
       (centres in the slab), rattlers culled; ``coordination_all`` with them.
       Floor grains and box walls count as contacts, never as rattlers.
+
+    ``threads``: OpenMP threads of the LAMMPS run, default every core
+    available (:mod:`mesocontact.engines.threads`: a seed's bed then depends
+    on the thread count at the level of round-off grown by the pour, its
+    statistics do not); ``result.threads`` says how many ran.
     """
     from ..engines.lammps import lammps_session  # noqa: PLC0415
 
@@ -544,10 +553,11 @@ def pack(cfg: PackConfig | None = None, *, progress=False, log=None, **overrides
         cfg = PackConfig(**overrides)
     elif overrides:
         cfg = replace(cfg, **overrides)
+    threads = thread_count(threads)
     t0 = time.perf_counter()
     nfloor = 0 if cfg.box else cfg.floor_cells ** 2
     walls = None
-    with lammps_session(log=log) as lmp:
+    with lammps_session(log=log, threads=threads) as lmp:
         lmp.commands_string(pour_input(cfg))
         if lmp.get_natoms() != cfg.n + nfloor:
             raise ValueError(f"random insertion created {lmp.get_natoms() - nfloor} of "
@@ -611,7 +621,7 @@ def pack(cfg: PackConfig | None = None, *, progress=False, log=None, **overrides
         contact_histogram=np.bincount(contacts[in_slab]).tolist(),
         n_slab=int(in_slab.sum()), slab=(zlo, zhi), floor_top=floor_top, surface=surface,
         settled=settled, ke_ratio=ke, sim_time=steps * cfg.dt, steps=steps,
-        wall_time=time.perf_counter() - t0, floor_displacement=floor_disp,
+        wall_time=time.perf_counter() - t0, floor_displacement=floor_disp, threads=threads,
         x=xm, r=rm, contacts=contacts, rattler=rattler, profile_z=zs, profile_phi=prof,
         window=window, walls=walls)
 

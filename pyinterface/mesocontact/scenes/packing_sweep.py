@@ -74,7 +74,7 @@ class PackSweep:
 
 
 def pack_sweep(bonds, rollings=(0.0,), seeds=(1,), cfg: PackConfig | None = None, *,
-               progress=None, log=None, **overrides) -> PackSweep:
+               progress=None, log=None, threads=None, **overrides) -> PackSweep:
     """Pour a bed for every rolling coefficient, Bond number and seed.
 
     Parameters
@@ -89,6 +89,8 @@ def pack_sweep(bonds, rollings=(0.0,), seeds=(1,), cfg: PackConfig | None = None
         Called after each run with ``(k, total, PackResult)``.
     log : str, optional
         LAMMPS log file of the last run.
+    threads : int, optional
+        OpenMP threads of each run (:func:`~mesocontact.scenes.packing.pack`).
     """
     cfg = PackConfig(**overrides) if cfg is None else replace(cfg, **overrides)
     bonds = np.asarray(bonds, dtype=float)
@@ -107,7 +109,7 @@ def pack_sweep(bonds, rollings=(0.0,), seeds=(1,), cfg: PackConfig | None = None
     runs = []
     t0 = time.perf_counter()
     for count, (i, j, k, c) in enumerate(grid, start=1):
-        res = pack(c, log=log)
+        res = pack(c, log=log, threads=threads)
         phi[i, j, k], z[i, j, k] = res.packing_fraction, res.coordination
         n_slab[i, j, k], settled[i, j, k] = res.n_slab, res.settled
         runs.append(res.summary())
