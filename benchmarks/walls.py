@@ -17,6 +17,14 @@ Two modes:
   style).
 
     python benchmarks/walls.py [--steps 1000] [--repeats 3] [--side 30] [--height 30]
+                               [--threads 1 2]
+
+--threads runs each wall law with -sf omp -pk omp T for every T given:
+wall/gran/luding/omp and pair gran/luding/omp between the grains;
+LAMMPS's fix wall/gran has no /omp version and stays serial (its pair,
+nve/sphere and gravity do take /omp).  Ratios are then against
+hooke/history with the same T, and each law's Modify and Loop (the whole
+step) speed-ups against its own 1-thread runs.
 
 Parameters: hooke/history kn = 2e5, gamma_n = 50 (mass-scaled), mu = 0.5 as
 in LAMMPS's bench/in.chute; wall/gran/luding k1 = kn, kp = 5 k1, kc = k1/4,
@@ -30,12 +38,13 @@ import argparse
 import json
 import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
 
 import lammps  # noqa: F401  (runs the mesocontact entry point: LAMMPS_PLUGIN_PATH, libmpi)
-from alternate import alternate, medians
+from alternate import alternate, medians, omp_args, split_threads, thread_speedups, threaded_names
 
 LMP = os.path.join(os.path.dirname(sys.executable), "lmp")
 
@@ -80,12 +89,14 @@ run {steps}
 """
 
 
-def run_once(name, steps, side, height, workdir, static):
+def run_once(variant, steps, side, height, workdir, static):
+    name, threads = split_threads(variant)
     path = os.path.join(workdir, "in.walls")
     with open(path, "w") as fh:
         fh.write(box_input(WALLS[name], steps, side, height, static))
     log = os.path.join(workdir, "log.walls")
-    subprocess.run([LMP, "-in", path, "-log", log, "-screen", "none"], check=True, cwd=workdir)
+    subprocess.run([LMP, "-in", path, "-log", log, "-screen", "none"] + omp_args(threads),
+                   check=True, cwd=workdir)
     text = open(log).read()
     modify = float(re.search(r"^Modify\s*\|\s*([0-9.eE+-]+)", text, re.M).group(1))
     loop = float(re.search(r"Loop time of ([0-9.eE+-]+)", text).group(1))
@@ -102,26 +113,44 @@ def main(argv=None):
     ap.add_argument("--height", type=int, default=30, help="grains along z")
     ap.add_argument("--styles", nargs="*", default=list(WALLS))
     ap.add_argument("--mode", choices=("dynamic", "static", "both"), default="both")
+    ap.add_argument("--threads", type=int, nargs="*", default=[],
+                    help="OpenMP thread counts (-sf omp -pk omp T) to compare")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
+    variants = threaded_names(args.styles, args.threads)
 
     modes = ("dynamic", "static") if args.mode == "both" else (args.mode,)
     report = dict(steps=args.steps, side=args.side, height=args.height, modes={})
     for mode in modes:
+        loops = {v: [] for v in variants}
+        loads = []
         with tempfile.TemporaryDirectory() as workdir:
-            def run(name):
-                modify, *rest = run_once(name, args.steps, args.side, args.height, workdir,
+            def run(variant):
+                loads.append(os.getloadavg()[0])
+                modify, *rest = run_once(variant, args.steps, args.side, args.height, workdir,
                                          mode == "static")
+                loops[variant].append(rest[0])
                 return modify, rest
-            times, info = alternate(args.styles, args.repeats, run)
-        print(f"walls, box {args.side}x{args.side}x{args.height} ({info[args.styles[0]][1]} grains) "
+            times, info = alternate(variants, args.repeats, run)
+        print(f"walls, box {args.side}x{args.side}x{args.height} ({info[variants[0]][1]} grains) "
               f"{mode}, {args.steps} steps, {args.repeats} alternating repeats; Modify time (median)")
+        modify_speedup = thread_speedups(times, args.threads)
+        loop_speedup = thread_speedups(loops, args.threads)
         rows = []
-        for name, (med, ratio) in medians(times, "hooke/history").items():
+        for name, (med, _) in medians(times, "hooke/history").items():
+            _, threads = split_threads(name)
+            base = "hooke/history" + (f" @{threads}" if threads else "")
+            ratio = med / statistics.median(times[base]) if base in times else float("nan")
+            loop = statistics.median(loops[name])
             rows.append(dict(style=name, modify_s=med, runs=times[name], ratio=ratio,
-                             loop_s=info[name][0]))
-            print(f"  {name:18s} {med:8.4f} s  ratio {ratio:5.3f}  loop {info[name][0]:8.3f} s")
-        report["modes"][mode] = rows
+                             loop_s=loop, loop_runs=loops[name],
+                             modify_speedup=modify_speedup.get(name),
+                             loop_speedup=loop_speedup.get(name)))
+            speed = (f"  speed-up modify {modify_speedup[name]:5.3f} loop {loop_speedup[name]:5.3f}"
+                     if name in modify_speedup else "")
+            print(f"  {name:22s} {med:8.4f} s  ratio {ratio:5.3f}  loop {loop:8.3f} s{speed}")
+        print(f"  1-minute load average before the runs: {min(loads):.2f} to {max(loads):.2f}")
+        report["modes"][mode] = dict(rows=rows, load=[min(loads), max(loads)])
     if args.json:
         print(json.dumps(report))
 
