@@ -34,6 +34,20 @@ FixWallGranLudingOMP::FixWallGranLudingOMP(LAMMPS *lmp, int narg, char **arg) :
 {
 }
 
+/* ----------------------------------------------------------------------
+   LAMMPS names a fix made through a suffix by the suffixed style, and
+   matches the per-grain data of a restart file by that name: keep the
+   plain style's name, so that restart files of serial and threaded runs
+   carry the wall history into one another (they hold the same data)
+------------------------------------------------------------------------- */
+
+void FixWallGranLudingOMP::post_constructor()
+{
+  FixWallGranLuding::post_constructor();
+  delete[] style;
+  style = utils::strdup("wall/gran/luding");
+}
+
 /* ---------------------------------------------------------------------- */
 
 void FixWallGranLudingOMP::init()

@@ -22,6 +22,7 @@ namespace LAMMPS_NS {
 class FixWallGranLudingOMP : public FixWallGranLuding {
  public:
   FixWallGranLudingOMP(class LAMMPS *, int, char **);
+  void post_constructor() override;
   void init() override;
   void post_force(int) override;
 

@@ -21,6 +21,8 @@ the floor, and a region lid (a plane) moving down and turning about z.
 Every wall style and motion of fix wall/gran/luding is there.
 """
 
+import re
+
 import numpy as np
 import pytest
 
@@ -164,7 +166,11 @@ def run(path, tag, threads=None, nproc=1):
         # the threaded styles ran (the pair and the three walls), on that many
         # threads: the test must not pass on serial styles picked up instead
         assert f"pair gran/luding/omp: {threads} thread(s) per MPI task" in out, out[-2000:]
-        assert out.count(f": {threads} thread(s) per MPI task") == 4, out[-2000:]
+        lines = set(re.findall(rf"^(.*): {threads} thread\(s\) per MPI task$", out, re.M))
+        assert lines == {"pair gran/luding/omp"} | {f"fix wall/gran/luding/omp {w}" for w in
+                                                    ("floor", "sx", "sy", "side", "lid")
+                                                    if f"fix {w} " in
+                                                    (path / "in.scene").read_text()}, lines
     atoms = next(iter(read_dump_frames(path / f"atoms.{tag}").values()))
     pairs = next(iter(read_dump_frames(path / f"pairs.{tag}").values()))
     order = np.lexsort((np.maximum(pairs[:, 0], pairs[:, 1]), np.minimum(pairs[:, 0], pairs[:, 1])))
@@ -283,3 +289,48 @@ def test_thousand_steps_of_a_sticky_bed_keep_the_serial_trajectory(tmp_path, wal
     first = next(iter(read_dump_frames(tmp_path / "atoms.t2.off.2").values()))
     assert np.array_equal(again, first)
     print("largest |dx|", worst)
+
+
+RESTART_READER = """\
+units si
+atom_style sphere
+newton on
+comm_modify vel yes
+read_restart state.restart
+neighbor 3e-4 bin
+neigh_modify every 1 delay 0
+timestep 5e-6
+fix nve all nve/sphere
+{walls}run 0
+write_dump all custom contacts.{tag} id {wall_columns} modify format float %.17g sort id
+"""
+
+
+def test_restart_files_carry_the_wall_history_between_serial_and_threaded_runs(tmp_path):
+    """A restart file written by a threaded run is read by a serial one and
+    the other way round with the walls' history (dmax of each grain's
+    contacts with the floor, the x walls and the y wall): after ``run 0`` it
+    is the writer's, bit for bit.  LAMMPS matches a fix's per-grain restart
+    data by style name, so fix wall/gran/luding/omp keeps the plain name
+    (without that the reader starts every wall contact afresh: dmax drops to
+    the current overlap on every contact that is unloading)."""
+    make_scene(tmp_path, "box")
+    write_input(tmp_path, "box", "full", "on", 300, gravity=True)
+    text = (tmp_path / "in.scene").read_text().replace(
+        "write_dump all custom atoms", "write_restart state.restart\nwrite_dump all custom atoms")
+    (tmp_path / "in.scene").write_text(text)
+    walls = WALLS["box"].format(half=HALF, height=HEIGHT, wall=LAWS["full"][3])
+    columns = " ".join(f"f_{w}[2]" for w in WALL_IDS["box"])
+    (tmp_path / "in.reader").write_text(RESTART_READER.format(
+        walls=walls, wall_columns=columns, tag="${tag}"))
+    for writer, reader in ((2, None), (None, 2)):
+        written = run(tmp_path, f"w{writer}", writer)[0]
+        args = ["-in", "in.reader", "-var", "tag", f"r{reader}"]
+        run_lammps(args + (["-sf", "omp", "-pk", "omp", str(reader)] if reader else []), tmp_path)
+        read = next(iter(read_dump_frames(tmp_path / f"contacts.r{reader}").values()))
+        ncol = 5
+        first = written.shape[1] - 3 * ncol
+        dmax = written[:, [first + 1, first + ncol + 1, first + 2 * ncol + 1]]
+        assert np.count_nonzero(dmax) >= 20
+        assert np.array_equal(read[:, 0], written[:, 0])
+        assert np.array_equal(read[:, 1:], dmax), (writer, reader)
