@@ -74,7 +74,7 @@ void FixWallGranLudingOMP::post_force(int vflag)
   step_setup();
   if (wallstyle == REGION) gather_region_contacts();
 
-  std::vector<Step> steps(nthreads, st);
+  steps.assign(nthreads, st);
   int used_threads = 1;
   const int nlocal = atom->nlocal;
   auto body = [&](int tid, int n) {

@@ -17,6 +17,8 @@ FixStyle(wall/gran/luding/omp,FixWallGranLudingOMP);
 
 #include "fix_wall_gran_luding.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixWallGranLudingOMP : public FixWallGranLuding {
@@ -28,6 +30,7 @@ class FixWallGranLudingOMP : public FixWallGranLuding {
 
  protected:
   int unthreaded_warned;
+  std::vector<Step> steps;    // one per thread, kept between steps
 };
 
 }    // namespace LAMMPS_NS

@@ -71,7 +71,7 @@ void PairGranLudingOMP::compute_threaded(int nthreads)
   if (eflag_atom) atom_energies.reserve(nthreads, nall, 1);
   if (vflag_atom) atom_virials.reserve(nthreads, nall, 6);
 
-  std::vector<Step> steps(nthreads, base);
+  steps.assign(nthreads, base);
   Kernel kernel_now = kernel[evflag ? 1 : 0];
   const int inum = list->inum;
   int used_threads = 1;

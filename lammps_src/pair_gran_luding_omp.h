@@ -20,6 +20,8 @@ PairStyle(gran/luding/omp,PairGranLudingOMP);
 
 #include "luding_threads.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairGranLudingOMP : public PairGranLuding {
@@ -34,6 +36,8 @@ class PairGranLudingOMP : public PairGranLuding {
   // threads 1.. add forces, torques and per-atom tallies here (thread 0
   // into LAMMPS's arrays)
   Luding::RowBuffers forces, torques, atom_energies, atom_virials;
+  std::vector<Step> steps;    // one per thread, kept between steps
+
   int unthreaded_warned;
   void compute_threaded(int nthreads);
 };

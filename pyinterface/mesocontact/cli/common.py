@@ -59,12 +59,14 @@ def nonnegative_int(text):
 
 def add_threads_option(parser, serial=False):
     """``--threads N``: OpenMP threads of the LAMMPS run (``-sf omp -pk omp N``);
-    default every core available, or 1 with ``serial`` (a run compared with the
-    serial summation order, mesocontact.engines.threads)."""
-    from ..engines.threads import available_cores  # noqa: PLC0415
+    default one per GRAINS_PER_THREAD grains up to the cores available, or 1
+    with ``serial`` (a run compared with the serial summation order;
+    mesocontact.engines.threads)."""
+    from ..engines.threads import GRAINS_PER_THREAD, available_cores  # noqa: PLC0415
 
     default = ("1 (the reference engine sums in LAMMPS's serial order)" if serial else
-               f"every core available ({available_cores()} here)")
+               f"one per {GRAINS_PER_THREAD} grains, up to the {available_cores()} cores "
+               "available")
     parser.add_argument("--threads", type=count, default=1 if serial else None, metavar="N",
                         help=f"OpenMP threads of the LAMMPS run; default {default}")
 

@@ -9,13 +9,16 @@ numbers every time, and in a many-grain flow the round-off grows like any
 perturbation, so beds poured with different thread counts differ grain by
 grain while their statistics agree.
 
-Defaults (docs/pair_gran_luding.md, "Threads"): the many-grain scenes (pack,
-compact, die) use every core available to the process; the two-grain
-impacts, the ASE calculator and ``crosscheck`` use one thread
-(:data:`SERIAL`): an impact has one contact, nothing to share, and
-``crosscheck`` compares LAMMPS step by step with the reference engine,
-which sums the forces in the serial loop's order (bit for bit over the first
-steps of a free run).
+Defaults (docs/pair_gran_luding.md, "Threads"): a many-grain scene (pack,
+compact, die) takes one thread per :data:`GRAINS_PER_THREAD` grains, up to
+the cores available to the process: every step starts and joins the threads
+of each /omp style (pair, walls, integrator), which a few hundred grains do
+not repay (measured: a 400-grain pour ran 2x slower on 2 threads than on 1).
+The two-grain impacts, the ASE calculator and ``crosscheck`` use one thread
+(:data:`SERIAL`): an impact has one contact, nothing to share; a calculator
+mostly holds a few grains; and ``crosscheck`` compares LAMMPS step by step
+with the reference engine, which sums the forces in the serial loop's order
+(bit for bit over the first steps of a free run).
 """
 
 from __future__ import annotations
@@ -26,6 +29,11 @@ import os
 #: the thread count of runs whose results depend on the serial summation order
 SERIAL = 1
 
+#: grains per thread below which a scene's default keeps fewer threads
+#: (BENCHMARKS.md, "Threads": the break-even of 2 threads on this project's
+#: 2-core machine lies between 1,700 and 6,000 grains)
+GRAINS_PER_THREAD = 4000
+
 
 def available_cores() -> int:
     """The cores this process may run on (its CPU affinity), at least 1."""
@@ -35,12 +43,15 @@ def available_cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def thread_count(threads, where: str = "threads") -> int:
-    """``threads`` checked: an integer >= 1, or None for :func:`available_cores`.
+def thread_count(threads, where: str = "threads", grains: int | None = None) -> int:
+    """``threads`` checked: an integer >= 1; None for the default, one thread
+    per :data:`GRAINS_PER_THREAD` of ``grains`` up to :func:`available_cores`
+    (all of them if ``grains`` is not given).
 
     A ValueError names ``where`` (the option or parameter) and the value."""
     if threads is None:
-        return available_cores()
+        cores = available_cores()
+        return cores if grains is None else max(1, min(cores, int(grains) // GRAINS_PER_THREAD))
     if isinstance(threads, bool) or not isinstance(threads, numbers.Integral) or threads < 1:
         raise ValueError(f"{where} ({threads!r}) must be an integer >= 1 (OpenMP threads per "
                          "LAMMPS process)")

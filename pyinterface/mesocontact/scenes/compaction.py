@@ -191,8 +191,9 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None, threa
     compacted packing stops carrying load at ``phi_residual > phi_onset``; below
     ``phi_zero`` (pressure through 0) it is held in tension by adhesion.
 
-    ``threads``: OpenMP threads of the LAMMPS run, default every core
-    available (:mod:`mesocontact.engines.threads`); ``result.threads``.
+    ``threads``: OpenMP threads of the LAMMPS run; default one per 4,000
+    grains up to the cores available (:mod:`mesocontact.engines.threads`);
+    ``result.threads``.
     """
     from ..engines.lammps import lammps_session  # noqa: PLC0415
 
@@ -200,7 +201,7 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None, threa
         cfg = CompactConfig(**overrides)
     elif overrides:
         cfg = replace(cfg, **overrides)
-    threads = thread_count(threads)
+    threads = thread_count(threads, grains=cfg.n)
     t0 = time.perf_counter()
     up, down = cfg.schedule()
     targets = np.concatenate([up, down])

@@ -331,8 +331,9 @@ def die(cfg: DieConfig | None = None, *, progress=False, log=None, threads=None,
     kinetic/recoverable energy ratio at the peak exceeds 1e-2 (not
     quasi-static: lower ``piston_speed``), and whatever LAMMPS warns.
 
-    ``threads``: OpenMP threads of the LAMMPS run, default every core
-    available (:mod:`mesocontact.engines.threads`); ``result.threads``.
+    ``threads``: OpenMP threads of the LAMMPS run; default one per 4,000
+    grains up to the cores available (:mod:`mesocontact.engines.threads`);
+    ``result.threads``.
     """
     from ..engines.lammps import lammps_session  # noqa: PLC0415
 
@@ -340,7 +341,7 @@ def die(cfg: DieConfig | None = None, *, progress=False, log=None, threads=None,
         cfg = DieConfig(**overrides)
     elif overrides:
         cfg = replace(cfg, **overrides)
-    threads = thread_count(threads)
+    threads = thread_count(threads, grains=cfg.n)
     t0 = time.perf_counter()
     n = cfg.sample_steps
     window = n * cfg.dt

@@ -542,10 +542,10 @@ def pack(cfg: PackConfig | None = None, *, progress=False, log=None, threads=Non
       (centres in the slab), rattlers culled; ``coordination_all`` with them.
       Floor grains and box walls count as contacts, never as rattlers.
 
-    ``threads``: OpenMP threads of the LAMMPS run, default every core
-    available (:mod:`mesocontact.engines.threads`: a seed's bed then depends
-    on the thread count at the level of round-off grown by the pour, its
-    statistics do not); ``result.threads`` says how many ran.
+    ``threads``: OpenMP threads of the LAMMPS run; default one per 4,000
+    grains up to the cores available (:mod:`mesocontact.engines.threads`).
+    A seed's bed depends on the thread count at the level of round-off grown
+    by the pour, its statistics do not; ``result.threads`` says how many ran.
     """
     from ..engines.lammps import lammps_session  # noqa: PLC0415
 
@@ -553,7 +553,7 @@ def pack(cfg: PackConfig | None = None, *, progress=False, log=None, threads=Non
         cfg = PackConfig(**overrides)
     elif overrides:
         cfg = replace(cfg, **overrides)
-    threads = thread_count(threads)
+    threads = thread_count(threads, grains=cfg.n + (0 if cfg.box else cfg.floor_cells ** 2))
     t0 = time.perf_counter()
     nfloor = 0 if cfg.box else cfg.floor_cells ** 2
     walls = None
