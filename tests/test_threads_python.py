@@ -13,7 +13,8 @@ from ase import Atoms
 
 import mesocontact as mc
 from mesocontact.ase import LudingCalculator
-from mesocontact.engines.threads import available_cores, omp_cmdargs, thread_count
+from mesocontact.engines.threads import (GRAINS_PER_THREAD, available_cores, omp_cmdargs,
+                                         thread_count)
 from mesocontact.params import sphere_mass
 from mesocontact.scenes import packing
 from mesocontact.scenes.crosscheck import crosscheck
@@ -27,8 +28,15 @@ def _omp_threads_in_log(path):
     return int(m.group(1)) if m else None
 
 
-def test_default_is_every_core_of_the_process_and_one_thread_is_the_serial_styles():
-    assert thread_count(None) == len(os.sched_getaffinity(0)) == available_cores()
+def test_default_is_a_thread_per_grains_per_thread_up_to_the_cores_of_the_process():
+    """docs/pair_gran_luding.md, "Threads": the scenes' beds of a few hundred
+    grains run on one thread, a large scene on every core the process has."""
+    cores = len(os.sched_getaffinity(0))
+    assert thread_count(None) == cores == available_cores()
+    assert thread_count(None, grains=436) == 1
+    assert thread_count(None, grains=2 * GRAINS_PER_THREAD - 1) == 1
+    assert thread_count(None, grains=2 * GRAINS_PER_THREAD) == min(2, cores)
+    assert thread_count(None, grains=10**9) == cores
     assert omp_cmdargs(1) == []
     assert omp_cmdargs(3) == ["-sf", "omp", "-pk", "omp", "3"]
 

@@ -29,10 +29,11 @@ import os
 #: the thread count of runs whose results depend on the serial summation order
 SERIAL = 1
 
-#: grains per thread below which a scene's default keeps fewer threads
-#: (BENCHMARKS.md, "Threads": the break-even of 2 threads on this project's
-#: 2-core machine lies between 1,700 and 6,000 grains)
-GRAINS_PER_THREAD = 4000
+#: grains per thread of a scene's default (BENCHMARKS.md, "Threads"): on 2
+#: cores a 400-grain pour ran 2x slower on 2 threads than on 1, the
+#: 32,000-grain chute 1.4-1.7x faster; in between the shared machine gave no
+#: clean break-even, so the default stays on the side measured to gain
+GRAINS_PER_THREAD = 10000
 
 
 def available_cores() -> int:

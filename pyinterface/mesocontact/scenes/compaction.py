@@ -191,7 +191,7 @@ def compact(cfg: CompactConfig | None = None, *, progress=False, log=None, threa
     compacted packing stops carrying load at ``phi_residual > phi_onset``; below
     ``phi_zero`` (pressure through 0) it is held in tension by adhesion.
 
-    ``threads``: OpenMP threads of the LAMMPS run; default one per 4,000
+    ``threads``: OpenMP threads of the LAMMPS run; default one per 10,000
     grains up to the cores available (:mod:`mesocontact.engines.threads`);
     ``result.threads``.
     """

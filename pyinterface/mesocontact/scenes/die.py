@@ -331,7 +331,7 @@ def die(cfg: DieConfig | None = None, *, progress=False, log=None, threads=None,
     kinetic/recoverable energy ratio at the peak exceeds 1e-2 (not
     quasi-static: lower ``piston_speed``), and whatever LAMMPS warns.
 
-    ``threads``: OpenMP threads of the LAMMPS run; default one per 4,000
+    ``threads``: OpenMP threads of the LAMMPS run; default one per 10,000
     grains up to the cores available (:mod:`mesocontact.engines.threads`);
     ``result.threads``.
     """

@@ -542,7 +542,7 @@ def pack(cfg: PackConfig | None = None, *, progress=False, log=None, threads=Non
       (centres in the slab), rattlers culled; ``coordination_all`` with them.
       Floor grains and box walls count as contacts, never as rattlers.
 
-    ``threads``: OpenMP threads of the LAMMPS run; default one per 4,000
+    ``threads``: OpenMP threads of the LAMMPS run; default one per 10,000
     grains up to the cores available (:mod:`mesocontact.engines.threads`).
     A seed's bed depends on the thread count at the level of round-off grown
     by the pour, its statistics do not; ``result.threads`` says how many ran.
