@@ -11,6 +11,7 @@
 
 #include "atom.h"
 #include "error.h"
+#include "group.h"
 #include "neighbor.h"
 #include "region.h"
 #include "update.h"
@@ -21,6 +22,14 @@
 using namespace LAMMPS_NS;
 using namespace Luding;
 using namespace WallGranLuding;
+
+// a centre behind the wall surface (distance < 0): rare, so the branch is
+// laid out off the contact path (measured: BENCHMARKS.md, walls)
+#if defined(__GNUC__) || defined(__clang__)
+#define WRONG_SIDE(dist) __builtin_expect((dist) < 0.0, 0)
+#else
+#define WRONG_SIDE(dist) ((dist) < 0.0)
+#endif
 
 namespace {
 inline Vec3 row(const double *a) { return {a[0], a[1], a[2]}; }
@@ -50,6 +59,7 @@ void FixWallGranLuding::step_setup()
   st.torque = flat(atom->torque);
   st.evflag = evflag;
   st.deep_overlap = 0;
+  st.behind = 0;
   st.energy = 0.0;
   for (auto &fw : st.force) fw[0] = fw[1] = fw[2] = 0.0;
   st.ncontact = 0;
@@ -59,14 +69,21 @@ void FixWallGranLuding::step_setup()
     for (int i = 0; i < atom->nlocal; i++)
       for (int k = 0; k < NCONTACT_COLS; k++) array_atom[i][k] = 0.0;
 
+  // (before this step's contacts: the grains recorded since the last
+  // re-neighbouring were all owned by this rank since then)
+  if (neighbor->ago == 0) warn_behind();
+  if (!behind_warned && (int) behind_mark.size() < atom->nlocal) behind_mark.resize(atom->nmax, 0);
   set_wall_motion();
 }
 
-// the sums of st into the fix's virial; the collective checks
+// the sums of st into the fix's virial and flags; the collective checks
 void FixWallGranLuding::step_finish()
 {
   if (evflag && vflag_global)
     for (int k = 0; k < 6; k++) virial[k] += st.virial[k];
+  behind_seen |= st.behind;
+  // a static group changes only between runs: one sweep in the first real step
+  if (st.update_history) sweep_outside_group = group->dynamic[igroup];
   deep_seen |= st.deep_overlap;
   if (neighbor->ago == 0) warn_deep_overlap();
 }
@@ -95,6 +112,13 @@ void FixWallGranLuding::apply(Step &st, int begin, int end)
   };
 
   const int group = groupbit;
+  // grains outside the group have no wall contact: clear what a grain kept
+  // from before it left the group (a dynamic group, or a group redefined
+  // between runs) in the first real step of a run and in every step of a
+  // dynamic group
+  if (update && sweep_outside_group)
+    for (int i = begin; i < end; i++)
+      if (!(mask[i] & group)) clear_grain(i);
   if (wallstyle <= ZPLANE) {
     const int dim = wallstyle, ss = slot_size;
     const bool lo = bound[0].kind != ABSENT, hi = bound[1].kind != ABSENT;
@@ -110,14 +134,24 @@ void FixWallGranLuding::apply(Step &st, int begin, int end)
       const double reach = radius[i] + range;
       double *slots = history[i];
       const double dist_lo = xi - pos_lo, dist_hi = pos_hi - xi;
-      if (dist_lo < reach)
-        touch<UNLOAD, ADH, DAMP, TANG>(st, i, 0, slots, dist_lo, n_lo, INFINITY, v_lo, ZERO);
-      else if (lo)
+      // a centre behind the plane (dist < 0) is on the wrong side: no contact
+      if (dist_lo < reach) {
+        if (WRONG_SIDE(dist_lo))
+          behind_wall(st, i, slots);
+        else
+          touch<UNLOAD, ADH, DAMP, TANG>(st, i, 0, slots, dist_lo, n_lo, INFINITY, v_lo, ZERO);
+      } else if (lo) {
         forget(slots);
-      if (dist_hi < reach)
-        touch<UNLOAD, ADH, DAMP, TANG>(st, i, 1, slots + ss, dist_hi, n_hi, INFINITY, v_hi, ZERO);
-      else if (hi)
+      }
+      if (dist_hi < reach) {
+        if (WRONG_SIDE(dist_hi))
+          behind_wall(st, i, slots + ss);
+        else
+          touch<UNLOAD, ADH, DAMP, TANG>(st, i, 1, slots + ss, dist_hi, n_hi, INFINITY, v_hi,
+                                         ZERO);
+      } else if (hi) {
         forget(slots + ss);
+      }
     }
   } else if (wallstyle == ZCYLINDER) {
     const bool rotating = shear && axis != 2;
@@ -131,6 +165,10 @@ void FixWallGranLuding::apply(Step &st, int begin, int end)
       const double dist = cylradius - rxy;
       if (dist >= radius[i] + range || rxy == 0.0) {
         forget(hist);
+        continue;
+      }
+      if (WRONG_SIDE(dist)) {    // centre outside the cylinder
+        behind_wall(st, i, hist);
         continue;
       }
       const Vec3 n = {-x[i][0] / rxy, -x[i][1] / rxy, 0.0};
@@ -181,8 +219,9 @@ int FixWallGranLuding::find_region_contacts(int i, double reach, RegionContact *
     out.n[0] = c.delx / c.r;
     out.n[1] = c.dely / c.r;
     out.n[2] = c.delz / c.r;
-    // the region's curvature radius: 0 for a flat surface, < 0 where concave
-    out.radius_w = (c.radius == 0.0) ? INFINITY : c.radius;
+    // the region's curvature radius: 0 for a flat surface, < 0 where concave;
+    // a style that does not set it is taken flat
+    out.radius_w = (!region_curved || c.radius == 0.0) ? INFINITY : c.radius;
     out.vwall[0] = out.vwall[1] = out.vwall[2] = 0.0;
     if (moving) region->velocity_contact(out.vwall, x[i], ic);
   }
@@ -282,6 +321,28 @@ void FixWallGranLuding::region_contacts(Step &st, int i, const RegionContact *fo
 void FixWallGranLuding::clear_slot(double *hist)
 {
   for (int k = 0; k < hsize; k++) hist[k] = 0.0;
+}
+
+// every slot of grain i (real steps only)
+void FixWallGranLuding::clear_grain(int i)
+{
+  double *h = history[i];
+  const int n = nslots * slot_size;
+  bool used = false;
+  for (int k = 0; k < n && !used; k++) used = (h[k] != 0.0);
+  if (used)    // test before writing: most grains outside the group have none
+    for (int k = 0; k < n; k++) h[k] = 0.0;
+}
+
+// a grain on the wrong side of a plane or outside the zcylinder: no
+// contact (its slot is cleared in real steps), recorded for warn_behind()
+void FixWallGranLuding::behind_wall(Step &st, int i, double *hist)
+{
+  if (st.update_history) clear_slot(hist);
+  if (!behind_warned) {
+    behind_mark[i] = 1;
+    st.behind = 1;
+  }
 }
 
 /* ----------------------------------------------------------------------

@@ -90,6 +90,7 @@ void FixWallGranLudingOMP::post_force(int vflag)
   for (int t = 0; t < used_threads; t++) {
     const Step &part = steps[t];
     st.deep_overlap |= part.deep_overlap;
+    st.behind |= part.behind;
     st.energy += part.energy;
     for (int s = 0; s < 2; s++)
       for (int k = 0; k < 3; k++) st.force[s][k] += part.force[s][k];

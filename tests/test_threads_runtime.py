@@ -22,7 +22,9 @@ import mesocontact
 from conftest import venv_command
 
 ROOT = os.path.join(os.path.dirname(__file__), os.pardir)
-PLUGIN = os.path.join(os.path.dirname(mesocontact.__file__), "plugins", "ludingplugin.so")
+PLUGINS = os.path.join(os.path.dirname(mesocontact.__file__), "plugins")
+# the loader LAMMPS opens and the styles it opens after its checks (docs/install.md)
+LIBRARIES = [os.path.join(PLUGINS, name) for name in ("ludingplugin.so", "luding_styles.so")]
 RUNTIME = re.compile(r"lib(gomp|omp|iomp5)[-.\w]*\.so")
 
 SCENE = """\
@@ -48,17 +50,20 @@ write_dump all custom {dump} id x y z fx fy fz tqx tqy tqz modify format float %
 
 
 def test_the_plugin_links_no_openmp_runtime_and_calls_it_weakly():
-    """No libgomp, libomp or libiomp5 among the plugin's needed libraries, and
-    every OpenMP entry point it calls (GOMP_*, omp_*, __kmpc_*) is a weak
-    undefined symbol ('w' in nm): resolved from the process, or absent."""
-    needed = subprocess.run(["readelf", "-d", PLUGIN], capture_output=True, text=True,
-                            check=True).stdout
-    libs = re.findall(r"\(NEEDED\).*\[(.*)\]", needed)
-    assert libs and not [lib for lib in libs if RUNTIME.search(lib)], libs
-    undefined = subprocess.run(["nm", "-D", "--undefined-only", PLUGIN], capture_output=True,
-                               text=True, check=True).stdout.split("\n")
-    calls = [line.split() for line in undefined
-             if re.search(r"\b(GOMP_|omp_|__kmpc_)", line)]
+    """No libgomp, libomp or libiomp5 among the needed libraries of the
+    plugin's two libraries, and every OpenMP entry point the styles call
+    (GOMP_*, omp_*, __kmpc_*) is a weak undefined symbol ('w' in nm):
+    resolved from the process, or absent."""
+    calls = []
+    for library in LIBRARIES:
+        needed = subprocess.run(["readelf", "-d", library], capture_output=True, text=True,
+                                check=True).stdout
+        libs = re.findall(r"\(NEEDED\).*\[(.*)\]", needed)
+        assert libs and not [lib for lib in libs if RUNTIME.search(lib)], (library, libs)
+        undefined = subprocess.run(["nm", "-D", "--undefined-only", library],
+                                   capture_output=True, text=True, check=True).stdout
+        calls += [line.split() for line in undefined.split("\n")
+                  if re.search(r"\b(GOMP_|omp_|__kmpc_)", line)]
     assert {name for _, name in calls} >= {"GOMP_parallel", "omp_get_thread_num"}, calls
     assert all(kind == "w" for kind, _ in calls), calls
 
