@@ -88,7 +88,10 @@ compute sa all stress/atom NULL virial
 compute vir all pressure NULL virial
 compute pl all pair/local p1 p2 p3 p4 p5 p6 p7 p8 p9 p10 p11 p12 p13 p14
 compute pid all property/local patom1 patom2
-thermo_style custom step pe c_vir[*] {wall_outputs}
+# (thermo asks for the per-atom tallies at the last step, where the dump reads them)
+compute peasum all reduce sum c_pea
+compute sasum all reduce sum c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] c_sa[6]
+thermo_style custom step pe c_vir[*] c_peasum c_sasum[*] {wall_outputs}
 thermo_modify format float %.17g
 thermo {nsteps}
 run {nsteps}

@@ -71,6 +71,7 @@ def test_ase_calculator_on_threads_gives_the_serial_forces(tmp_path):
         log = str(tmp_path / f"log.{threads}")
         at.calc = LudingCalculator(p, backend="lammps", threads=threads, log=log)
         out[threads] = at.get_forces(), at.get_potential_energy()
+        at.calc.close()    # one LAMMPS at a time (LAMMPS 2 Aug 2023 keeps plugins per process)
         assert _omp_threads_in_log(log) == (2 if threads == 2 else None)
     f1, f2 = out[1][0], out[2][0]
     assert np.count_nonzero(f1) > 0

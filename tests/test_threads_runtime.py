@@ -69,13 +69,15 @@ def test_the_plugin_links_no_openmp_runtime_and_calls_it_weakly():
 
 
 def test_threaded_run_in_process_keeps_one_openmp_runtime(tmp_path):
-    """``lammps.lammps()`` with ``-sf omp -pk omp 2``, in a fresh Python: the
-    pair and wall styles run threaded (their log lines say 2 threads) and the
-    process maps exactly one OpenMP runtime, the one LAMMPS brought."""
+    """LAMMPS in a fresh Python (``open_lammps(threads=2)``: ``-sf omp -pk omp
+    2``): the pair and wall styles run threaded (their log lines say 2
+    threads) and the process maps exactly one OpenMP runtime, the one LAMMPS
+    brought."""
+    log = tmp_path / "log.lammps"
     code = f"""
-import re, lammps
-lmp = lammps.lammps(cmdargs=["-nocite", "-log", "none", "-screen", "none",
-                             "-sf", "omp", "-pk", "omp", "2"])
+import re
+from mesocontact.engines.lammps import open_lammps
+lmp = open_lammps(threads=2, log={str(log)!r})
 lmp.commands_string({SCENE.format(dump=str(tmp_path / "atoms.dump"))!r})
 lmp.close()
 maps = open("/proc/self/maps").read()
@@ -85,6 +87,9 @@ print(sorted({{m.group(0) for m in re.finditer(r"/\\S*lib(gomp|omp|iomp5)[-.\\w]
                          timeout=120, cwd=tmp_path)
     assert out.returncode == 0, out.stderr[-2000:]
     runtimes = eval(out.stdout.strip().splitlines()[-1])   # noqa: S307 - our own list
+    text = log.read_text()
+    assert "pair gran/luding/omp: 2 thread(s) per MPI task" in text
+    assert "fix wall/gran/luding/omp floor: 2 thread(s) per MPI task" in text
     assert len(runtimes) == 1, runtimes
     assert os.path.dirname(lammps.__file__) in runtimes[0] or "lammps" in runtimes[0], runtimes
 
