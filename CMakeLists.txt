@@ -29,6 +29,7 @@ endif()
 set(LAMMPS_SOURCE_DIR "" CACHE PATH "src/ of the LAMMPS tree to build against (source route)")
 option(LUDING_BUILD_PLUGIN "build the plugin; off: the Python package alone, for a LAMMPS with the styles compiled in (in-tree route)" ON)
 option(LUDING_NORMAL_ONLY "benchmark build: compile only the plain normal-force kernel" OFF)
+option(LUDING_OPENMP "threads for the /omp styles on the process's OpenMP runtime" ON)
 if(NOT LUDING_BUILD_PLUGIN)
   message(STATUS "LUDING_BUILD_PLUGIN=OFF: no plugin; the LAMMPS used must have gran/luding compiled in")
   return()
@@ -118,7 +119,10 @@ add_library(luding_styles MODULE
   lammps_src/fix_wall_gran_luding_history.cpp
   lammps_src/fix_wall_gran_luding_mesh.cpp
   lammps_src/luding_mesh.cpp
-  lammps_src/luding_stl.cpp)
+  lammps_src/luding_stl.cpp
+  lammps_src/luding_threads.cpp
+  lammps_src/pair_gran_luding_omp.cpp
+  lammps_src/fix_wall_gran_luding_omp.cpp)
 foreach(_target ludingplugin luding_styles)
   set_target_properties(${_target} PROPERTIES PREFIX "" SUFFIX ".so")
   target_compile_definitions(${_target} PRIVATE
@@ -145,6 +149,21 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU")
 elseif(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_compile_options(luding_styles PRIVATE
     "$<$<CONFIG:Release>:-O2;-fno-slp-vectorize;-fno-math-errno>")
+endif()
+
+# OpenMP for luding_threads.cpp alone, compiled with it but not linked to a
+# runtime: its calls into the runtime are weak and resolve from the process
+# (LAMMPS's OPENMP package brings one), so the plugin never loads a second
+# one; without OpenMP the /omp styles run on one thread (luding_threads.h)
+if(LUDING_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+endif()
+if(LUDING_OPENMP AND OpenMP_CXX_FOUND)
+  separate_arguments(_omp_flags NATIVE_COMMAND "${OpenMP_CXX_FLAGS}")
+  set_source_files_properties(lammps_src/luding_threads.cpp PROPERTIES COMPILE_OPTIONS "${_omp_flags}")
+  message(STATUS "/omp styles: threads on the process's OpenMP runtime (${OpenMP_CXX_FLAGS})")
+else()
+  message(STATUS "/omp styles: no OpenMP, they run on one thread")
 endif()
 
 # what the Python package needs to know about the plugin it carries

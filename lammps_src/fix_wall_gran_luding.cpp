@@ -256,7 +256,7 @@ FixWallGranLuding::FixWallGranLuding(LAMMPS *lmp, int narg, char **arg) :
   if (coeffs.twisting) twist_slot = hsize++;
   // region slots lead with a surface ID, mesh slots with a used flag and a normal
   slot_size = hsize + (wallstyle == REGION ? 1 : 0) + (wallstyle == MESH ? 4 : 0);
-  slot_of_contact.assign(nslots, -1);
+  region_gathered = false;
 
   create_attribute = 1;
   restart_peratom = 1;

@@ -9,7 +9,8 @@
    fix_wall_gran_luding_contact.cpp (the contact path: post_force(), apply<>();
    touch<>() is in fix_wall_gran_luding_touch.h), fix_wall_gran_luding_history.cpp
    (per-grain history, restarts, outputs), fix_wall_gran_luding_mesh.cpp (the
-   mesh wall style: its file, motion, near-triangle lists and contacts).
+   mesh wall style: its file, motion, near-triangle lists and contacts);
+   fix_wall_gran_luding_omp.cpp runs the kernels on threads.
 ------------------------------------------------------------------------- */
 
 #ifdef FIX_CLASS
@@ -103,7 +104,8 @@ class FixWallGranLuding : public Fix {
 
   int contacts_flag;    // keyword contacts: the per-atom array is filled
 
-  // what the current step needs, set once per post_force()
+  // what the current step needs, set once per post_force() (step_setup()),
+  // and what a share of the grains sums up (one per thread in the /omp fix)
   struct Step {
     bool update_history;
     double dt;
@@ -116,8 +118,12 @@ class FixWallGranLuding : public Fix {
     double force[2][3];    // force the grains exert on wall surface 0 (lo) and 1 (hi)
     double wall_torque[3];    // torque the grains exert on a mesh about its pivot
     int ncontact;
+    double virial[6];
+    int mesh_dropped;    // mesh contacts beyond a grain's slots (left out)
   };
   Step st;
+  void step_setup();
+  void step_finish();
   double tally[7];    // the global vector of the last step, summed over ranks
   int tally_reduced;
 
@@ -127,15 +133,24 @@ class FixWallGranLuding : public Fix {
   double side_vel[2][3];
   int deep_seen;    // a deep overlap since the last check (warn_deep_overlap)
 
-  typedef void (FixWallGranLuding::*Kernel)();
+  // The kernel: rows [begin, end) of the step's work (kernel_rows(): the
+  // local grains; for a mesh, the grains its near-triangle lists hold)
+  // against the wall, with the Step their sums go to.  It writes the rows of
+  // those grains only (force, torque, history, outputs) and the Step, so
+  // that shares of the rows can run on threads at once
+  // (fix_wall_gran_luding_omp.cpp).  What writes shared state is done in a
+  // serial pass first: a region's contact list (gather_region_contacts()),
+  // a mesh's pose and near-triangle lists (prepare_mesh_step()).
+  typedef void (FixWallGranLuding::*Kernel)(Step &, int begin, int end);
+  int kernel_rows() const;
   Kernel kernel;
-  template <int UNLOAD, int ADH, int DAMP, int TANG> void apply();
+  template <int UNLOAD, int ADH, int DAMP, int TANG> void apply(Step &, int begin, int end);
   // what one contact put on the grain: force and torque about its centre
   struct Applied {
     Luding::Vec3 force, torque;
   };
   template <int UNLOAD, int ADH, int DAMP, int TANG>
-  Applied touch(int i, int surface, double *hist, double dist, const Luding::Vec3 &n,
+  Applied touch(Step &, int i, int surface, double *hist, double dist, const Luding::Vec3 &n,
                 double radius_w, const Luding::Vec3 &vwall, const Luding::Vec3 &wwall);
   void choose_kernel();
 
@@ -144,7 +159,10 @@ class FixWallGranLuding : public Fix {
   int parse_mesh(int iarg, int narg, char **arg);
   void init_mesh();
   void choose_mesh_kernel();
-  template <int UNLOAD, int ADH, int DAMP, int TANG> void mesh_apply();
+  template <int UNLOAD, int ADH, int DAMP, int TANG> void mesh_apply(Step &, int begin, int end);
+  void prepare_mesh_step();
+  void finish_mesh_step();
+  int mesh_rows() const;
   void set_mesh_pose();
   void refresh_near_lists();
   void warn_mesh_contacts_dropped();
@@ -157,8 +175,23 @@ class FixWallGranLuding : public Fix {
   int layout_code() const;
   double bound_position(const Bound &b, bigint step);
   double value_before(Bound &b, bigint now, double value_now);
-  template <int UNLOAD, int ADH, int DAMP, int TANG> void region_contacts(int i, double reach);
-  std::vector<int> slot_of_contact;
+  // a region surface within reach of a grain, as its kernel needs it
+  struct RegionContact {
+    double tag;             // surface ID + 1, as kept in the grain's slot
+    double r;               // centre to surface
+    double n[3];            // unit normal, wall to grain
+    double radius_w;        // curvature radius (inf: flat)
+    double vwall[3];        // the region's velocity at the contact point
+  };
+  int find_region_contacts(int i, double reach, RegionContact *found);
+  template <int UNLOAD, int ADH, int DAMP, int TANG>
+  void region_contacts(Step &, int i, const RegionContact *found, int nc, int *slot_of_contact);
+  // found[first[k] .. first[k + 1]) are grain k's contacts, gathered for a
+  // step (the /omp fix) or for one grain (first = null: the serial loop)
+  std::vector<RegionContact> gathered;
+  std::vector<int> gathered_first;
+  bool region_gathered;
+  void gather_region_contacts();
   void clear_slot(double *hist);
   void check_timestep();
   void warn_deep_overlap();
@@ -175,7 +208,7 @@ class FixWallGranLuding : public Fix {
   // no force; each is marked by its local index (stable between
   // re-neighbourings) and the marks are counted once per run by
   // warn_behind() at the first re-neighbouring after one was set
-  void behind_wall(int i, double *hist);
+  void behind_wall(Step &, int i, double *hist);
   void warn_behind();
   std::vector<char> behind_mark;
   int behind_seen, behind_warned;

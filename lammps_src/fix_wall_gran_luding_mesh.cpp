@@ -252,17 +252,48 @@ void FixWallGranLuding::refresh_near_lists()
 }
 
 /* ----------------------------------------------------------------------
-   the loop over the grains near the mesh: contacts from the grain's near list, each matched
-   to the slot whose stored normal is closest (within MATCH_COS), then the
-   law through touch<>()
+   what a step of the mesh kernel needs first, serially: the mesh's pose,
+   the near-triangle lists when stale (they write the mesh's shared
+   scratch), and the grains outside the group cleared (as in apply<>());
+   the kernel then only reads the mesh and writes its own grains' rows
 ------------------------------------------------------------------------- */
 
-template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::mesh_apply()
+void FixWallGranLuding::prepare_mesh_step()
 {
   set_mesh_pose();
   refresh_near_lists();
-  MeshWall &m = *mesh;
+  const int *mask = atom->mask;
+  if (st.update_history && sweep_outside_group)
+    for (int i = 0; i < atom->nlocal; i++)
+      if (!(mask[i] & groupbit)) clear_grain(i);
+}
+
+// the kernel's rows: the grains the lists hold (MeshWall::active)
+int FixWallGranLuding::mesh_rows() const
+{
+  return (int) mesh->active.size();
+}
+
+// the contacts the step's kernels left out, and their report (collective)
+void FixWallGranLuding::finish_mesh_step()
+{
+  mesh->dropped += st.mesh_dropped;
+  if (neighbor->ago == 0) warn_mesh_contacts_dropped();
+}
+
+/* ----------------------------------------------------------------------
+   the loop over the grains near the mesh, MeshWall::active[begin, end):
+   contacts from the grain's near list, each matched to the slot whose
+   stored normal is closest (within MATCH_COS), then the law through
+   touch<>(); the torque on the mesh and the contacts left out go to st
+------------------------------------------------------------------------- */
+
+template <int UNLOAD, int ADH, int DAMP, int TANG>
+void FixWallGranLuding::mesh_apply(Step &st, int begin, int end)
+{
+  const MeshWall &m = *mesh;
   double **x = atom->x;
+  const int *mask = atom->mask;
   const double *radius = atom->radius;
   const double range = (ADH != NONE) ? coeffs.range : 0.0;
   const bool update = st.update_history;
@@ -271,16 +302,11 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::mesh_
   const Vec3 pivot = (m.motion == MeshWall::ROTATE) ? m.point : ZERO;
   const int ss = slot_size;
 
-  // grains outside the group have no wall contact (as in apply<>())
-  const int *mask = atom->mask;
-  if (update && sweep_outside_group)
-    for (int i = 0; i < atom->nlocal; i++)
-      if (!(mask[i] & groupbit)) clear_grain(i);
-
   MeshContact found[MESH_SLOTS];
   int slot_of[MESH_SLOTS];
   double scratch[MESH_SLOT_HEAD + 16];
-  for (const int i : m.active) {
+  for (int ia = begin; ia < end; ia++) {
+    const int i = m.active[ia];
     if (!(mask[i] & groupbit)) continue;
     double *slots = history[i];
     const int b = m.near_start[i], e = m.near_start[i + 1];
@@ -290,8 +316,9 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::mesh_
 
     const double reach = radius[i] + range;
     const Vec3 p = still ? row(x[i]) : m.to_mesh(x[i]);
-    const int nc =
-        (b < e) ? m.mesh.contacts(p, reach, &m.near_tri[b], e - b, found, nslots, m.dropped) : 0;
+    const int nc = (b < e) ? m.mesh.contacts(p, reach, &m.near_tri[b], e - b, found, nslots,
+                                             st.mesh_dropped)
+                           : 0;
 
     // match: the pair (contact, slot) with the closest normals first
     int taken = 0;
@@ -339,7 +366,7 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::mesh_
       Vec3 vwall = ZERO;
       if (m.motion == MeshWall::LINEAR) vwall = m.velocity;
       if (m.motion == MeshWall::ROTATE) vwall = cross(wmesh, m.to_lab(c.point) - m.point);
-      const Applied on = touch<UNLOAD, ADH, DAMP, TANG>(i, 0, slot + MESH_SLOT_HEAD, c.dist, n,
+      const Applied on = touch<UNLOAD, ADH, DAMP, TANG>(st, i, 0, slot + MESH_SLOT_HEAD, c.dist, n,
                                                         INFINITY, vwall, wmesh);
       // the mesh receives what the grain loses: angular momentum about the pivot
       const Vec3 lever = row(x[i]) - pivot;
@@ -349,7 +376,6 @@ template <int UNLOAD, int ADH, int DAMP, int TANG> void FixWallGranLuding::mesh_
       st.wall_torque[2] -= tq.z;
     }
   }
-  if (neighbor->ago == 0) warn_mesh_contacts_dropped();
 }
 
 // contacts beyond a grain's slots (the shallowest) are left out; reported

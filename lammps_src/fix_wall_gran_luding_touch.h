@@ -27,9 +27,9 @@ namespace WallGranLuding {
 ------------------------------------------------------------------------- */
 
 template <int UNLOAD, int ADH, int DAMP, int TANG>
-FixWallGranLuding::Applied FixWallGranLuding::touch(int i, int surface, double *hist, double dist,
-                                                    const Luding::Vec3 &n, double radius_w,
-                                                    const Luding::Vec3 &vwall,
+FixWallGranLuding::Applied FixWallGranLuding::touch(Step &st, int i, int surface, double *hist,
+                                                    double dist, const Luding::Vec3 &n,
+                                                    double radius_w, const Luding::Vec3 &vwall,
                                                     const Luding::Vec3 &wwall)
 {
   using namespace Luding;
@@ -130,9 +130,13 @@ FixWallGranLuding::Applied FixWallGranLuding::touch(int i, int surface, double *
     // the pair virial with the wall's contact point as partner: f (x) dist n
     const Vec3 d = dist * n;
     // (the order of LAMMPS's pair tally: xx yy zz xy xz yz = dx fy, dx fz, dy fz)
-    double v[6] = {d.x * force.x, d.y * force.y, d.z * force.z,
-                   d.x * force.y, d.x * force.z, d.y * force.z};
-    v_tally(i, v);
+    const double v[6] = {d.x * force.x, d.y * force.y, d.z * force.z,
+                         d.x * force.y, d.x * force.z, d.y * force.z};
+    // as Fix::v_tally(): the grain's row, and the step's sum for the global
+    if (vflag_global)
+      for (int k = 0; k < 6; k++) st.virial[k] += v[k];
+    if (vflag_atom)
+      for (int k = 0; k < 6; k++) vatom[i][k] += v[k];
   }
   if (contacts_flag) {
     // the grain's deepest wall contact

@@ -13,7 +13,9 @@
 
 #include "fix_luding_companion.h"
 #include "fix_wall_gran_luding.h"
+#include "fix_wall_gran_luding_omp.h"
 #include "pair_gran_luding.h"
+#include "pair_gran_luding_omp.h"
 
 using namespace LAMMPS_NS;
 

@@ -20,7 +20,11 @@
   X(fix, "wall/gran/luding", FixWallGranLuding,                                          \
     "wall/gran/luding: walls with the gran/luding contact law")                          \
   X(fix, "GRAN_LUDING_COMPANION", FixLudingCompanion,                                    \
-    "GRAN_LUDING_COMPANION: internal companion of pair gran/luding")
+    "GRAN_LUDING_COMPANION: internal companion of pair gran/luding")                     \
+  X(pair, "gran/luding/omp", PairGranLudingOMP,                                          \
+    "gran/luding/omp: gran/luding on OpenMP threads")                                    \
+  X(fix, "wall/gran/luding/omp", FixWallGranLudingOMP,                                   \
+    "wall/gran/luding/omp: wall/gran/luding on OpenMP threads")
 
 #define LUDING_PLUGIN_AUTHOR "mesocontact developers"
 #define LUDING_STYLES_LIBRARY "luding_styles.so"
