@@ -17,8 +17,13 @@ and spins (20 rad/s) so that every spring (tangential, rolling, twisting)
 and the damping act.  "box": a floor sheared along x (``zplane 0 NULL
 shear``), x walls on both sides wiggling along x, a y wall whose lo side
 follows a variable; "drum": a ``zcylinder`` turning about z (``shear x``),
-the floor, and a region lid (a plane) moving down and turning about z.
-Every wall style and motion of fix wall/gran/luding is there.
+the floor, and a region lid (a plane) moving down and turning about z;
+"mesh": the drum's grains in triangle meshes (``mesh``): a floor of 72
+triangles sliding along x (``move linear``), a 48-sided prism around them
+turning about z (``move rotate``; grains near its corners touch two facets),
+and a lid of 72 triangles turning about a vertical axis off the centre (the
+torque on it about its pivot, ``f_ID[4..6]``).  Every wall style and motion of
+fix wall/gran/luding is there.
 """
 
 import re
@@ -27,6 +32,7 @@ import numpy as np
 import pytest
 
 from lammps_helpers import EPS, LAW, RHO, read_dump_frames, run_lammps, write_data
+from mesocontact.meshes import cone, grid_square, write_stl
 
 A1, A2 = 1.0e-3, 1.2e-3           # m, mean radius of types 1 and 2
 HALF = 0.0075                      # m, half the box side / the drum radius
@@ -65,8 +71,29 @@ fix floor all wall/gran/luding {wall} zplane 0.0 NULL contacts
 fix side all wall/gran/luding {wall} zcylinder {half} shear x 0.05 contacts
 fix lid all wall/gran/luding {wall} region lid contacts
 """,
+    "mesh": """\
+fix floor all wall/gran/luding {wall} mesh floor.stl move linear 0.01 0 0 contacts
+fix side all wall/gran/luding {wall} mesh side.stl move rotate 0 0 0 0 0 1 1.0 contacts
+fix lid all wall/gran/luding {wall} mesh lid.stl move rotate 0.001 0 0 0 0 1 0.5 contacts
+""",
 }
-WALL_IDS = {"box": ("floor", "sx", "sy"), "drum": ("floor", "side", "lid")}
+WALL_IDS = {"box": ("floor", "sx", "sy"), "drum": ("floor", "side", "lid"),
+            "mesh": ("floor", "side", "lid")}
+SIDES = 48      # facets of the mesh scene's prism
+
+
+def write_meshes(path):
+    """The mesh scene's STL files: a floor at z = 0 facing up, a lid at HEIGHT facing
+    down (both wider than the drum, so that they cover it while they move), and a
+    prism of SIDES facets facing its axis with its corners on the circle of
+    radius HALF (the drum's), open at both ends and reaching past the floor and
+    the lid.  A grain the scene puts 1 % of its radius into the drum's wall is
+    then 2.6 % into the middle of a facet, or about 1 % into both facets at a
+    corner (two contacts)."""
+    wide = 1.6 * HALF
+    write_stl(path / "floor.stl", grid_square(-wide, wide, -wide, wide, 6, z=0.0))
+    write_stl(path / "lid.stl", grid_square(-wide, wide, -wide, wide, 6, z=HEIGHT, up=False))
+    write_stl(path / "side.stl", cone(HALF, HALF, -1e-3, HEIGHT + 1e-3, SIDES))
 
 INPUT = """\
 units si
@@ -103,13 +130,16 @@ write_dump all local pairs.{tag} c_pid[1] c_pid[2] c_pl[*] modify format float %
 
 def make_scene(path, walls, seed=11):
     """Grains of two types on a jittered lattice inside the walls, the outer
-    ones 1 % into every wall they are near (data.scene)."""
+    ones 1 % into every wall they are near (data.scene; the mesh scene's grains
+    are the drum's: write_meshes())."""
     rng = np.random.default_rng(seed)
     sp = 2.0e-3
     axis = np.arange(-HALF + 1.2e-3, HALF - 1.0e-3, sp)
     zs = np.arange(1.1e-3, HEIGHT - 0.5e-3, sp)
     x = np.stack(np.meshgrid(axis, axis, zs, indexing="ij"), -1).reshape(-1, 3)
-    if walls == "drum":
+    if walls == "mesh":
+        write_meshes(path)
+    if walls != "box":
         x = x[np.hypot(x[:, 0], x[:, 1]) < HALF - 1.1e-3]
     x += rng.uniform(-4e-5, 4e-5, x.shape)
     types = 1 + (rng.uniform(size=len(x)) < 0.4)
@@ -183,6 +213,14 @@ def run(path, tag, threads=None, nproc=1):
     return atoms, pairs, thermo, out
 
 
+def wall_tallies(result):
+    """The walls' scalars and global vectors (the f_ columns) of a run's last thermo row."""
+    out, thermo = result[3], result[2]
+    header = [line for line in out.split("Loop time")[0].splitlines()
+              if line.split()[:1] == ["Step"]][-1].split()
+    return thermo[None, [k for k, name in enumerate(header) if name.startswith("f_")]]
+
+
 def relative_difference(a, b):
     """max |a - b| over the largest |b|, per column (0 where b is all zero)."""
     scale = np.abs(b).max(axis=0)
@@ -219,11 +257,13 @@ def check_scene_is_busy(serial, walls):
 
 # the number of ranks and threads in each threaded run is cheap to vary; the
 # relative tolerance of the issue: measured differences are 1e-16 to 4e-15
-# (a few ulp of sums of up to ~10 contacts), kept well above by 1e-13
+# (a few ulp of sums of up to ~10 contacts), kept well above by 1e-13; the
+# mesh scene's largest is 1.2e-14, the x torque on the floor about the
+# origin (f_floor[4], a sum over the grains on it that mostly cancels)
 ONE_STEP_TOL = 1e-13
 
 
-@pytest.mark.parametrize("walls", ["box", "drum"])
+@pytest.mark.parametrize("walls", ["box", "drum", "mesh"])
 @pytest.mark.parametrize("law", list(LAWS))
 def test_one_step_matches_serial_for_every_law_and_wall(tmp_path, walls, law):
     """After one step (history written once) with 1, 2 and 4 threads: forces,
@@ -248,8 +288,8 @@ def test_one_step_matches_serial_for_every_law_and_wall(tmp_path, walls, law):
 def test_one_step_matches_serial_with_newton_and_ranks(tmp_path, newton, nproc):
     """The same with newton on and off (forces on ghost grains summed by the
     threads, or each pair across ranks computed on both) and on 1 and 2 MPI
-    ranks, for the full law in both scenes."""
-    for walls in ("box", "drum"):
+    ranks, for the full law in the three scenes."""
+    for walls in ("box", "drum", "mesh"):
         make_scene(tmp_path, walls)
         write_input(tmp_path, walls, "full", newton, 1)
         serial = run(tmp_path, "serial", nproc=nproc)
@@ -261,32 +301,47 @@ def test_one_step_matches_serial_with_newton_and_ranks(tmp_path, newton, nproc):
 
 @pytest.mark.mpi
 @pytest.mark.slow
-@pytest.mark.parametrize("walls", ["box", "drum"])
+@pytest.mark.parametrize("walls", ["box", "drum", "mesh"])
 def test_thousand_steps_of_a_sticky_bed_keep_the_serial_trajectory(tmp_path, walls):
     """1000 steps of the full law under gravity (the bed settles, grains stick,
     slide, roll and twist on each other and on every wall): positions equal
-    the serial run's to 1e-10 a (a = 1 mm), newton on and off, with 2 and 4
-    threads on 1 rank and 2 threads on each of 2 ranks; and a threaded run
-    repeated gives the same numbers bit for bit.
+    the serial run's to 1e-10 a (a = 1 mm), each grain's deepest contact with
+    each wall (delta dmax k2 branch fn) and each wall's scalar and global
+    vector (forces, a mesh's torque, the contact counts) to 1e-10 of each
+    column's largest value, newton on and off, with 2 and 4 threads on 1 rank
+    and 2 threads on each of 2 ranks; and a threaded run repeated gives the
+    same numbers bit for bit.
 
     Measured (2026-12-22): the largest position difference after 1000 steps
     is 1.1e-13 a in the box and 4.7e-13 a in the drum (round-off grown by the
     flow), velocities and spins 2e-12 of their largest; the tolerance of
-    1e-10 a is 200 times that."""
+    1e-10 a is 200 times that.  Measured (mesh scene added): positions
+    4.4e-14 a in the mesh scene; wall contacts 2.1e-12 and wall tallies
+    7.9e-12 at most over the three scenes (a sum over grains in another
+    order, some of them cancelling: the mesh torque, a friction force), the
+    tolerance of 1e-10 some 13 times that."""
     make_scene(tmp_path, walls)
     worst = 0.0
     for newton in ("on", "off"):
         write_input(tmp_path, walls, "full", newton, 1000, gravity=True)
         for nproc, thread_counts in ((1, (2, 4)), (2, (2,))):
-            serial = run(tmp_path, f"serial.{newton}.{nproc}", nproc=nproc)[0]
+            serial_run = run(tmp_path, f"serial.{newton}.{nproc}", nproc=nproc)
+            serial = serial_run[0]
             for threads in thread_counts:
-                threaded = run(tmp_path, f"t{threads}.{newton}.{nproc}", threads, nproc)[0]
+                threaded_run = run(tmp_path, f"t{threads}.{newton}.{nproc}", threads, nproc)
+                threaded = threaded_run[0]
                 assert np.array_equal(threaded[:, 0], serial[:, 0])
                 dx = np.abs(threaded[:, 1:4] - serial[:, 1:4]).max() / A1
                 dv = relative_difference(threaded[:, 4:10], serial[:, 4:10]).max()
-                print(walls, newton, nproc, threads, f"|dx| {dx:.3g} a, |dv|, |dw| {dv:.3g}")
+                # each grain's deepest contact with each wall, and each wall's
+                # global vector (forces, a mesh's torque, the contact count)
+                dc = relative_difference(threaded[:, -15:], serial[:, -15:]).max()
+                dt = relative_difference(*(wall_tallies(r) for r in (threaded_run, serial_run)))
+                print(walls, newton, nproc, threads, f"|dx| {dx:.3g} a, |dv|, |dw| {dv:.3g}, "
+                      f"wall contacts {dc:.3g}, wall tallies {dt.max():.3g}")
                 worst = max(worst, dx)
                 assert dx <= 1e-10
+                assert dc <= 1e-10 and dt.max() <= 1e-10
     # the same thread count, the same numbers
     again = run(tmp_path, "again", 2, 2)[0]
     first = next(iter(read_dump_frames(tmp_path / "atoms.t2.off.2").values()))
@@ -309,21 +364,23 @@ write_dump all custom contacts.{tag} id {wall_columns} modify format float %.17g
 """
 
 
-def test_restart_files_carry_the_wall_history_between_serial_and_threaded_runs(tmp_path):
+@pytest.mark.parametrize("scene", ["box", "mesh"])
+def test_restart_files_carry_the_wall_history_between_serial_and_threaded_runs(tmp_path, scene):
     """A restart file written by a threaded run is read by a serial one and
     the other way round with the walls' history (dmax of each grain's
-    contacts with the floor, the x walls and the y wall): after ``run 0`` it
+    contacts with the floor, the x walls and the y wall; with the three
+    meshes, whose slots also hold each contact's normal): after ``run 0`` it
     is the writer's, bit for bit.  LAMMPS matches a fix's per-grain restart
     data by style name, so fix wall/gran/luding/omp keeps the plain name
     (without that the reader starts every wall contact afresh: dmax drops to
     the current overlap on every contact that is unloading)."""
-    make_scene(tmp_path, "box")
-    write_input(tmp_path, "box", "full", "on", 300, gravity=True)
+    make_scene(tmp_path, scene)
+    write_input(tmp_path, scene, "full", "on", 300, gravity=True)
     text = (tmp_path / "in.scene").read_text().replace(
         "write_dump all custom atoms", "write_restart state.restart\nwrite_dump all custom atoms")
     (tmp_path / "in.scene").write_text(text)
-    walls = WALLS["box"].format(half=HALF, height=HEIGHT, wall=LAWS["full"][3])
-    columns = " ".join(f"f_{w}[2]" for w in WALL_IDS["box"])
+    walls = WALLS[scene].format(half=HALF, height=HEIGHT, wall=LAWS["full"][3])
+    columns = " ".join(f"f_{w}[2]" for w in WALL_IDS[scene])
     (tmp_path / "in.reader").write_text(RESTART_READER.format(
         walls=walls, wall_columns=columns, tag="${tag}"))
     for writer, reader in ((2, None), (None, 2)):
