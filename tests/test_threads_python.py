@@ -9,6 +9,7 @@ import os
 import re
 
 import numpy as np
+import pytest
 from ase import Atoms
 
 import mesocontact as mc
@@ -16,8 +17,10 @@ from mesocontact.ase import LudingCalculator
 from mesocontact.engines.threads import (GRAINS_PER_THREAD, available_cores, omp_cmdargs,
                                          thread_count)
 from mesocontact.params import sphere_mass
-from mesocontact.scenes import packing
-from mesocontact.scenes.crosscheck import crosscheck
+from mesocontact.scenes.crosschecks.crosscheck import crosscheck
+from mesocontact.scenes.crosschecks.crosscheck_mesh import mesh_crosscheck
+from mesocontact.scenes.packings import packing
+from mesocontact.scenes.packings.drum import DrumConfig, drum
 
 A, RHO = 1.1e-3, 2000.0
 
@@ -86,6 +89,41 @@ def test_threaded_crosscheck_still_matches_the_reference_engine():
     rep = crosscheck("packing", n=120, steps=120, threads=2, friction=True, rolling=True,
                      require_branches=False)
     assert rep.passed, rep.failures
+
+
+@pytest.mark.slow
+def test_threaded_mesh_crosscheck_still_matches_the_reference_engine():
+    """``crosscheck --scene mesh`` (12 grains in a turning drum of triangles, the
+    full law) with LAMMPS on 2 threads: the mesh's force and torque on each
+    grain and the fix's global vector (the drum's force and torque, the
+    contacts) against the reference engine at every step within the serial
+    check's bound, 1e-12 (measured on 1, 2 and 4 threads alike: 7.1e-14 force,
+    3.6e-14 torque over 1500 steps)."""
+    rep = mesh_crosscheck(steps=1500, threads=2)
+    assert rep.passed and rep.contact_steps > 200 and rep.most_contacts >= 2, rep
+
+
+def test_drum_passes_its_threads_on_and_keeps_the_serial_run(tmp_path):
+    """The drum of triangles (150 grains, 0.2 turns) on 2 threads runs
+    gran/luding/omp and the mesh wall's fix wall/gran/luding/omp on 2 threads
+    and says so (``result.threads``, the summary); its samples follow the
+    serial run's: the same number of grain-drum contacts at every sample, and
+    the torque on the drum within 1e-6 of its largest value (measured: equal
+    to round-off, 1e-16, for the first 26 of 40 samples, then grown by the
+    flow like any perturbation to 1.5e-7 at the end)."""
+    log = str(tmp_path / "log.drum")
+    cfg = DrumConfig(n=150, spin_up=0.15, measure=0.05)
+    threaded = drum(cfg, threads=2, log=log)
+    text = open(log).read()
+    assert "pair gran/luding/omp: 2 thread(s) per MPI task" in text
+    assert "fix wall/gran/luding/omp mc_drum: 2 thread(s) per MPI task" in text
+    assert threaded.threads == 2 and threaded.summary()["threads"] == 2
+    serial = drum(cfg, threads=1)
+    assert serial.threads == 1
+    assert np.count_nonzero(serial.contacts) > 20
+    assert np.array_equal(threaded.contacts, serial.contacts)
+    scale = np.abs(serial.torque).max()
+    assert np.abs(threaded.torque - serial.torque).max() <= 1e-6 * scale
 
 
 def test_pack_passes_its_threads_on_and_reports_them(tmp_path):

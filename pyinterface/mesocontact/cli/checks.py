@@ -58,7 +58,8 @@ def _mesh_crosscheck_main(args) -> int:
     # the mesh scene's own bound (1e-12) unless --tol was given
     tol = 1e-12 if args.tol == crosscheck.DEFAULT_TOL else args.tol
     rep = crosscheck_mesh.mesh_crosscheck(n=args.n or 12, steps=args.steps or 1500,
-                                          seed=args.seed, tol=tol, keep=args.keep)
+                                          seed=args.seed, tol=tol, keep=args.keep,
+                                          threads=args.threads)
     print(crosscheck_mesh.format_mesh_report(rep))
     if args.json:
         emit_json(rep.to_dict())

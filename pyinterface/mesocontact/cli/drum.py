@@ -29,12 +29,15 @@ def cmd_drum(args):
           f"{'time (s)':>9}")
     results = []
     for bo in args.bond:
-        r = drum.drum(cfg, bond=float(bo), progress=not args.quiet, log=args.log)
+        r = drum.drum(cfg, bond=float(bo), progress=not args.quiet, log=args.log,
+                      threads=args.threads)
         s = r.summary()
         angle = "carried" if s["carried"] else f"{s['angle_deg']:.2f}"
         print(f"{bo:6g} {angle:>12} {s['angle_std_deg']:6.2f} "
               f"{s['torque_balance']:15.3g} {s['contacts']:9.1f} {s['wall_time']:9.1f}")
         results.append(r)
+    if results:
+        print(f"LAMMPS ran on {results[0].threads} thread(s)")
     summary = dict(runs=[r.summary() for r in results])
     return _finish(args, summary, plot_drum, results)
 

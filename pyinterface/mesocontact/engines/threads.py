@@ -10,7 +10,7 @@ perturbation, so beds poured with different thread counts differ grain by
 grain while their statistics agree.
 
 Defaults (docs/pair_gran_luding.md, "Threads"): a many-grain scene (pack,
-compact, die) takes one thread per :data:`GRAINS_PER_THREAD` grains, up to
+compact, die, drum) takes one thread per :data:`GRAINS_PER_THREAD` grains, up to
 the cores available to the process: every step starts and joins the threads
 of each /omp style (pair, walls, integrator), which a few hundred grains do
 not repay (measured: a 400-grain pour ran 2x slower on 2 threads than on 1).

@@ -28,6 +28,7 @@ import numpy as np
 
 from ...engines.lammps import open_lammps
 from ...engines.mesh_walls import MeshWall, MeshWallEngine
+from ...engines.threads import SERIAL, thread_count
 from ...meshes import drum, write_stl
 from ...params import Params, sphere_mass
 
@@ -79,8 +80,9 @@ def _grains(n, seed):
     return np.array(x), rng.normal(0.0, 0.15, (n, 3)), rng.normal(0.0, 50.0, (n, 3))
 
 
-def _lammps(path_stl, wall, p, x, v, w, steps, dt, workdir):
-    """Run the scene; returns per-step arrays (steps + 1, N, 15) and vectors (steps + 1, 7)."""
+def _lammps(path_stl, wall, p, x, v, w, steps, dt, workdir, threads):
+    """Run the scene on ``threads`` OpenMP threads; returns per-step arrays
+    (steps + 1, N, 15) and vectors (steps + 1, 7)."""
     dump = os.path.join(workdir, "mesh.dump")
     vec = os.path.join(workdir, "mesh.vector")
     lines = ["units si", "atom_style sphere", "atom_modify map array", "boundary f f f",
@@ -103,7 +105,7 @@ def _lammps(path_stl, wall, p, x, v, w, steps, dt, workdir):
                                                        for k in range(1, 8))
               + f'" file {vec} screen no',
               f"run {steps}"]
-    lmp = open_lammps()
+    lmp = open_lammps(threads=threads)
     try:
         lmp.commands_string("\n".join(lines))
     finally:
@@ -121,7 +123,8 @@ def _lammps(path_stl, wall, p, x, v, w, steps, dt, workdir):
     return np.array([frames[s] for s in range(steps + 1)]), vector
 
 
-def mesh_crosscheck(n=12, steps=2000, seed=1, tol=1e-12, keep=None) -> MeshCheck:
+def mesh_crosscheck(n=12, steps=2000, seed=1, tol=1e-12, keep=None,
+                    threads=SERIAL) -> MeshCheck:
     """Run the drum scene in LAMMPS and compare the reference step by step.
 
     Parameters
@@ -135,7 +138,12 @@ def mesh_crosscheck(n=12, steps=2000, seed=1, tol=1e-12, keep=None) -> MeshCheck
         Largest relative difference that passes.
     keep : str, optional
         Directory for the STL file and LAMMPS's dumps (else a temporary one).
+    threads : int
+        OpenMP threads of the LAMMPS run (default 1).  Each grain's mesh
+        force is the serial one on any thread count; only the sums over
+        grains (the drum's force and torque) are added in another order.
     """
+    threads = thread_count(threads)
     p = _params()
     m = sphere_mass(RADIUS, DENSITY)
     dt = p.recommended_dt(m)
@@ -149,7 +157,7 @@ def mesh_crosscheck(n=12, steps=2000, seed=1, tol=1e-12, keep=None) -> MeshCheck
         os.makedirs(work, exist_ok=True)
         stl = os.path.join(work, "drum.stl")
         write_stl(stl, tris)
-        state, vector = _lammps(stl, wall, p, x, v, w, steps, dt, work)
+        state, vector = _lammps(stl, wall, p, x, v, w, steps, dt, work, threads)
     engine = MeshWallEngine(wall, n)
     radius = np.full(n, RADIUS)
     inertia = 0.4 * m * RADIUS**2

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ...engines.threads import thread_count
 from ...meshes import drum as drum_mesh
 from ...meshes import write_stl
 from .many_grains import GRAVITY, _Grains, _progress
@@ -136,6 +137,7 @@ class DrumResult:
     mass: float
     wall_time: float
     measured: np.ndarray = field(repr=False)
+    threads: int = 1                 # OpenMP threads of the LAMMPS run
 
     @property
     def carried(self) -> bool:
@@ -170,14 +172,20 @@ class DrumResult:
                     angle_std_deg=self.angle_std, carried=self.carried,
                     torque_balance=self.torque_balance,
                     contacts=float(np.mean(self.contacts[self.measured])),
-                    wall_time=self.wall_time)
+                    wall_time=self.wall_time, threads=self.threads)
 
 
-def drum(cfg: DrumConfig | None = None, *, progress=False, log=None, **overrides) -> DrumResult:
-    """Run the drum at one Bond number (``cfg`` or DrumConfig(**overrides))."""
+def drum(cfg: DrumConfig | None = None, *, progress=False, log=None, threads=None,
+         **overrides) -> DrumResult:
+    """Run the drum at one Bond number (``cfg`` or DrumConfig(**overrides)).
+
+    ``threads``: OpenMP threads of the LAMMPS run (pair gran/luding/omp, fix
+    wall/gran/luding/omp with the mesh); default one per 10,000 grains up to
+    the cores available (:mod:`mesocontact.engines.threads`); ``result.threads``."""
     from ...engines.lammps import lammps_session  # noqa: PLC0415
 
     cfg = replace(cfg, **overrides) if cfg is not None else DrumConfig(**overrides)
+    threads = thread_count(threads, grains=cfg.n)
     t0 = time.perf_counter()
     every = max(1, int(round(cfg.sample / cfg.dt)))
     nspin = int(math.ceil(cfg.spin_up * cfg.period / (every * cfg.dt)))
@@ -187,7 +195,7 @@ def drum(cfg: DrumConfig | None = None, *, progress=False, log=None, **overrides
     with tempfile.TemporaryDirectory() as tmp:
         stl = os.path.join(tmp, "drum.stl")
         write_stl(stl, cfg.triangles(), binary=True)
-        with lammps_session(log=log) as lmp:
+        with lammps_session(log=log, threads=threads) as lmp:
             lmp.commands_string(cfg.lammps_input(stl))
             mass = float(np.sum(lmp.numpy.extract_atom("rmass")[:lmp.get_natoms()]))
             ndrag = int(math.ceil(cfg.drag_time / (every * cfg.dt)))
@@ -212,10 +220,13 @@ def drum(cfg: DrumConfig | None = None, *, progress=False, log=None, **overrides
     angle = np.degrees(np.unwrap(np.arctan2(-xc, -zc)))
     measured = np.arange(len(t)) >= nspin
     return DrumResult(cfg, t, angle, torque, contacts, xc, zc, mass,
-                      time.perf_counter() - t0, measured)
+                      time.perf_counter() - t0, measured, threads)
 
 
-def drum_sweep(bonds, cfg: DrumConfig | None = None, *, progress=False, **overrides):
-    """One drum run per Bond number; returns the list of DrumResult."""
+def drum_sweep(bonds, cfg: DrumConfig | None = None, *, progress=False, threads=None,
+               **overrides):
+    """One drum run per Bond number (on ``threads``, as :func:`drum`); returns the
+    list of DrumResult."""
     cfg = replace(cfg, **overrides) if cfg is not None else DrumConfig(**overrides)
-    return [drum(replace(cfg, bond=float(b)), progress=progress) for b in bonds]
+    return [drum(replace(cfg, bond=float(b)), progress=progress, threads=threads)
+            for b in bonds]
