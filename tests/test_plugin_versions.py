@@ -32,6 +32,10 @@ OTHERS = [p for p in os.environ.get("MESOCONTACT_OTHER_PLUGINS", "").split(os.pa
 NO_OTHERS = ("needs plugins built for other LAMMPS versions in MESOCONTACT_OTHER_PLUGINS; "
              "tools/check_wheels.py builds them (one per supported wheel) and runs this")
 MONTHS = "Jan Feb Mar Apr May Jun Jul Aug Sep Oct Nov Dec".split()
+#: every style the plugin registers (lammps_src/luding_styles.h's LUDING_STYLES)
+ALL_STYLES = (("pair", "gran/luding"), ("fix", "wall/gran/luding"),
+              ("fix", "GRAN_LUDING_COMPANION"), ("pair", "gran/luding/omp"),
+              ("fix", "wall/gran/luding/omp"))
 
 
 def date(number):
@@ -92,8 +96,7 @@ def test_python_gets_an_exception_from_a_plugin_of_another_version(folder):
     code = f"""
 import lammps
 lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-for kind, name in (("pair", "gran/luding"), ("fix", "wall/gran/luding"),
-                   ("fix", "GRAN_LUDING_COMPANION")):
+for kind, name in {ALL_STYLES!r}:
     if lmp.has_style(kind, name):           # the 2025 wheel's own entry point loaded ours
         lmp.command(f"plugin unload {{kind}} {{name}}")
 lmp.command("plugin load {os.path.join(folder, 'ludingplugin.so')}")
@@ -123,6 +126,50 @@ print("ALIVE", lmp.extract_variable("x"), lmp.version())
         assert (f"'{other_text}'" in line and f"'{date(version)}'" in line) or \
             "mesocontact plugin refused" in line, line
     assert alive[0].split()[1] == "6.0"
+
+
+def test_a_checker_without_its_styles_library_refuses_every_style(tmp_path):
+    """ludingplugin.so alone in a folder (its luding_styles.so missing): every
+    style of the plugin's list (lammps_src/luding_styles.h), the /omp ones
+    included, is registered as a refusal whose error says which file failed
+    to load, in process, and the instance keeps running."""
+    import mesocontact
+    checker = os.path.join(os.path.dirname(mesocontact.__file__), "plugins", "ludingplugin.so")
+    lonely = tmp_path / "ludingplugin.so"
+    lonely.write_bytes(open(checker, "rb").read())
+    code = f"""
+import lammps
+lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+for kind, name in {ALL_STYLES!r}:
+    if lmp.has_style(kind, name):           # the 2025 wheel's own entry point loaded ours
+        lmp.command(f"plugin unload {{kind}} {{name}}")
+lmp.command("plugin load {lonely}")
+lmp.commands_string("atom_style sphere\\nregion b block 0 1 0 1 0 1\\ncreate_box 1 b")
+for command in ("pair_style gran/luding", "pair_style gran/luding/omp",
+                "fix w all wall/gran/luding 100 500 100 0.05 xplane 0 NULL",
+                "fix w all wall/gran/luding/omp 100 500 100 0.05 xplane 0 NULL"):
+    try:
+        lmp.command(command)
+        print("RAN", command)
+    except Exception as error:
+        print("RAISED", str(error).replace(chr(10), " "))
+lmp.command("variable x equal 2*3")
+print("ALIVE", lmp.extract_variable("x"))
+"""
+    env = {k: v for k, v in os.environ.items() if k != "LAMMPS_PLUGIN_PATH"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, env=env)
+    assert out.returncode == 0, out.stdout + out.stderr
+    lines = out.stdout.splitlines()
+    raised = [line for line in lines if line.startswith("RAISED")]
+    assert len(raised) == 4 and not any(line.startswith("RAN") for line in lines), out.stdout
+    for line in raised:
+        # LAMMPS's Python module before 2025 keeps 99 characters of a message
+        assert "cannot run in this LAMMPS" in line or "mesocontact plugin refused" in line, line
+    if all(len(line) > 300 for line in raised):    # the whole message: the reason too
+        assert all(f"loading {tmp_path / 'luding_styles.so'} failed" in line
+                   for line in raised), out.stdout
+    assert lines[-1] == "ALIVE 6.0"
 
 
 def _installed_lammps_text():
