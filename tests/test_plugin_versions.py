@@ -87,22 +87,26 @@ def test_lmp_refuses_a_plugin_of_another_version_naming_both(folder, tmp_path):
     assert "chi =" not in text
 
 
-@pytest.mark.skipif(not OTHERS, reason=NO_OTHERS)
-@pytest.mark.parametrize("folder", OTHERS)
-def test_python_gets_an_exception_from_a_plugin_of_another_version(folder):
-    """In process: after ``plugin load`` of the other version's plugin every style
-    it registers raises a LAMMPS exception naming both versions, and the
-    instance (and Python) keep running."""
+#: a command for each style users type (the /omp ones included)
+STYLE_COMMANDS = ("pair_style gran/luding", "pair_style gran/luding/omp",
+                  "fix w all wall/gran/luding 100 500 100 0.05 xplane 0 NULL",
+                  "fix w all wall/gran/luding/omp 100 500 100 0.05 xplane 0 NULL")
+
+
+def _commands_after_loading(checker):
+    """In a fresh Python process: a LAMMPS instance with our styles unloaded (the
+    2025 wheel's own entry point loads them), ``plugin load checker``, then each
+    of STYLE_COMMANDS.  Returns (the lines of the RAISED commands, the ALIVE
+    line: 2*3 and the LAMMPS version, evaluated afterwards)."""
     code = f"""
 import lammps
 lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
 for kind, name in {ALL_STYLES!r}:
-    if lmp.has_style(kind, name):           # the 2025 wheel's own entry point loaded ours
+    if lmp.has_style(kind, name):
         lmp.command(f"plugin unload {{kind}} {{name}}")
-lmp.command("plugin load {os.path.join(folder, 'ludingplugin.so')}")
+lmp.command("plugin load {checker}")
 lmp.commands_string("atom_style sphere\\nregion b block 0 1 0 1 0 1\\ncreate_box 1 b")
-for command in ("pair_style gran/luding",
-                "fix w all wall/gran/luding 100 500 100 0.05 xplane 0 NULL"):
+for command in {STYLE_COMMANDS!r}:
     try:
         lmp.command(command)
         print("RAN", command)
@@ -117,15 +121,26 @@ print("ALIVE", lmp.extract_variable("x"), lmp.version())
     assert out.returncode == 0, out.stdout + out.stderr
     lines = out.stdout.splitlines()
     raised = [line for line in lines if line.startswith("RAISED")]
+    assert len(raised) == len(STYLE_COMMANDS) and \
+        not any(line.startswith("RAN") for line in lines), out.stdout
     alive = [line for line in lines if line.startswith("ALIVE")]
-    assert len(raised) == 2 and not any(line.startswith("RAN") for line in lines), out.stdout
-    version = int(alive[0].split()[2])
+    assert alive and alive[0].split()[1] == "6.0", out.stdout
+    return raised, alive[0]
+
+
+@pytest.mark.skipif(not OTHERS, reason=NO_OTHERS)
+@pytest.mark.parametrize("folder", OTHERS)
+def test_python_gets_an_exception_from_a_plugin_of_another_version(folder):
+    """In process: after ``plugin load`` of the other version's plugin every style
+    it registers raises a LAMMPS exception naming both versions, and the
+    instance (and Python) keep running."""
+    raised, alive = _commands_after_loading(os.path.join(folder, "ludingplugin.so"))
+    version = int(alive.split()[2])
     other_text = built_for(folder)[1]
     for line in raised:
         # the same ABI: our message; the other string ABI: LAMMPS's own, pointing to it
         assert (f"'{other_text}'" in line and f"'{date(version)}'" in line) or \
             "mesocontact plugin refused" in line, line
-    assert alive[0].split()[1] == "6.0"
 
 
 def test_a_checker_without_its_styles_library_refuses_every_style(tmp_path):
@@ -137,39 +152,13 @@ def test_a_checker_without_its_styles_library_refuses_every_style(tmp_path):
     checker = os.path.join(os.path.dirname(mesocontact.__file__), "plugins", "ludingplugin.so")
     lonely = tmp_path / "ludingplugin.so"
     lonely.write_bytes(open(checker, "rb").read())
-    code = f"""
-import lammps
-lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-for kind, name in {ALL_STYLES!r}:
-    if lmp.has_style(kind, name):           # the 2025 wheel's own entry point loaded ours
-        lmp.command(f"plugin unload {{kind}} {{name}}")
-lmp.command("plugin load {lonely}")
-lmp.commands_string("atom_style sphere\\nregion b block 0 1 0 1 0 1\\ncreate_box 1 b")
-for command in ("pair_style gran/luding", "pair_style gran/luding/omp",
-                "fix w all wall/gran/luding 100 500 100 0.05 xplane 0 NULL",
-                "fix w all wall/gran/luding/omp 100 500 100 0.05 xplane 0 NULL"):
-    try:
-        lmp.command(command)
-        print("RAN", command)
-    except Exception as error:
-        print("RAISED", str(error).replace(chr(10), " "))
-lmp.command("variable x equal 2*3")
-print("ALIVE", lmp.extract_variable("x"))
-"""
-    env = {k: v for k, v in os.environ.items() if k != "LAMMPS_PLUGIN_PATH"}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=120, env=env)
-    assert out.returncode == 0, out.stdout + out.stderr
-    lines = out.stdout.splitlines()
-    raised = [line for line in lines if line.startswith("RAISED")]
-    assert len(raised) == 4 and not any(line.startswith("RAN") for line in lines), out.stdout
+    raised, _ = _commands_after_loading(lonely)
     for line in raised:
         # LAMMPS's Python module before 2025 keeps 99 characters of a message
         assert "cannot run in this LAMMPS" in line or "mesocontact plugin refused" in line, line
     if all(len(line) > 300 for line in raised):    # the whole message: the reason too
         assert all(f"loading {tmp_path / 'luding_styles.so'} failed" in line
-                   for line in raised), out.stdout
-    assert lines[-1] == "ALIVE 6.0"
+                   for line in raised), raised
 
 
 def _installed_lammps_text():
