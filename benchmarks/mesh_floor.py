@@ -19,7 +19,13 @@ apart off every floor alike, leaving no contacts to divide by.)  The LAMMPS
 ``Modify`` time per step and contact, runs alternating, medians, ratios
 against ``zplane`` of the same session.
 
-    python benchmarks/mesh_floor.py [--steps 1000] [--repeats 3]
+    python benchmarks/mesh_floor.py [--steps 1000] [--repeats 3] [--threads 1 2]
+
+--threads runs each floor with -sf omp -pk omp T for every T given
+(fix wall/gran/luding/omp: the grains of the floor's lists, or of the
+group for ``zplane``, shared among the threads) and prints each floor's
+Modify speed-up against its own 1-thread runs, with the 1-minute load
+average before the runs.
 """
 
 from __future__ import annotations
@@ -28,13 +34,14 @@ import argparse
 import json
 import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
 
 import lammps  # noqa: F401  (the mesocontact entry point: plugin path, libmpi)
 import walls
-from alternate import alternate, medians
+from alternate import alternate, medians, omp_args, split_threads, thread_speedups, threaded_names
 
 from mesocontact.meshes import grid_square, write_stl
 
@@ -66,12 +73,13 @@ def box_input(floor, steps, side, height, static):
                         f"thermo_modify norm no\nthermo {max(steps, 1)}\nrun {steps}") + "\n"
 
 
-def run_once(floor, steps, side, height, workdir, static):
+def run_once(floor, steps, side, height, workdir, static, threads=None):
     path = os.path.join(workdir, "in.floor")
     with open(path, "w") as fh:
         fh.write(box_input(floor, steps, side, height, static))
     log = os.path.join(workdir, "log.floor")
-    subprocess.run([LMP, "-in", path, "-log", log, "-screen", "none"], check=True, cwd=workdir)
+    subprocess.run([LMP, "-in", path, "-log", log, "-screen", "none"] + omp_args(threads),
+                   check=True, cwd=workdir)
     text = open(log).read()
     modify = float(re.search(r"^Modify\s*\|\s*([0-9.eE+-]+)", text, re.M).group(1))
     rows = re.findall(r"^\s*(\d+)\s+([-0-9.eE+]+)\s+([0-9.eE+]+)\s*$", text, re.M)
@@ -87,26 +95,44 @@ def main(argv=None):
     ap.add_argument("--side", type=int, default=30)
     ap.add_argument("--height", type=int, default=30)
     ap.add_argument("--mode", choices=("static",), default="static")
+    ap.add_argument("--floors", nargs="*", default=None,
+                    help="the floors to run (default all: zplane, 'mesh 2', 'mesh 200k fine', "
+                         "'mesh 200k wide')")
+    ap.add_argument("--threads", type=int, nargs="*", default=[],
+                    help="OpenMP thread counts (-sf omp -pk omp T) to compare")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     modes = (args.mode,)
     report = {}
     with tempfile.TemporaryDirectory() as workdir:
         walls = floors(args.side, workdir)
+        names = args.floors or list(walls)
+        variants = threaded_names(names, args.threads)
         for mode in modes:
-            def run(name):
+            loads = []
+
+            def run(variant):
+                loads.append(os.getloadavg()[0])
+                name, threads = split_threads(variant)
                 return run_once(walls[name], args.steps, args.side, args.height, workdir,
-                                mode == "static")
-            times, info = alternate(list(walls), args.repeats, run)
+                                mode == "static", threads)
+            times, info = alternate(variants, args.repeats, run)
+            speedup = thread_speedups(times, args.threads)
             print(f"mesh floor, {mode}, {args.steps} steps, {args.repeats} alternating repeats")
             rows = []
-            for name, (med, ratio) in medians(times, "zplane").items():
+            for name, (med, _) in medians(times, "zplane").items():
+                # the ratio to zplane on the same thread count
+                _, threads = split_threads(name)
+                base = "zplane" + (f" @{threads}" if threads else "")
+                ratio = med / statistics.median(times[base]) if base in times else float("nan")
                 per = med / (args.steps * info[name]) * 1e9
                 rows.append(dict(floor=name, modify_s=med, contacts=info[name], ns_per_contact=per,
-                                 ratio=ratio, runs=times[name]))
-                print(f"  {name:16s} Modify {med:8.4f} s  contacts {info[name]:6.0f}  "
-                      f"{per:7.1f} ns/contact-step  ratio to zplane {ratio:5.2f}")
-            report[mode] = rows
+                                 ratio=ratio, runs=times[name], speedup=speedup.get(name)))
+                speed = f"  speed-up {speedup[name]:5.3f}" if name in speedup else ""
+                print(f"  {name:22s} Modify {med:8.4f} s  contacts {info[name]:6.0f}  "
+                      f"{per:7.1f} ns/contact-step  ratio to zplane {ratio:5.2f}{speed}")
+            print(f"  1-minute load average before the runs: {min(loads):.2f} to {max(loads):.2f}")
+            report[mode] = dict(rows=rows, load=[min(loads), max(loads)])
     if args.json:
         print(json.dumps(report))
 

@@ -289,8 +289,14 @@ void FixWallGranLuding::finish_mesh_step()
 ------------------------------------------------------------------------- */
 
 template <int UNLOAD, int ADH, int DAMP, int TANG>
-void FixWallGranLuding::mesh_apply(Step &st, int begin, int end)
+void FixWallGranLuding::mesh_apply(Step &step, int begin, int end)
 {
+  // the sums go to a local copy, written back at the end: the compiler then
+  // knows that the stores into it leave the fix's members alone (measured:
+  // 1.5 % fewer instructions in this loop, BENCHMARKS.md "Threads"); the
+  // contacts left out are counted apart, so that the copy's address stays here
+  Step st = step;
+  int dropped = 0;
   const MeshWall &m = *mesh;
   double **x = atom->x;
   const int *mask = atom->mask;
@@ -317,7 +323,7 @@ void FixWallGranLuding::mesh_apply(Step &st, int begin, int end)
     const double reach = radius[i] + range;
     const Vec3 p = still ? row(x[i]) : m.to_mesh(x[i]);
     const int nc = (b < e) ? m.mesh.contacts(p, reach, &m.near_tri[b], e - b, found, nslots,
-                                             st.mesh_dropped)
+                                             dropped)
                            : 0;
 
     // match: the pair (contact, slot) with the closest normals first
@@ -376,6 +382,8 @@ void FixWallGranLuding::mesh_apply(Step &st, int begin, int end)
       st.wall_torque[2] -= tq.z;
     }
   }
+  st.mesh_dropped += dropped;
+  step = st;
 }
 
 // contacts beyond a grain's slots (the shallowest) are left out; reported

@@ -315,7 +315,7 @@ def test_thousand_steps_of_a_sticky_bed_keep_the_serial_trajectory(tmp_path, wal
     Measured (2026-12-22): the largest position difference after 1000 steps
     is 1.1e-13 a in the box and 4.7e-13 a in the drum (round-off grown by the
     flow), velocities and spins 2e-12 of their largest; the tolerance of
-    1e-10 a is 200 times that.  Measured (mesh scene added): positions
+    1e-10 a is 200 times that.  Measured 2026-12-22 with the mesh scene: positions
     4.4e-14 a in the mesh scene; wall contacts 2.1e-12 and wall tallies
     7.9e-12 at most over the three scenes (a sum over grains in another
     order, some of them cancelling: the mesh torque, a friction force), the
