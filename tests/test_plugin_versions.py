@@ -187,6 +187,30 @@ def test_a_users_own_plugin_on_the_path_goes_before_ours(monkeypatch, tmp_path):
     assert os.environ["LAMMPS_PLUGIN_PATH"] == str(own)
 
 
+def test_two_instances_at_once_get_the_styles_or_a_reason():
+    """From LAMMPS 22 Jul 2025 on a plugin serves every instance of a process; before,
+    only the first one that loaded it, and open_lammps says so for the second
+    (in a fresh process: no other instance open)."""
+    code = """
+from mesocontact.engines.lammps import open_lammps
+from mesocontact import _lammps_hook
+first = open_lammps()
+try:
+    second = open_lammps()
+    print("BOTH", first.version(), second.has_style("pair", "gran/luding"))
+except _lammps_hook.PluginMismatch as error:
+    print("REFUSED", first.version(), error)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, env=child_env())
+    assert out.returncode == 0, out.stdout + out.stderr
+    words = out.stdout.split()
+    if int(words[1]) >= 20250722:
+        assert words[0] == "BOTH" and words[2] == "True", out.stdout
+    else:
+        assert words[0] == "REFUSED" and "Close the other LAMMPS instances" in out.stdout
+
+
 def test_open_lammps_names_both_versions_when_no_plugin_fits(tmp_path):
     """A real LAMMPS started with no plugin folder, from a package whose plugin
     was built for another version: PluginMismatch naming both.  In a fresh

@@ -165,4 +165,12 @@ def require_styles(lmp) -> None:
         lmp.command(f"plugin load {PLUGIN_FILE}")
         if lmp.has_style("pair", "gran/luding"):
             return
+        # LAMMPS keeps one list of loaded plugins per process; before 22 Jul
+        # 2025 it registers a plugin's styles only in the instance that loaded
+        # it first, and ignores the same plugin for every other one
+        raise PluginMismatch(
+            f"LAMMPS {lmp.version()} (mesocontact's plugin was built for it) registered no "
+            "gran/luding in this instance: before LAMMPS 22 Jul 2025 a plugin's styles go "
+            "only to the first LAMMPS instance of a process that loads it. Close the other "
+            "LAMMPS instances (lmp.close()) before opening this one")
     raise PluginMismatch(mismatch_message(lmp.version(), f"version {lmp.version()}"))
