@@ -142,7 +142,9 @@ def _pretend_built_for(monkeypatch, tmp_path, number):
 def test_the_entry_point_offers_the_plugin_only_to_the_lammps_it_was_built_for(
         monkeypatch, tmp_path, capsys):
     """The lammps.plugins entry point returns our folder for the environment's
-    own LAMMPS version, and "" with a note naming both versions for another."""
+    own LAMMPS version, and "" with a note naming both versions for another
+    (with no plugin of the user's on LAMMPS_PLUGIN_PATH: that case is below)."""
+    monkeypatch.delenv("LAMMPS_PLUGIN_PATH", raising=False)
     installed = _installed_lammps_text()
     year, month, day = (int(x) for x in installed.split(".")[:3])
     number = year * 10000 + month * 100 + day
