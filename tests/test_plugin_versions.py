@@ -192,7 +192,8 @@ def test_a_users_own_plugin_on_the_path_goes_before_ours(monkeypatch, tmp_path):
 def test_two_instances_at_once_get_the_styles_or_a_reason():
     """From LAMMPS 22 Jul 2025 on a plugin serves every instance of a process; before,
     only the first one that loaded it, and open_lammps says so for the second
-    (in a fresh process: no other instance open)."""
+    (in a fresh process: no other instance open).  Styles compiled into LAMMPS
+    serve every instance."""
     code = """
 from mesocontact.engines.lammps import open_lammps
 from mesocontact import _lammps_hook
@@ -207,7 +208,7 @@ except _lammps_hook.PluginMismatch as error:
                          timeout=120, env=child_env())
     assert out.returncode == 0, out.stdout + out.stderr
     words = out.stdout.split()
-    if int(words[1]) >= 20250722:
+    if int(words[1]) >= 20250722 or _lammps_hook.built_for() is None:   # or compiled in
         assert words[0] == "BOTH" and words[2] == "True", out.stdout
     else:
         assert words[0] == "REFUSED" and "Close the other LAMMPS instances" in out.stdout
