@@ -163,7 +163,7 @@ def compat_subset(step, name, venv, lmp_dir, plugin_dir, others):
     return out.strip().splitlines()[-1] if out.strip() else "no output"
 
 
-def refusals(step, tree, workdir, lmp):
+def refusals(step, tree, workdir, lmp, number):
     """Plugins built wrong on purpose, each refused with its reason named."""
     rows = []
     cases = [("bigbig", ["-DLAMMPS_SIZES=bigbig"], "other integer sizes"),
@@ -173,7 +173,7 @@ def refusals(step, tree, workdir, lmp):
             "mpich-wheel", [os.path.join(mpich, "bin", "pip"), "install", "mpich"])[0]:
         cases.append(("mpich", [f"-DMPI_CXX_COMPILER={mpich}/bin/mpicxx"], "runs with Open MPI"))
     for label, options, expected in cases:
-        build = os.path.join(workdir, f"plugin-{label}")
+        build = os.path.join(workdir, f"plugin-{number}-{label}")
         if not build_plugin(step, f"plugin-{label}", tree, build, *options):
             rows.append((f"refuses a {label} plugin", "build failed"))
             continue
@@ -217,7 +217,7 @@ def main():
     rows.append(("LAMMPS", f"{number} from Debian {SUITES[number]}, {mpi}, shared, PLUGIN"))
 
     # ---- route 3: the plugin against the tree
-    plugin = os.path.join(workdir, "plugin")
+    plugin = os.path.join(workdir, f"plugin-{number}")
     if build_plugin(step, "plugin", tree, plugin):
         lmp = os.path.join(host, "lmp")
         e1 = impact_e(step, "route3-in.impact-np1", lmp, 1, plugin, workdir)
@@ -225,8 +225,8 @@ def main():
         if e1 is None or e1 != e2:
             step.failed.append("route3-in.impact")
         rows.append(("route 3: mpirun -np 1 / -np 2 lmp -in examples/in.impact", f"e = {e1} / {e2}"))
-        rows += refusals(step, tree, workdir, lmp)
-        venv = os.path.join(workdir, "venv-route3")
+        rows += refusals(step, tree, workdir, lmp, number)
+        venv = os.path.join(workdir, f"venv-route3-{number}")
         if python_env(step, "route3", venv, tree, os.path.join(host, "liblammps.so"), workdir,
                       ["-C", f"cmake.define.LAMMPS_SOURCE_DIR={tree}/src"]):
             rows.append(("route 3: pytest -m compat (its lmp, OpenMPI mpirun)",
@@ -254,7 +254,7 @@ def main():
         rows.append(("route 4: lmp -h lists gran/luding and wall/gran/luding", str(listed)))
         e1 = impact_e(step, "route4-in.impact-np2", os.path.join(built, "lmp"), 2, None, workdir)
         rows.append(("route 4: mpirun -np 2 lmp -in examples/in.impact", f"e = {e1}"))
-        venv = os.path.join(workdir, "venv-route4")
+        venv = os.path.join(workdir, f"venv-route4-{number}")
         if python_env(step, "route4", venv, intree, os.path.join(built, "liblammps.so"), workdir,
                       ["-C", "cmake.define.LUDING_BUILD_PLUGIN=OFF"]):
             rows.append(("route 4: pytest -m compat (its lmp, OpenMPI mpirun)",
