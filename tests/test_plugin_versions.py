@@ -178,7 +178,9 @@ def _pretend_built_for(monkeypatch, tmp_path, number):
 def test_the_entry_point_offers_the_plugin_only_to_the_lammps_it_was_built_for(
         monkeypatch, tmp_path, capsys):
     """The lammps.plugins entry point returns our folder for the environment's
-    own LAMMPS version, and "" with a note naming both versions for another."""
+    own LAMMPS version, and "" with a note naming both versions for another
+    (with no plugin of the user's on LAMMPS_PLUGIN_PATH: that case is below)."""
+    monkeypatch.delenv("LAMMPS_PLUGIN_PATH", raising=False)
     installed = _installed_lammps_text()
     year, month, day = (int(x) for x in installed.split(".")[:3])
     number = year * 10000 + month * 100 + day
@@ -221,6 +223,31 @@ def test_a_users_own_plugin_on_the_path_goes_before_ours(monkeypatch, tmp_path):
     assert _lammps_hook.plugin_dir() == ""
     _lammps_hook.prepare()
     assert os.environ["LAMMPS_PLUGIN_PATH"] == str(own)
+
+
+def test_two_instances_at_once_get_the_styles_or_a_reason():
+    """From LAMMPS 22 Jul 2025 on a plugin serves every instance of a process; before,
+    only the first one that loaded it, and open_lammps says so for the second
+    (in a fresh process: no other instance open).  Styles compiled into LAMMPS
+    serve every instance."""
+    code = """
+from mesocontact.engines.lammps import open_lammps
+from mesocontact import _lammps_hook
+first = open_lammps()
+try:
+    second = open_lammps()
+    print("BOTH", first.version(), second.has_style("pair", "gran/luding"))
+except _lammps_hook.PluginMismatch as error:
+    print("REFUSED", first.version(), error)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, env=child_env())
+    assert out.returncode == 0, out.stdout + out.stderr
+    words = out.stdout.split()
+    if int(words[1]) >= 20250722 or _lammps_hook.built_for() is None:   # or compiled in
+        assert words[0] == "BOTH" and words[2] == "True", out.stdout
+    else:
+        assert words[0] == "REFUSED" and "Close the other LAMMPS instances" in out.stdout
 
 
 def test_open_lammps_names_both_versions_when_no_plugin_fits(tmp_path):
