@@ -84,10 +84,14 @@ namespace Luding {
       if (buffer.size() < size) buffer.resize(size, 0.0);
   }
 
-  void RowBuffers::add_into(double *target, int nthreads, int begin, int end)
+  void RowBuffers::add_into(double *target, int nthreads, int begin, int end,
+                            const std::pair<int, int> *written)
   {
-    const size_t lo = (size_t) begin * width, hi = (size_t) end * width;
     for (int t = 1; t < nthreads; t++) {
+      const int first = written ? std::max(begin, written[t].first) : begin;
+      const int last = written ? std::min(end, written[t].second) : end;
+      if (first >= last) continue;
+      const size_t lo = (size_t) first * width, hi = (size_t) last * width;
       double *buffer = data[t - 1].data();
       for (size_t k = lo; k < hi; k++) {
         target[k] += buffer[k];

@@ -21,6 +21,7 @@
 #ifndef LMP_LUDING_THREADS_H
 #define LMP_LUDING_THREADS_H
 
+#include <utility>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -65,8 +66,11 @@ namespace Luding {
     // thread tid's buffer (tid >= 1), row i at [width * i]
     double *of(int tid) { return data[tid - 1].data(); }
     // rows [begin, end): target += buffers of threads 1..nthreads-1 in
-    // thread order; the buffers' rows are zeroed
-    void add_into(double *target, int nthreads, int begin, int end);
+    // thread order; the buffers' rows are zeroed.  written[t], if given,
+    // holds rows [first, last) outside of which thread t wrote nothing:
+    // only those rows of its buffer are read
+    void add_into(double *target, int nthreads, int begin, int end,
+                  const std::pair<int, int> *written = nullptr);
 
    private:
     int width = 0;

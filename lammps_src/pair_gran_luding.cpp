@@ -161,6 +161,7 @@ PairGranLuding::Step PairGranLuding::step_setup()
   for (double &v : st.virial) v = 0.0;
   st.eatom = eflag_atom ? eatom : nullptr;
   st.vatom = vflag_atom ? flat(vatom) : nullptr;
+  st.rows = list->ilist;
   return st;
 }
 
@@ -249,7 +250,7 @@ void PairGranLuding::eval(Step &st, int begin, int end)
   const bool update_history = st.update_history;
   const int hs = st.hs;
 
-  const int *ilist = list->ilist;
+  const int *ilist = st.rows;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
   int **firsttouch = fix_history->firstflag;

@@ -111,11 +111,14 @@ class PairGranLuding : public Pair {
     // tallies (ev_tally_xyz's rules): global sums, and per-atom rows of 1 and 6
     double eng_vdwl, virial[6];
     double *eatom, *vatom;
+    // the neighbour list's rows in the order the kernel runs them (ilist;
+    // the /omp style reorders them)
+    const int *rows;
   };
   Step step_setup();
   void step_finish(const Step &);
 
-  // kernel chosen once per run, [evflag]: the neighbour rows ilist[begin, end)
+  // kernel chosen once per run, [evflag]: the neighbour rows st.rows[begin, end)
   typedef void (PairGranLuding::*Kernel)(Step &, int begin, int end);
   Kernel kernel[2];
   template <int UNLOAD, int ADH, int DAMP, int TANG, int EVFLAG>

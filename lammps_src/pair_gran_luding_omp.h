@@ -38,8 +38,20 @@ class PairGranLudingOMP : public PairGranLuding {
   Luding::RowBuffers forces, torques, atom_energies, atom_virials;
   std::vector<Step> steps;    // one per thread, kept between steps
 
+  // the rows in the order the threads run them (plan()): thread t's own
+  // rows at [own_start[t], own_start[t + 1]), its shared ones at
+  // [shared_start[t], shared_start[t + 1]), which write only atoms in
+  // shared_atoms[t] = [first, last)
+  std::vector<int> plan_rows, own_start, shared_start;
+  std::vector<std::pair<int, int>> shared_atoms;
+  std::vector<int> owner, shared_rows;    // scratch of plan()
+  std::vector<bigint> row_costs;
+  int planned_threads, planned_inum;
+  bool planned_in_setup;
+
   int unthreaded_warned;
   void compute_threaded(int nthreads);
+  void plan(int nthreads, int nrows);
 };
 
 }    // namespace LAMMPS_NS
