@@ -150,6 +150,9 @@ def test_a_checker_without_its_styles_library_refuses_every_style(tmp_path):
     to load, in process, and the instance keeps running."""
     import mesocontact
     checker = os.path.join(os.path.dirname(mesocontact.__file__), "plugins", "ludingplugin.so")
+    if not os.path.exists(checker):
+        pytest.skip("mesocontact carries no plugin (installed with LUDING_BUILD_PLUGIN=OFF for a "
+                    "LAMMPS with the styles compiled in: docs/install.md, route 4)")
     lonely = tmp_path / "ludingplugin.so"
     lonely.write_bytes(open(checker, "rb").read())
     raised, _ = _commands_after_loading(lonely)

@@ -199,6 +199,12 @@ def main():
                     help="tools/check_wheels.py's WORKDIR: the plugins it built for the wheels "
                          "(if there) must be refused by this LAMMPS too")
     args = ap.parse_args()
+    # a cluster user's shell: the system's Open MPI, not the mpicxx and mpirun
+    # that the mpich wheel of an activated virtual environment puts first
+    venv = os.environ.pop("VIRTUAL_ENV", None)
+    if venv:
+        os.environ["PATH"] = os.pathsep.join(
+            p for p in os.environ.get("PATH", "").split(os.pathsep) if not p.startswith(venv))
     args.other_plugins = sorted(glob.glob(os.path.join(
         args.wheels_workdir, "venv-2*", "lib", "python*", "site-packages", "mesocontact",
         "plugins")))

@@ -13,7 +13,10 @@ Defaults (docs/pair_gran_luding.md, "Threads"): a many-grain scene (pack,
 compact, die, drum) takes one thread per :data:`GRAINS_PER_THREAD` grains, up to
 the cores available to the process: every step starts and joins the threads
 of each /omp style (pair, walls, integrator), which a few hundred grains do
-not repay (measured: a 400-grain pour ran 2x slower on 2 threads than on 1).
+not repay (measured on 2 idle cores: pours of 400 to 1,600 grains took 0.82
+to 1.21 of their 1-thread time on 2 threads, the 32,000-grain chute 0.53).
+Several small beds use the cores side by side instead, one process each
+(mesocontact.engines.processes, ``mesocontact pack --jobs``).
 The two-grain impacts, the ASE calculator and ``crosscheck`` use one thread
 (:data:`SERIAL`): an impact has one contact, nothing to share; a calculator
 mostly holds a few grains; and ``crosscheck`` compares LAMMPS step by step
@@ -30,9 +33,9 @@ import os
 SERIAL = 1
 
 #: grains per thread of a scene's default (BENCHMARKS.md, "Threads"): on 2
-#: cores a 400-grain pour ran 2x slower on 2 threads than on 1, the
-#: 32,000-grain chute 1.4-1.7x faster; in between the shared machine gave no
-#: clean break-even, so the default stays on the side measured to gain
+#: idle cores pours of 400-1,600 grains took 0.82-1.21 of their 1-thread
+#: time on 2 threads, by the moment, the 32,000-grain chute 0.53: no clean
+#: break-even below, so the default stays on the side measured to gain
 GRAINS_PER_THREAD = 10000
 
 

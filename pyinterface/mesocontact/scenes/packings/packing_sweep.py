@@ -15,6 +15,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ...engines.processes import in_processes, process_count
+from ...engines.threads import thread_count
 from .packing import PackConfig, pack
 
 __all__ = ["PackSweep", "pack_sweep"]
@@ -74,7 +76,7 @@ class PackSweep:
 
 
 def pack_sweep(bonds, rollings=(0.0,), seeds=(1,), cfg: PackConfig | None = None, *,
-               progress=None, log=None, threads=None, **overrides) -> PackSweep:
+               progress=None, log=None, threads=None, jobs=1, **overrides) -> PackSweep:
     """Pour a bed for every rolling coefficient, Bond number and seed.
 
     Parameters
@@ -88,9 +90,18 @@ def pack_sweep(bonds, rollings=(0.0,), seeds=(1,), cfg: PackConfig | None = None
     progress : callable, optional
         Called after each run with ``(k, total, PackResult)``.
     log : str, optional
-        LAMMPS log file of the last run.
+        LAMMPS log file of the last run (the grid's last bed).
     threads : int, optional
         OpenMP threads of each run (:func:`~mesocontact.scenes.packing.pack`).
+    jobs : int or None
+        Beds poured at once, each in a process of its own (1: one after the
+        other in this process; None: as many as the cores available hold
+        runs of ``threads`` threads, at most one per bed).  Every bed comes out
+        the same whatever ``jobs`` is: a bed is one LAMMPS run either way.
+        Its warnings reach the caller as warnings naming the bed.  More than
+        one job starts fresh Python processes (``spawn``), which import the
+        calling script's ``__main__``: a script needs the ``if __name__ ==
+        "__main__":`` guard (the command line has it).
     """
     cfg = PackConfig(**overrides) if cfg is None else replace(cfg, **overrides)
     bonds = np.asarray(bonds, dtype=float)
@@ -106,15 +117,30 @@ def pack_sweep(bonds, rollings=(0.0,), seeds=(1,), cfg: PackConfig | None = None
     grid = [(i, j, k, replace(cfg, rolling=float(r), bond=float(b), seed=int(s)))
             for i, r in enumerate(rollings) for j, b in enumerate(bonds)
             for k, s in enumerate(seeds)]
-    runs = []
+    jobs = process_count(jobs, len(grid), thread_count(threads, "threads", grains=cfg.n))
+    # the LAMMPS log of the last bed only: no two runs write one file
+    calls = [(c, log if g == len(grid) - 1 else None, threads)
+             for g, (_, _, _, c) in enumerate(grid)]
+
+    def bed(g):
+        c = grid[g][3]
+        return f"bed mu_r = {c.rolling:g}, Bo = {c.bond:g}, seed {c.seed}"
+
+    results = [None] * len(grid)
     t0 = time.perf_counter()
-    for count, (i, j, k, c) in enumerate(grid, start=1):
-        res = pack(c, log=log, threads=threads)
+    for count, (g, res) in enumerate(in_processes(_pour, calls, jobs, label=bed), start=1):
+        i, j, k, _ = grid[g]
+        results[g] = res
         phi[i, j, k], z[i, j, k] = res.packing_fraction, res.coordination
         n_slab[i, j, k], settled[i, j, k] = res.n_slab, res.settled
-        runs.append(res.summary())
         if progress is not None:
             progress(count, len(grid), res)
+    runs = [res.summary() for res in results]
     return PackSweep(config=cfg, bonds=bonds, rollings=rollings, seeds=seeds,
                      packing_fraction=phi, coordination=z, n_slab=n_slab, settled=settled,
                      wall_time=time.perf_counter() - t0, runs=runs)
+
+
+def _pour(cfg, log, threads):
+    # module level: a worker process finds it by name
+    return pack(cfg, log=log, threads=threads)
