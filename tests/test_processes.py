@@ -105,3 +105,22 @@ def test_cli_pours_the_same_beds_with_two_jobs_and_says_so():
     one, two = (json.loads(out[j].strip().splitlines()[-1]) for j in ("1", "2"))
     for key in ("packing_fraction", "coordination", "n_slab"):
         assert one[key] == two[key], key
+
+
+def test_drum_sweep_on_two_processes_turns_the_drums_of_one():
+    """Two drums of triangles (Bo 0 and 2, 150 grains, 0.2 turns) at once on 2
+    processes: the torque on each drum and its contacts at every sample equal,
+    bit for bit, the drums run one after the other, in the order of the Bond
+    numbers."""
+    from mesocontact.scenes.packings.drum import DrumConfig, drum_sweep
+
+    cfg = DrumConfig(n=150, spin_up=0.15, measure=0.05)
+    seen = []
+    one = drum_sweep([0.0, 2.0], cfg, jobs=1)
+    two = drum_sweep([0.0, 2.0], cfg, jobs=2, report=lambda k, r: seen.append(k))
+    assert sorted(seen) == [0, 1]
+    assert [r.config.bond for r in two] == [0.0, 2.0]
+    for a, b in zip(one, two):
+        assert np.count_nonzero(a.contacts) > 20
+        assert np.array_equal(a.torque, b.torque) and np.array_equal(a.contacts, b.contacts)
+    assert not np.array_equal(one[0].torque, one[1].torque)

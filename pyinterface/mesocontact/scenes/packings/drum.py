@@ -37,6 +37,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ...engines.processes import in_processes, process_count
 from ...engines.threads import thread_count
 from ...meshes import drum as drum_mesh
 from ...meshes import write_stl
@@ -223,10 +224,30 @@ def drum(cfg: DrumConfig | None = None, *, progress=False, log=None, threads=Non
                       time.perf_counter() - t0, measured, threads)
 
 
-def drum_sweep(bonds, cfg: DrumConfig | None = None, *, progress=False, threads=None,
-               **overrides):
+def drum_sweep(bonds, cfg: DrumConfig | None = None, *, progress=False, log=None,
+               threads=None, jobs=1, report=None, **overrides):
     """One drum run per Bond number (on ``threads``, as :func:`drum`); returns the
-    list of DrumResult."""
+    list of DrumResult in the order of ``bonds``.
+
+    ``jobs`` runs that many drums at once, each in a process of its own, as
+    :func:`~mesocontact.scenes.packings.packing_sweep.pack_sweep` does (None:
+    as many as the cores hold; the same results either way; progress bars
+    only with one job); ``report(k, result)`` is called as drum k finishes;
+    ``log`` is the LAMMPS log of the last one."""
     cfg = replace(cfg, **overrides) if cfg is not None else DrumConfig(**overrides)
-    return [drum(replace(cfg, bond=float(b)), progress=progress, threads=threads)
-            for b in bonds]
+    cfgs = [replace(cfg, bond=float(b)) for b in bonds]
+    jobs = process_count(jobs, len(cfgs), thread_count(threads, "threads", grains=cfg.n))
+    calls = [(c, progress and jobs == 1, log if k == len(cfgs) - 1 else None, threads)
+             for k, c in enumerate(cfgs)]
+    results = [None] * len(cfgs)
+    for k, result in in_processes(_drum_one, calls, jobs,
+                                  label=lambda k: f"drum Bo = {cfgs[k].bond:g}"):
+        results[k] = result
+        if report is not None:
+            report(k, result)
+    return results
+
+
+def _drum_one(cfg, progress, log, threads):
+    # module level: a worker process finds it by name
+    return drum(cfg, progress=progress, log=log, threads=threads)
