@@ -121,16 +121,8 @@ void PairGranLudingOMP::compute_threaded(int nthreads)
     // the buffers into LAMMPS's arrays, each thread a share of the atoms
     // threads 1.. wrote
     barrier();
-    int first = 0, last = nrows;
-    if (written) {
-      first = nrows;
-      last = 0;
-      for (int t = 1; t < n; t++) {
-        first = std::min(first, written[t].first);
-        last = std::max(last, written[t].second);
-      }
-      last = std::min(last, nrows);
-    }
+    const int first = written ? buffered_atoms.first : 0;
+    const int last = written ? buffered_atoms.second : nrows;
     if (first >= last) return;
     int begin, end;
     share(last - first, tid, n, begin, end);
@@ -250,6 +242,11 @@ void PairGranLudingOMP::plan(int nthreads, int nrows)
     }
   }
   while (t + 1 < nthreads) shared_start[++t] = placed;
+  buffered_atoms = {nrows, 0};
+  for (t = 1; t < nthreads; t++) {
+    buffered_atoms.first = std::min(buffered_atoms.first, shared_atoms[t].first);
+    buffered_atoms.second = std::max(buffered_atoms.second, shared_atoms[t].second);
+  }
 
   planned_threads = nthreads;
   planned_inum = inum;

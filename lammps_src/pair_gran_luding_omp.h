@@ -44,6 +44,7 @@ class PairGranLudingOMP : public PairGranLuding {
   // shared_atoms[t] = [first, last)
   std::vector<int> plan_rows, own_start, shared_start;
   std::vector<std::pair<int, int>> shared_atoms;
+  std::pair<int, int> buffered_atoms;    // what threads 1.. wrote: their union
   std::vector<int> owner, shared_rows;    // scratch of plan()
   std::vector<bigint> row_costs;
   int planned_threads, planned_inum;

@@ -71,6 +71,29 @@ def add_threads_option(parser, serial=False):
                         help=f"OpenMP threads of the LAMMPS run; default {default}")
 
 
+def add_jobs_option(parser, runs="runs"):
+    """``--jobs J``: with several ``runs`` (beds, drums), J at once, each in a
+    process of its own (mesocontact.engines.processes); default as many as the
+    cores hold runs of ``--threads`` threads."""
+    parser.add_argument("--jobs", type=count, default=None, metavar="J",
+                        help=f"with several {runs}: run J at once, each in its own process "
+                             f"(the same {runs} as one after the other); default as many as "
+                             "the cores available hold runs of --threads threads")
+
+
+def announce_jobs(args, runs: int, grains: int, what: str) -> int:
+    """How many of ``runs`` runs of ``grains`` grains go at once (``--jobs``,
+    ``--threads``), said in a line; the count to pass on to the sweep."""
+    from ..engines.processes import process_count  # noqa: PLC0415
+    from ..engines.threads import thread_count  # noqa: PLC0415
+
+    jobs = process_count(args.jobs, runs, thread_count(args.threads, "--threads", grains=grains),
+                         where="--jobs")
+    print(f"{jobs} {what}(s) at once, each in its own process" if jobs > 1 else
+          f"one {what} after the other")
+    return jobs
+
+
 def increasing_range(lo, hi, what="range"):
     """Refuse a range that is empty or reversed: 0 < lo < hi (ValueError)."""
     if not (0 < lo < hi):

@@ -7,7 +7,8 @@ Thin command-line layer over :mod:`mesocontact.scenes.packings.drum` and
 
 from __future__ import annotations
 
-from .common import DefaultsHelp, count, guarded, nonnegative_number, positive_number
+from .common import (DefaultsHelp, add_jobs_option, announce_jobs, guarded, nonnegative_number,
+                     positive_number)
 from .packing import _common, _finish, check_outputs
 
 
@@ -25,14 +26,7 @@ def cmd_drum(args):
           f"R = {c.drum_radius:g} a, L = {c.drum_length:g} a, {c.facets} facets, {c.lifters} "
           f"lifters, {len(c.triangles())} triangles; period {c.period:g} s (Fr = "
           f"{c.froude:.3g}); mu = {c.mu:g}, dt = {c.dt:.4g} s")
-    if len(args.bond) > 1:
-        from ..engines.processes import process_count  # noqa: PLC0415
-        from ..engines.threads import thread_count  # noqa: PLC0415
-
-        jobs = process_count(args.jobs, len(args.bond),
-                             thread_count(args.threads, "--threads", grains=cfg.n), where="--jobs")
-        print(f"{jobs} drum(s) at once, each in its own process" if jobs > 1 else
-              "one drum after the other")
+    jobs = announce_jobs(args, len(args.bond), cfg.n, "drum") if len(args.bond) > 1 else 1
     print(f"{'Bo':>6} {'angle (deg)':>12} {'+-':>6} {'torque balance':>15} {'contacts':>9} "
           f"{'time (s)':>9}")
 
@@ -44,7 +38,7 @@ def cmd_drum(args):
               flush=True)
 
     results = drum.drum_sweep(args.bond, cfg, progress=not args.quiet, log=args.log,
-                              threads=args.threads, jobs=args.jobs, report=report)
+                              threads=args.threads, jobs=jobs, report=report)
     if results:
         print(f"LAMMPS ran on {results[0].threads} thread(s)")
     summary = dict(runs=[r.summary() for r in results])
@@ -74,9 +68,6 @@ def register(subparsers):
                    help="turns before measuring")
     p.add_argument("--measure", type=positive_number, default=dc.measure,
                    help="turns measured")
-    p.add_argument("--jobs", type=count, default=None, metavar="J",
-                   help="with several Bond numbers: run J drums at once, each in its own "
-                        "process (the same drums as one after the other); default as many "
-                        "as the cores available hold runs of --threads threads")
+    add_jobs_option(p, "drums")
     _common(p, "drum.png")
     p.set_defaults(func=guarded(cmd_drum))

@@ -12,8 +12,9 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
-from .common import (DefaultsHelp, add_threads_option, count, emit_json, figure_path,
-                     guarded, nonnegative_number, positive_number, writable_file)
+from .common import (DefaultsHelp, add_jobs_option, add_threads_option, announce_jobs, count,
+                     emit_json, figure_path, guarded, nonnegative_number, positive_number,
+                     writable_file)
 
 
 def check_outputs(args):
@@ -130,8 +131,6 @@ def _print_resistance(c):
 def _pack_sweep(args, cfg):
     """mesocontact pack with several --bond, --rolling or --seed values."""
     from ..plots.packing import plot_pack_sweep  # noqa: PLC0415
-    from ..engines.processes import process_count  # noqa: PLC0415
-    from ..engines.threads import thread_count  # noqa: PLC0415
     from ..scenes.packings.packing_sweep import pack_sweep  # noqa: PLC0415
 
     total = len(args.bond) * len(args.rolling) * len(args.seed)
@@ -142,10 +141,7 @@ def _pack_sweep(args, cfg):
           f"{', '.join(str(s) for s in args.seed)}; mu = {cfg.mu:g}")
     if any(r > 0 for r in args.rolling) or cfg.twisting > 0:
         _print_resistance(replace(cfg, rolling=max(args.rolling)))
-    jobs = process_count(args.jobs, total, thread_count(args.threads, "--threads", grains=cfg.n),
-                         where="--jobs")
-    print(f"{jobs} bed(s) at once, each in its own process" if jobs > 1 else
-          "one bed after the other")
+    jobs = announce_jobs(args, total, cfg.n, "bed")
     print(f"{'mu_r':>5} {'Bo':>6} {'seed':>4} {'phi':>7} {'Z':>6} {'slab':>5} {'wall s':>7}")
 
     def report(k, n, r):
@@ -155,7 +151,7 @@ def _pack_sweep(args, cfg):
               f"{'' if r.settled else '  NOT settled (time cap)'}", flush=True)
 
     sweep = pack_sweep(args.bond, args.rolling, args.seed, cfg, progress=report, log=args.log,
-                       threads=args.threads, jobs=args.jobs)
+                       threads=args.threads, jobs=jobs)
     print()
     print(f"mean over {sweep.seeds.size} seed(s) +- seed-to-seed standard deviation")
     print(f"{'mu_r':>5} {'Bo':>6} {'phi':>16} {'Z':>14}")
@@ -251,10 +247,7 @@ def register(subparsers):
                         "bed each)")
     p.add_argument("--twisting", type=nonnegative_number, default=pk.twisting, metavar="MU_O",
                    help="twisting resistance mu_o (ko = kt, gamma_o critical); 0 = none")
-    p.add_argument("--jobs", type=count, default=None, metavar="J",
-                   help="with several beds: pour J at once, each in its own process (the "
-                        "same beds as one after the other); default as many as the cores "
-                        "available hold runs of --threads threads")
+    add_jobs_option(p, "beds")
     p.add_argument("--floor", type=count, default=pk.floor_cells, metavar="CELLS",
                    help="box width CELLS x 2a (rough floor: CELLS floor grains per side)")
     p.add_argument("--box", action="store_true",
